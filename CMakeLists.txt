@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.22)
+project(exohil VERSION 0.1.0 LANGUAGES CXX)
+
+# exohil: hardware-in-the-loop simulator for lower-limb exoskeleton push recovery.
+# One target per library and app; ctest runs every test. See ../shared/DESIGN.md.
+
+option(EXO_BUILD_TESTS "Build unit tests" ON)
+option(EXO_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+option(EXO_WERROR "Treat compiler warnings as errors" OFF)
+set(EXO_SANITIZER "" CACHE STRING "Sanitizer to build with: '', address, undefined")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(EXO_CCACHE ccache)
+if(EXO_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${EXO_CCACHE})
+endif()
+
+# Project-wide warning flags, applied through an interface target so that
+# third-party code is not affected.
+add_library(exo_warnings INTERFACE)
+target_compile_options(exo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                              -Wno-sign-conversion)
+if(EXO_WERROR)
+  target_compile_options(exo_warnings INTERFACE -Werror)
+endif()
+if(EXO_SANITIZER)
+  target_compile_options(exo_warnings INTERFACE -fsanitize=${EXO_SANITIZER} -fno-omit-frame-pointer)
+  target_link_options(exo_warnings INTERFACE -fsanitize=${EXO_SANITIZER})
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# Where the shipped models and configuration live, so tools find their defaults
+# when run from the build tree.
+set(EXO_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
+
+if(EXO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+add_subdirectory(controller)
+
+if(EXO_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/bench)
+endif()

@@ -1,0 +1,48 @@
+# ExoRecovery control library: pure C++/Eigen, no Bullet, DDS or CAN.
+add_library(exo_controller
+  src/attitude.cpp
+  src/balance_detector.cpp
+  src/com_estimator.cpp
+  src/config.cpp
+  src/controller.cpp
+  src/impedance.cpp
+  src/leg_kinematics.cpp
+  src/lipm.cpp
+  src/step_planner.cpp
+  src/step_qp.cpp
+  src/swing_trajectory.cpp)
+add_library(exo::controller ALIAS exo_controller)
+target_include_directories(exo_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(exo_controller PUBLIC Eigen3::Eigen PRIVATE yaml-cpp exo_warnings)
+# Eigen checks every dynamic allocation against a flag the allocation test switches off.
+target_compile_definitions(exo_controller PUBLIC EIGEN_RUNTIME_NO_MALLOC
+                           PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+
+add_executable(exo_plan apps/exo_plan.cpp)
+target_link_libraries(exo_plan PRIVATE exo_controller nlohmann_json::nlohmann_json exo_warnings)
+
+if(EXO_BUILD_TESTS)
+  add_executable(exo_controller_tests
+    tests/attitude_test.cpp
+    tests/balance_detector_test.cpp
+    tests/config_test.cpp
+    tests/controller_test.cpp
+    tests/impedance_test.cpp
+    tests/leg_kinematics_test.cpp
+    tests/lipm_test.cpp
+    tests/step_qp_test.cpp
+    tests/swing_trajectory_test.cpp)
+  target_link_libraries(exo_controller_tests PRIVATE exo_controller GTest::gtest GTest::gtest_main
+                        exo_warnings)
+  target_compile_definitions(exo_controller_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+  gtest_discover_tests(exo_controller_tests DISCOVERY_TIMEOUT 60)
+
+  # the allocation test replaces the global operator new, so it is a binary of its own
+  add_executable(exo_controller_alloc_test tests/allocation_test.cpp)
+  target_link_libraries(exo_controller_alloc_test PRIVATE exo_controller GTest::gtest exo_warnings)
+  target_compile_definitions(exo_controller_alloc_test PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+  gtest_discover_tests(exo_controller_alloc_test DISCOVERY_TIMEOUT 60)
+
+  add_test(NAME exo_plan_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_plan_cli_test.sh
+                                     $<TARGET_FILE:exo_plan> ${EXO_MODELS_DIR})
+endif()

@@ -1,0 +1,81 @@
+// controller/include/exo/controller/config.hpp
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "exo/controller/attitude.hpp"
+#include "exo/controller/balance_detector.hpp"
+#include "exo/controller/impedance.hpp"
+#include "exo/controller/leg_kinematics.hpp"
+#include "exo/controller/step_qp.hpp"
+#include "exo/controller/swing_trajectory.hpp"
+#include "exo/controller/types.hpp"
+
+namespace exo::controller {
+
+/// Thrown on a bad configuration; the message names the file, the key, the value and what was
+/// expected.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Step planning: nominal step, bounds and timing (paper Sec. II-C and III).
+struct StepConfig {
+  StepWeights weights;  ///< the selected preset
+  std::string weight_preset = "w3";
+  std::vector<std::pair<std::string, StepWeights>> weight_presets;
+  double nominal_length_m = 0.25;    ///< nominal step from the swing foot, along the DCM direction
+  double nominal_duration_s = 0.45;  ///< T_nom
+  double nominal_offset_m = 0.0;     ///< |gamma_nom|, placed against the DCM direction
+  double duration_min_s = 0.25;      ///< T_min (maximum achievable velocity)
+  double duration_max_s = 0.8;       ///< T_max
+  double min_remaining_s = 0.1;      ///< below this remaining time the plan is frozen
+  double max_forward_m = 0.5;        ///< cop_T bounds relative to the stance foot centre
+  double max_backward_m = 0.3;
+  double min_width_m = 0.12;
+  double max_width_m = 0.5;
+  double lateral_deadband_m = 0.02;  ///< |DCM y| below this: the swing leg is the less loaded one
+  Leg preferred_leg = Leg::kRight;   ///< ... and when both are equally loaded
+  double touchdown_min_fraction = 0.6;  ///< contact before this fraction of T is not a touchdown
+  double touchdown_force_n = 100.0;     ///< swing-foot load that counts as contact
+  double touchdown_timeout_s = 0.2;     ///< the step ends this long after T without contact
+  double rearm_delay_s = 0.3;           ///< after touchdown, no new step for this long
+};
+
+/// The whole controller configuration (models/controller.yaml). Immutable after loading.
+struct ControllerConfig {
+  double rate_hz = 1000.0;
+  double gravity_m_per_s2 = 9.81;
+  double com_height_m = 0.93;
+  double calibration_s = 2.0;
+  AttitudeParams attitude;
+  double com_velocity_cutoff_hz = 15.0;
+  BalanceDetectorParams balance;
+  StepConfig step;
+  SwingParams swing;
+  LegGeometry legs;
+  double foot_centre_forward_m = 0.05;  ///< foot centre (CoP target) ahead of the ankle
+  ImpedanceParams impedance;
+
+  [[nodiscard]] double dt_s() const noexcept { return 1.0 / rate_hz; }
+};
+
+/// Loads and validates a controller configuration file. Every key is required, unknown keys are
+/// rejected. Throws ConfigError.
+[[nodiscard]] ControllerConfig load_controller_config(const std::string& path);
+
+/// Same, from YAML text; source names the origin in error messages.
+[[nodiscard]] ControllerConfig parse_controller_config(const std::string& yaml_text,
+                                                       const std::string& source);
+
+/// Looks up a weight preset by name; throws ConfigError naming the known presets.
+[[nodiscard]] StepWeights find_weight_preset(const StepConfig& step, const std::string& name);
+
+/// The shipped default configuration file (models/controller.yaml of the source tree), or the
+/// value of the environment variable EXO_CONTROLLER_CONFIG when set.
+[[nodiscard]] std::string default_controller_config_path();
+
+}  // namespace exo::controller

@@ -1,0 +1,357 @@
+#include "exo/controller/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#ifndef EXO_MODELS_DIR
+#define EXO_MODELS_DIR "models"
+#endif
+
+namespace exo::controller {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string describe(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "<missing>";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "<a list>";
+  return "<a map>";
+}
+
+std::string range_text(double lo, double hi, bool lo_open) {
+  std::ostringstream s;
+  if (hi == kInf) {
+    s << "a number " << (lo_open ? "> " : ">= ") << lo;
+  } else {
+    s << "a number in " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
+  }
+  return s.str();
+}
+
+// A map in the file with the keys it has handed out, so that leftovers can be rejected.
+class Section {
+ public:
+  Section(std::string source, std::string path, const YAML::Node& node)
+      : source_(std::move(source)), path_(std::move(path)), node_(node) {
+    if (!node_.IsMap()) fail_here("expected a map of keys");
+  }
+
+  [[noreturn]] void fail(const std::string& key, const YAML::Node& value,
+                         const std::string& expected) const {
+    throw ConfigError(source_ + ": key '" + full(key) + "': value " + describe(value) +
+                      ": expected " + expected);
+  }
+
+  Section section(const std::string& key) {
+    const YAML::Node n = get(key);
+    if (!n.IsMap()) fail(key, n, "a map of keys");
+    return Section(source_, full(key), n);
+  }
+
+  double number(const std::string& key, double lo, double hi, bool lo_open = false) {
+    return to_number(key, get(key), lo, hi, lo_open);
+  }
+
+  int integer(const std::string& key, int lo, int hi) {
+    const YAML::Node n = get(key);
+    const std::string expected =
+        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    int v = 0;
+    try {
+      if (!n.IsScalar()) fail(key, n, expected);
+      v = n.as<int>();
+    } catch (const YAML::Exception&) {
+      fail(key, n, expected);
+    }
+    if (v < lo || v > hi) fail(key, n, expected);
+    return v;
+  }
+
+  LegArray array3(const std::string& key, double lo, double hi, bool lo_open = false) {
+    const YAML::Node n = get(key);
+    if (!n.IsSequence() || n.size() != 3) {
+      fail(key, n, "a list of 3 numbers (hip abd/add, hip flex/ext, knee flex/ext)");
+    }
+    LegArray out{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      out[i] = to_number(key + "[" + std::to_string(i) + "]", n[i], lo, hi, lo_open);
+    }
+    return out;
+  }
+
+  std::array<bool, 3> bools3(const std::string& key) {
+    const YAML::Node n = get(key);
+    const std::string expected = "a list of 3 booleans (hip abd/add, hip flex/ext, knee flex/ext)";
+    if (!n.IsSequence() || n.size() != 3) fail(key, n, expected);
+    std::array<bool, 3> out{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      try {
+        if (!n[i].IsScalar()) fail(key, n, expected);
+        out[i] = n[i].as<bool>();
+      } catch (const YAML::Exception&) {
+        fail(key + "[" + std::to_string(i) + "]", n[i], "true or false");
+      }
+    }
+    return out;
+  }
+
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed) {
+    const YAML::Node n = get(key);
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    if (!n.IsScalar()) fail(key, n, "one of " + list);
+    const std::string& v = n.Scalar();
+    for (const auto& a : allowed) {
+      if (v == a) return a;
+    }
+    fail(key, n, "one of " + list);
+  }
+
+  std::vector<std::string> keys() const {
+    std::vector<std::string> out;
+    for (const auto& kv : node_) out.push_back(kv.first.Scalar());
+    return out;
+  }
+
+  // Rejects every key that was not read.
+  void done() const {
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.Scalar();
+      if (!used_.count(k)) {
+        throw ConfigError(source_ + ": key '" + full(k) + "': unknown key (not part of the " +
+                          (path_.empty() ? std::string("top level") : "'" + path_ + "' section") +
+                          "; check the spelling)");
+      }
+    }
+  }
+
+  [[nodiscard]] std::string full(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+ private:
+  [[noreturn]] void fail_here(const std::string& expected) const {
+    throw ConfigError(source_ + ": key '" + (path_.empty() ? std::string("<top level>") : path_) +
+                      "': value " + describe(node_) + ": " + expected);
+  }
+
+  YAML::Node get(const std::string& key) {
+    used_.insert(key);
+    const YAML::Node n = node_[key];
+    if (!n.IsDefined() || n.IsNull()) {
+      throw ConfigError(source_ + ": key '" + full(key) + "': missing (every key is required)");
+    }
+    return n;
+  }
+
+  double to_number(const std::string& key, const YAML::Node& n, double lo, double hi,
+                   bool lo_open) const {
+    const std::string expected = range_text(lo, hi, lo_open);
+    double v = 0.0;
+    try {
+      if (!n.IsScalar()) fail(key, n, expected);
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, n, expected);
+    }
+    if (!std::isfinite(v) || v > hi || v < lo || (lo_open && v == lo)) fail(key, n, expected);
+    return v;
+  }
+
+  std::string source_;
+  std::string path_;
+  YAML::Node node_;
+  std::set<std::string> used_;
+};
+
+LegArray deg_to_rad(const LegArray& a) {
+  return {a[0] * kDegToRad, a[1] * kDegToRad, a[2] * kDegToRad};
+}
+
+StepWeights read_weights(Section s) {
+  StepWeights w;
+  w.cop = s.number("cop", 0.0, kInf, true);
+  w.offset = s.number("offset", 0.0, kInf, true);
+  w.sigma = s.number("sigma", 0.0, kInf, true);
+  s.done();
+  return w;
+}
+
+ControllerConfig parse(const YAML::Node& root_node, const std::string& source) {
+  ControllerConfig c;
+  Section root(source, "", root_node);
+
+  {
+    Section s = root.section("control");
+    c.rate_hz = s.number("rate_hz", 1.0, 100000.0);
+    s.done();
+  }
+  {
+    Section s = root.section("lipm");
+    c.gravity_m_per_s2 = s.number("gravity_m_per_s2", 0.0, kInf, true);
+    c.com_height_m = s.number("com_height_m", 0.1, 3.0);
+    s.done();
+  }
+  {
+    Section s = root.section("estimator");
+    c.attitude.kp = s.number("mahony_kp", 0.0, kInf);
+    c.attitude.ki = s.number("mahony_ki", 0.0, kInf);
+    c.attitude.max_accel_error_g = s.number("accel_gate_g", 0.0, kInf, true);
+    c.com_velocity_cutoff_hz = s.number("com_velocity_cutoff_hz", 0.0, c.rate_hz / 2.0, true);
+    s.done();
+  }
+  {
+    Section s = root.section("balance_loss");
+    c.calibration_s = s.number("calibration_s", 0.0, 600.0, true);
+    const double chi2 = s.number("chi_square_95", 0.0, kInf, true);
+    if (std::abs(chi2 - kChiSquare95TwoDof) > 1e-3) {
+      s.fail("chi_square_95", YAML::Node(chi2),
+             "5.991 (the 95 % quantile for 2 DoF; scale it with threshold_scale)");
+    }
+    c.balance.threshold_scale = s.number("threshold_scale", 0.0, kInf, true);
+    c.balance.trigger_cycles = s.integer("trigger_cycles", 1, 100000);
+    c.balance.release_scale = s.number("release_scale", 0.0, 1.0, true);
+    c.balance.release_cycles = s.integer("release_cycles", 1, 1000000);
+    c.balance.min_std_m = s.number("min_std_m", 0.0, kInf, true);
+    c.balance.calibration_samples = static_cast<int>(std::lround(c.calibration_s * c.rate_hz));
+    if (c.balance.calibration_samples < 2) {
+      s.fail("calibration_s", YAML::Node(c.calibration_s), "at least two control cycles");
+    }
+    s.done();
+  }
+  {
+    Section s = root.section("step");
+    StepConfig& st = c.step;
+    {
+      Section p = s.section("weight_presets");
+      for (const auto& name : p.keys())
+        st.weight_presets.emplace_back(name, read_weights(p.section(name)));
+      p.done();
+      if (st.weight_presets.empty()) p.fail("w3", YAML::Node(), "at least one named preset");
+    }
+    std::vector<std::string> names;
+    for (const auto& [name, w] : st.weight_presets) names.push_back(name);
+    st.weight_preset = s.choice("weight_preset", names);
+    st.weights = find_weight_preset(st, st.weight_preset);
+    st.nominal_length_m = s.number("nominal_length_m", 0.0, 2.0);
+    st.duration_min_s = s.number("duration_min_s", 0.0, 5.0, true);
+    st.duration_max_s = s.number("duration_max_s", 0.0, 5.0, true);
+    if (st.duration_max_s <= st.duration_min_s) {
+      s.fail("duration_max_s", YAML::Node(st.duration_max_s),
+             "a number > step.duration_min_s (" + std::to_string(st.duration_min_s) + ")");
+    }
+    st.nominal_duration_s = s.number("nominal_duration_s", st.duration_min_s, st.duration_max_s);
+    st.nominal_offset_m = s.number("nominal_offset_m", 0.0, 1.0);
+    st.min_remaining_s = s.number("min_remaining_s", 0.0, st.duration_min_s);
+    st.max_forward_m = s.number("max_forward_m", 0.0, 2.0, true);
+    st.max_backward_m = s.number("max_backward_m", 0.0, 2.0);
+    st.min_width_m = s.number("min_width_m", 0.0, 2.0);
+    st.max_width_m = s.number("max_width_m", st.min_width_m, 2.0, true);
+    st.lateral_deadband_m = s.number("lateral_deadband_m", 0.0, 1.0);
+    st.preferred_leg =
+        s.choice("preferred_leg", {"left", "right"}) == "left" ? Leg::kLeft : Leg::kRight;
+    st.touchdown_min_fraction = s.number("touchdown_min_fraction", 0.0, 1.0);
+    st.touchdown_force_n = s.number("touchdown_force_n", 0.0, kInf, true);
+    st.touchdown_timeout_s = s.number("touchdown_timeout_s", 0.0, 5.0);
+    st.rearm_delay_s = s.number("rearm_delay_s", 0.0, 10.0);
+    s.done();
+  }
+  {
+    Section s = root.section("swing");
+    c.swing.apex_height_m = s.number("apex_height_m", 0.0, 0.5, true);
+    c.swing.apex_fraction = s.number("apex_fraction", 0.0, 1.0, true);
+    if (c.swing.apex_fraction >= 1.0) {
+      s.fail("apex_fraction", YAML::Node(c.swing.apex_fraction), "a number in (0, 1)");
+    }
+    s.done();
+  }
+  {
+    Section s = root.section("legs");
+    c.legs.l0_m = s.number("l0_m", 0.0, 1.0);
+    c.legs.l1_m = s.number("l1_m", 0.0, 1.0);
+    c.legs.l2_m = s.number("l2_m", 0.0, 1.5, true);
+    c.legs.l3_m = s.number("l3_m", 0.0, 1.5, true);
+    c.legs.min_knee_rad = s.number("min_knee_deg", 0.0, 90.0) * kDegToRad;
+    c.legs.max_knee_rad =
+        s.number("max_knee_deg", c.legs.min_knee_rad / kDegToRad, 170.0, true) * kDegToRad;
+    c.foot_centre_forward_m = s.number("foot_centre_forward_m", -0.3, 0.3);
+    s.done();
+  }
+  {
+    Section s = root.section("impedance");
+    const LegArray k = s.array3("stiffness_nm_per_deg", 0.0, 100.0);
+    const LegArray b = s.array3("damping_nm_s_per_deg", 0.0, 10.0);
+    c.impedance.torque_loop_kp = s.array3("torque_loop_kp", 0.0, 20.0);
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      c.impedance.stiffness_nm_per_rad[j] = k[j] / kDegToRad;
+      c.impedance.damping_nm_s_per_rad[j] = b[j] / kDegToRad;
+    }
+    s.done();
+  }
+  {
+    Section s = root.section("actuators");
+    c.impedance.torque_per_amp_nm = s.array3("torque_per_amp_nm_per_a", 0.0, kInf, true);
+    c.impedance.has_torque_sensor = s.bools3("has_torque_sensor");
+    s.done();
+  }
+  {
+    Section s = root.section("limits");
+    c.impedance.max_torque_nm = s.array3("max_torque_nm", 0.0, 1000.0, true);
+    c.impedance.min_position_rad = deg_to_rad(s.array3("min_position_deg", -180.0, 180.0));
+    c.impedance.max_position_rad = deg_to_rad(s.array3("max_position_deg", -180.0, 180.0));
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      if (c.impedance.max_position_rad[j] <= c.impedance.min_position_rad[j]) {
+        s.fail("max_position_deg[" + std::to_string(j) + "]",
+               YAML::Node(c.impedance.max_position_rad[j] / kDegToRad),
+               "a number > min_position_deg[" + std::to_string(j) + "]");
+      }
+    }
+    s.done();
+  }
+  root.done();
+  return c;
+}
+
+}  // namespace
+
+StepWeights find_weight_preset(const StepConfig& step, const std::string& name) {
+  std::string known;
+  for (const auto& [n, w] : step.weight_presets) {
+    if (n == name) return w;
+    known += (known.empty() ? "" : ", ") + n;
+  }
+  throw ConfigError("unknown weight preset '" + name + "': expected one of " + known);
+}
+
+ControllerConfig parse_controller_config(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source + ": not valid YAML: " + e.what());
+  }
+  return parse(root, source);
+}
+
+ControllerConfig load_controller_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the controller configuration file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_controller_config(text.str(), path);
+}
+
+std::string default_controller_config_path() {
+  if (const char* env = std::getenv("EXO_CONTROLLER_CONFIG"); env && *env) return env;
+  return std::string(EXO_MODELS_DIR) + "/controller.yaml";
+}
+
+}  // namespace exo::controller

@@ -1,0 +1,294 @@
+#include "exo/controller/controller.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "exo/controller/lipm.hpp"
+
+namespace exo::controller {
+namespace {
+
+bool finite_frame(const SensorFrame& s) noexcept {
+  bool ok = s.accel_mps2.allFinite() && s.gyro_radps.allFinite();
+  for (int i = 0; i < kJoints; ++i) {
+    ok = ok && std::isfinite(s.q_rad[i]) && std::isfinite(s.qdot_radps[i]) &&
+         std::isfinite(s.tau_sensor_nm[i]) && std::isfinite(s.motor_current_a[i]);
+  }
+  return ok && std::isfinite(s.foot_force_n[0]) && std::isfinite(s.foot_force_n[1]);
+}
+
+LegAngles leg_angles(const JointArray& q, Leg leg) noexcept {
+  const std::size_t i = joint_index(leg, LegJoint::kHipAbdAdd);
+  return {q[i], q[i + 1], q[i + 2]};
+}
+
+}  // namespace
+
+const char* to_string(Mode mode) noexcept {
+  switch (mode) {
+    case Mode::kCalibrating:
+      return "calibrating";
+    case Mode::kZeroTorque:
+      return "zero_torque";
+    case Mode::kRecoveryStep:
+      return "recovery_step";
+  }
+  return "unknown";
+}
+
+const char* to_string(Reason reason) noexcept {
+  switch (reason) {
+    case Reason::kStartup:
+      return "startup";
+    case Reason::kCalibrationDone:
+      return "calibration_done";
+    case Reason::kBalanceLoss:
+      return "balance_loss";
+    case Reason::kTouchdown:
+      return "touchdown";
+    case Reason::kStepTimeout:
+      return "step_timeout";
+    case Reason::kInvalidSensor:
+      return "invalid_sensor";
+  }
+  return "unknown";
+}
+
+Controller::Controller(const ControllerConfig& config)
+    : config_(config),
+      dt_(config.dt_s()),
+      omega_(lipm_omega(config.gravity_m_per_s2, config.com_height_m)),
+      attitude_(config.attitude),
+      com_(ComEstimatorParams{config.com_height_m, config.com_velocity_cutoff_hz}),
+      detector_(config.balance),
+      swing_(config.swing) {
+  reset();
+}
+
+void Controller::reset() noexcept {
+  attitude_ = AttitudeFilter(config_.attitude);
+  com_.reset();
+  detector_.reset();
+  qp_.reset();
+  mode_ = Mode::kCalibrating;
+  reason_ = Reason::kStartup;
+  transitions_ = 0;
+  invalid_frames_ = 0;
+  qp_invalid_ = 0;
+  ik_clamped_ = 0;
+  ankle_sum_m_ = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  calibration_count_ = 0;
+  support_centre_m_.setZero();
+  hold_off_s_ = 0.0;
+  step_active_ = false;
+  plan_ = StepPlan{};
+  q_des_.fill(0.0);
+  qdot_des_.fill(0.0);
+}
+
+void Controller::transition(Mode mode, Reason reason, ControllerStatus& status) noexcept {
+  mode_ = mode;
+  reason_ = reason;
+  ++transitions_;
+  status.mode = mode;
+  status.reason = reason;
+}
+
+TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
+                            ControllerStatus& status) noexcept {
+  if (!finite_frame(s)) {
+    ++invalid_frames_;
+    command.tau_desired_nm.fill(0.0);
+    command.tau_command_nm.fill(0.0);
+    command.current_command_a.fill(0.0);
+    if (step_active_) end_step(Reason::kInvalidSensor, status);
+    status.mode = mode_;
+    status.reason = reason_;
+    status.invalid_sensor_frames = invalid_frames_;
+    status.impedance_status = ImpedanceStatus::kInvalidInput;
+    return TickResult::kInvalidSensor;
+  }
+
+  // attitude and leg kinematics
+  (void)attitude_.update(s.gyro_radps, s.accel_mps2, dt_);
+  tilt_ = attitude_.tilt();
+  for (int l = 0; l < kLegs; ++l) {
+    const Leg leg = static_cast<Leg>(l);
+    fk_trunk_m_[l] = leg_fk(config_.legs, leg, leg_angles(s.q_rad, leg));
+    ankle_rel_m_[l] = tilt_ * fk_trunk_m_[l];
+  }
+
+  // feet in the world: during calibration relative to their midpoint (the origin); during a step
+  // the swing foot follows the stance foot through the legs' kinematics; otherwise they stay put
+  if (mode_ == Mode::kCalibrating) {
+    const Eigen::Vector3d mid = 0.5 * (ankle_rel_m_[0] + ankle_rel_m_[1]);
+    for (int l = 0; l < kLegs; ++l) {
+      ankle_m_[l] = (ankle_rel_m_[l] - mid).head<2>();
+      ankle_sum_m_[l] += ankle_m_[l];
+    }
+    ++calibration_count_;
+  } else if (step_active_) {
+    const int sw = static_cast<int>(plan_.swing_leg);
+    const int st = 1 - sw;
+    ankle_m_[sw] = ankle_m_[st] + (ankle_rel_m_[sw] - ankle_rel_m_[st]).head<2>();
+  }
+  const Eigen::Vector2d centre_offset(config_.foot_centre_forward_m, 0.0);
+
+  // CoM of the rigid pendulum over the support centre (paper III-B), DCM (eq. 2)
+  com_.update(attitude_.roll(), attitude_.pitch(), support_centre_m_, dt_);
+  dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
+  const DetectorState detector = detector_.update(dcm_m_ - support_centre_m_);
+
+  // mode logic
+  switch (mode_) {
+    case Mode::kCalibrating:
+      if (detector != DetectorState::kCalibrating) {
+        for (int l = 0; l < kLegs; ++l) ankle_m_[l] = ankle_sum_m_[l] / calibration_count_;
+        support_centre_m_ = 0.5 * (ankle_m_[0] + ankle_m_[1]) + centre_offset;
+        transition(Mode::kZeroTorque, Reason::kCalibrationDone, status);
+      }
+      break;
+    case Mode::kZeroTorque:
+      if (hold_off_s_ > 0.0) {
+        hold_off_s_ -= dt_;
+      } else if (detector == DetectorState::kBalanceLost) {
+        start_step(s, status);
+      }
+      break;
+    case Mode::kRecoveryStep:
+      plan_.elapsed_s += dt_;
+      update_step();
+      {
+        const int sw = static_cast<int>(plan_.swing_leg);
+        const bool contact = s.foot_force_n[sw] >= config_.step.touchdown_force_n;
+        if (contact && plan_.elapsed_s >= config_.step.touchdown_min_fraction * plan_.duration_s) {
+          end_step(Reason::kTouchdown, status);
+        } else if (plan_.elapsed_s >= plan_.duration_s + config_.step.touchdown_timeout_s) {
+          end_step(Reason::kStepTimeout, status);
+        }
+      }
+      break;
+  }
+
+  // desired joint state: the swing leg follows the spline through the IK; everything else is
+  // transparent (its desired state is the measured one, with stiffness 0)
+  q_des_ = s.q_rad;
+  qdot_des_ = s.qdot_radps;
+  std::array<bool, kLegs> assisted{false, false};
+  if (step_active_) {
+    const Leg sw = plan_.swing_leg;
+    const int isw = static_cast<int>(sw);
+    const int ist = 1 - isw;
+    const FootState foot = swing_.eval(plan_.elapsed_s);
+    swing_desired_m_ = foot.p;
+    // target relative to the stance ankle in world axes, then into the trunk frame
+    const Eigen::Vector3d rel(foot.p.x() - ankle_m_[ist].x(), foot.p.y() - ankle_m_[ist].y(),
+                              foot.p.z());
+    const Eigen::Vector3d target = fk_trunk_m_[ist] + tilt_.transpose() * rel;
+    const IkResult ik = leg_ik(config_.legs, sw, target);
+    ik_status_ = ik.status;
+    if (ik.status != IkStatus::kInvalidInput) {
+      if (ik.status == IkStatus::kClamped) ++ik_clamped_;
+      const Eigen::Matrix3d j = leg_jacobian(config_.legs, sw, ik.q);
+      Eigen::Vector3d qdot = Eigen::Vector3d::Zero();
+      if (std::abs(j.determinant()) > 1e-9) qdot = j.inverse() * (tilt_.transpose() * foot.v);
+      const std::size_t i0 = joint_index(sw, LegJoint::kHipAbdAdd);
+      for (int k = 0; k < kJointsPerLeg; ++k) {
+        q_des_[i0 + k] = ik.q[k];
+        qdot_des_[i0 + k] = qdot[k];
+      }
+      assisted[isw] = true;
+    }
+  }
+  const ImpedanceStatus imp = impedance_control(config_.impedance, assisted, q_des_, qdot_des_,
+                                                s.q_rad, s.qdot_radps, s.tau_sensor_nm, command);
+
+  // status
+  status.mode = mode_;
+  status.reason = reason_;
+  status.transitions = transitions_;
+  status.roll_rad = attitude_.roll();
+  status.pitch_rad = attitude_.pitch();
+  status.com_m = com_.com();
+  status.com_velocity_mps = com_.velocity();
+  status.dcm_m = dcm_m_;
+  status.support_centre_m = support_centre_m_;
+  for (int l = 0; l < kLegs; ++l) status.foot_centre_m[l] = ankle_m_[l] + centre_offset;
+  status.detector = detector;
+  status.balance_distance2 = detector_.distance2();
+  status.balance_threshold = detector_.trigger_threshold();
+  status.step_active = step_active_;
+  status.plan = plan_;
+  status.swing_foot_desired_m = step_active_ ? swing_desired_m_ : Eigen::Vector3d::Zero();
+  status.q_desired_rad = q_des_;
+  status.qdot_desired_radps = qdot_des_;
+  status.ik_status = ik_status_;
+  status.impedance_status = imp;
+  status.invalid_sensor_frames = invalid_frames_;
+  status.qp_invalid_solves = qp_invalid_;
+  status.ik_clamped_ticks = ik_clamped_;
+  return TickResult::kOk;
+}
+
+void Controller::start_step(const SensorFrame& s, ControllerStatus& status) noexcept {
+  const Leg sw = choose_swing_leg(config_.step, dcm_m_ - support_centre_m_, s.foot_force_n);
+  plan_ = StepPlan{};
+  plan_.swing_leg = sw;
+  plan_.elapsed_s = 0.0;
+  qp_.reset();
+  step_active_ = true;
+  transition(Mode::kRecoveryStep, Reason::kBalanceLoss, status);
+  update_step();
+}
+
+void Controller::update_step() noexcept {
+  const int sw = static_cast<int>(plan_.swing_leg);
+  const int st = 1 - sw;
+  const Eigen::Vector2d centre_offset(config_.foot_centre_forward_m, 0.0);
+  const bool first = plan_.elapsed_s == 0.0;
+  plan_.remaining_s = plan_.duration_s - plan_.elapsed_s;
+  if (!first && (plan_.frozen || plan_.remaining_s <= config_.step.min_remaining_s)) {
+    plan_.frozen = true;
+    return;
+  }
+  // re-solve the QP with the current DCM and the remaining time (Sec. II-C)
+  StepContext ctx;
+  ctx.dcm_m = dcm_m_;
+  ctx.support_centre_m = support_centre_m_;
+  ctx.stance_centre_m = ankle_m_[st] + centre_offset;
+  if (first) swing_start_ankle_m_ = ankle_m_[sw];
+  ctx.swing_start_m = swing_start_ankle_m_ + centre_offset;
+  ctx.swing_leg = plan_.swing_leg;
+  ctx.elapsed_s = plan_.elapsed_s;
+  const StepQpProblem problem = make_step_problem(config_.step, omega_, ctx);
+  StepQpSolution solution;
+  qp_.solve(problem, solution);
+  if (solution.status != QpStatus::kOptimal) ++qp_invalid_;
+  plan_.cop_target_m = solution.cop;
+  plan_.offset_m = solution.offset;
+  plan_.sigma = solution.sigma;
+  plan_.duration_s = step_duration_from_sigma(omega_, solution.sigma, plan_.elapsed_s);
+  plan_.remaining_s = plan_.duration_s - plan_.elapsed_s;
+  plan_.qp_status = solution.status;
+  plan_.active = solution.active;
+  plan_.equality_residual = solution.equality_residual;
+  const Eigen::Vector2d target = solution.cop - centre_offset;
+  if (first) {
+    swing_.start(swing_start_ankle_m_, target, plan_.duration_s);
+  } else if ((target - swing_target_ankle_m_).cwiseAbs().maxCoeff() > 1e-9 ||
+             std::abs(plan_.duration_s - swing_.duration()) > 1e-9) {
+    swing_.replan(plan_.elapsed_s, target, plan_.duration_s);
+  }
+  swing_target_ankle_m_ = target;
+}
+
+void Controller::end_step(Reason reason, ControllerStatus& status) noexcept {
+  step_active_ = false;
+  // the swing foot is where the kinematics put it; the support is the new pair of feet
+  support_centre_m_ =
+      0.5 * (ankle_m_[0] + ankle_m_[1]) + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
+  hold_off_s_ = config_.step.rearm_delay_s;
+  transition(Mode::kZeroTorque, reason, status);
+}
+
+}  // namespace exo::controller

@@ -1,0 +1,199 @@
+#include "exo/controller/controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "exo/controller/lipm.hpp"
+#include "synthetic_body.hpp"
+
+namespace exo::controller {
+namespace {
+
+using testing::SyntheticBody;
+
+class ControllerTest : public ::testing::Test {
+ protected:
+  ControllerConfig config =
+      load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
+  Controller controller{config};
+  SyntheticBody body{config};
+  JointCommand command;
+  ControllerStatus status;
+  int ticks_before_calibrated = 0;
+
+  void run(double seconds) {
+    const int n = static_cast<int>(std::lround(seconds * config.rate_hz));
+    for (int k = 0; k < n; ++k)
+      ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+  }
+  // ticks until the mode changes; returns the number of ticks (or -1)
+  int run_until_mode_changes(int max_ticks) {
+    const Mode m = status.mode;
+    for (int k = 1; k <= max_ticks; ++k) {
+      EXPECT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+      if (status.mode != m) return k;
+    }
+    return -1;
+  }
+  void calibrate() {
+    const int k = run_until_mode_changes(3000);
+    ASSERT_EQ(k + ticks_before_calibrated, config.balance.calibration_samples);
+    ASSERT_EQ(status.mode, Mode::kZeroTorque);
+    ASSERT_EQ(status.reason, Reason::kCalibrationDone);
+    run(0.5);
+    ASSERT_EQ(status.mode, Mode::kZeroTorque);
+  }
+};
+
+TEST_F(ControllerTest, CalibratesInZeroTorqueAndStaysTransparentWhileStanding) {
+  for (int k = 0; k < 100; ++k) {
+    ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+    EXPECT_EQ(status.mode, Mode::kCalibrating);
+    for (double t : command.tau_desired_nm) EXPECT_EQ(t, 0.0);
+  }
+  ticks_before_calibrated = 100;
+  calibrate();
+  run(5.0);  // quiet standing: no step
+  EXPECT_EQ(status.mode, Mode::kZeroTorque);
+  EXPECT_EQ(status.transitions, 1u);
+  for (double t : command.tau_desired_nm) EXPECT_EQ(t, 0.0);
+  // the feet are where the standing kinematics put them, the support centre between them
+  EXPECT_NEAR(status.foot_centre_m[0].y(), -status.foot_centre_m[1].y(), 1e-6);
+  EXPECT_NEAR(status.foot_centre_m[0].y(), config.legs.l0_m + config.legs.l1_m, 0.01);
+  EXPECT_NEAR(status.support_centre_m.y(), 0.0, 1e-6);
+}
+
+TEST_F(ControllerTest, ForwardPushTriggersARecoveryStepThatTouchesDown) {
+  calibrate();
+  body.push({0.5, 0.0});
+  const int detect = run_until_mode_changes(200);
+  ASSERT_GT(detect, 0) << "no balance loss detected";
+  EXPECT_LE(detect, 40) << "detected within 40 ms of the push";
+  EXPECT_EQ(status.mode, Mode::kRecoveryStep);
+  EXPECT_EQ(status.reason, Reason::kBalanceLoss);
+  EXPECT_EQ(status.plan.swing_leg, config.step.preferred_leg) << "a straight forward push";
+  EXPECT_EQ(status.plan.qp_status, QpStatus::kOptimal);
+  const int sw = static_cast<int>(status.plan.swing_leg);
+  // a forward step, within the duration bounds
+  EXPECT_GT(status.plan.cop_target_m.x(), status.foot_centre_m[sw].x() + 0.15);
+  EXPECT_GE(status.plan.duration_s, config.step.duration_min_s - 1e-9);
+  EXPECT_LE(status.plan.duration_s, config.step.duration_max_s + 1e-9);
+
+  // lift-off: the swing foot unloads. It is assisted (the hip flexes forward), the stance leg
+  // stays transparent
+  body.frame().foot_force_n[sw] = 0.0;
+  body.frame().foot_force_n[1 - sw] = 660.0;
+  JointArray q_prev = status.q_desired_rad;
+  double max_jump = 0.0;
+  double max_hip_flex_torque = 0.0;
+  double duration = status.plan.duration_s;
+  int ticks = 0;
+  while (status.plan.elapsed_s < 0.8 * duration) {
+    ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+    ASSERT_EQ(status.mode, Mode::kRecoveryStep);
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      max_jump =
+          std::max(max_jump, std::abs(status.q_desired_rad[sw * 3 + j] - q_prev[sw * 3 + j]));
+      EXPECT_EQ(command.tau_desired_nm[(1 - sw) * 3 + j], 0.0) << "stance leg transparent";
+    }
+    max_hip_flex_torque = std::max(max_hip_flex_torque, command.tau_desired_nm[sw * 3 + 1]);
+    q_prev = status.q_desired_rad;
+    duration = status.plan.duration_s;
+    ++ticks;
+    ASSERT_LT(ticks, 2000);
+  }
+  EXPECT_LT(max_jump, 0.01) << "desired joint angles move less than 0.6 deg per tick";
+  EXPECT_GT(max_hip_flex_torque, 2.0) << "the hip flexion spring pulls the leg forward";
+  EXPECT_TRUE(status.plan.frozen || status.plan.remaining_s > config.step.min_remaining_s);
+
+  // touchdown: the swing foot is loaded again
+  body.frame().foot_force_n[sw] = 300.0;
+  ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+  EXPECT_EQ(status.mode, Mode::kZeroTorque);
+  EXPECT_EQ(status.reason, Reason::kTouchdown);
+  for (double t : command.tau_desired_nm) EXPECT_EQ(t, 0.0);
+}
+
+TEST_F(ControllerTest, ContactEarlyInTheSwingIsNotATouchdown) {
+  calibrate();
+  body.push({0.5, 0.0});
+  ASSERT_GT(run_until_mode_changes(200), 0);
+  const int sw = static_cast<int>(status.plan.swing_leg);
+  body.frame().foot_force_n[sw] = 300.0;  // still loaded at lift-off
+  run(0.1);
+  EXPECT_EQ(status.mode, Mode::kRecoveryStep);
+}
+
+TEST_F(ControllerTest, AStepWithoutContactEndsByTimeout) {
+  calibrate();
+  body.push({0.4, 0.0});
+  ASSERT_GT(run_until_mode_changes(200), 0);
+  const int sw = static_cast<int>(status.plan.swing_leg);
+  body.frame().foot_force_n[sw] = 0.0;
+  const int k = run_until_mode_changes(3000);
+  ASSERT_GT(k, 0);
+  EXPECT_EQ(status.reason, Reason::kStepTimeout);
+  EXPECT_EQ(status.mode, Mode::kZeroTorque);
+}
+
+TEST_F(ControllerTest, LateralPushesSwingTheLegOnThatSide) {
+  for (const double sign : {1.0, -1.0}) {
+    Controller c(config);
+    SyntheticBody b(config, 7);
+    for (int k = 0; k < 2500; ++k) ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
+    ASSERT_EQ(status.mode, Mode::kZeroTorque);
+    b.push({0.0, sign * 0.4});
+    for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k) {
+      ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
+    }
+    ASSERT_EQ(status.mode, Mode::kRecoveryStep);
+    EXPECT_EQ(status.plan.swing_leg, sign > 0 ? Leg::kLeft : Leg::kRight);
+    const int sw = static_cast<int>(status.plan.swing_leg);
+    EXPECT_GT(sign * (status.plan.cop_target_m.y() - status.foot_centre_m[sw].y()), 0.1);
+    // abduction on the swing side: the hip abd/add spring pulls outward
+    for (int k = 0; k < 100; ++k) ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
+    EXPECT_GT(command.tau_desired_nm[sw * 3 + 0], 1.0);
+  }
+}
+
+TEST_F(ControllerTest, InvalidSensorFrameGivesZeroTorqueAndAbortsTheStep) {
+  calibrate();
+  body.push({0.5, 0.0});
+  ASSERT_GT(run_until_mode_changes(200), 0);
+  run(0.05);
+  SensorFrame bad = body.step();
+  bad.q_rad[4] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(controller.tick(bad, command, status), TickResult::kInvalidSensor);
+  for (int i = 0; i < kJoints; ++i) {
+    EXPECT_EQ(command.tau_command_nm[i], 0.0);
+    EXPECT_EQ(command.current_command_a[i], 0.0);
+  }
+  EXPECT_EQ(status.mode, Mode::kZeroTorque);
+  EXPECT_EQ(status.reason, Reason::kInvalidSensor);
+  EXPECT_EQ(status.invalid_sensor_frames, 1u);
+  // the next valid frame is processed normally
+  EXPECT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+}
+
+TEST_F(ControllerTest, SameInputsGiveIdenticalOutputs) {
+  Controller a(config), b(config);
+  SyntheticBody ba(config, 3), bb(config, 3);
+  JointCommand ca, cb;
+  ControllerStatus sa, sb;
+  for (int k = 0; k < 4000; ++k) {
+    if (k == 2600) {
+      ba.push({0.45, 0.1});
+      bb.push({0.45, 0.1});
+    }
+    (void)a.tick(ba.step(), ca, sa);
+    (void)b.tick(bb.step(), cb, sb);
+    ASSERT_EQ(ca.tau_command_nm, cb.tau_command_nm) << k;
+    ASSERT_EQ(sa.dcm_m, sb.dcm_m) << k;
+  }
+  EXPECT_GE(sa.transitions, 2u);
+}
+
+}  // namespace
+}  // namespace exo::controller

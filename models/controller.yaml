@@ -1,0 +1,93 @@
+# ExoRecovery controller configuration, loaded by exo::controller::load_controller_config.
+# SI units and radians unless a key names its unit. Every key is required; unknown keys are
+# rejected with the file, key, value and what was expected.
+# "paper" = ../shared/paper/ExoRecovery.tex (Orhan et al., ExoRecovery).
+
+control:
+  rate_hz: 1000                 # control loop rate; the paper's controller runs at 1 kHz
+
+lipm:
+  gravity_m_per_s2: 9.81
+  # LIPM height dz of eq. 1 and length of the rigid pendulum of the CoM estimate (paper III-B:
+  # the CoM is taken at the IMU on the back module). 0.55 x 1.68 m, the whole-body CoM height
+  # of Winter's anthropometric tables for the paper's mean subject (1.68 m).
+  com_height_m: 0.92
+
+estimator:
+  # Mahony complementary filter on the back-module IMU (paper III-B uses accelerometer + gyro of
+  # an MPU6050). kp sets the gyro/accelerometer crossover (kp / (2 pi) ~ 0.05 Hz: sway-induced
+  # accelerations barely leak in); ki estimates the gyro bias (time constant kp / ki = 3 s).
+  # Chosen on the synthetic sway of controller/tests/attitude_test.cpp: 0.17 / 0.21 deg RMS
+  # roll / pitch error with 0.01 rad/s gyro bias and MPU6050-class noise.
+  mahony_kp: 0.3
+  mahony_ki: 0.1
+  accel_gate_g: 0.2             # accelerometer ignored while | |a| - g | > 0.2 g (impacts)
+  com_velocity_cutoff_hz: 15.0  # low-pass on the finite-difference CoM velocity
+
+balance_loss:
+  # paper III "Balance Loss Detection": 95 % sway ellipse of the DCM from quiet standing
+  calibration_s: 2.0            # quiet-standing window at start-up
+  chi_square_95: 5.991          # 95 % chi-square quantile, 2 degrees of freedom (fixed)
+  threshold_scale: 4.0          # trigger at m^2 > 4 x 5.991: the 95 % ellipse alone is crossed 5 % of the time
+  trigger_cycles: 10            # consecutive cycles above the threshold (10 ms)
+  release_scale: 0.5            # release below 0.5 x the trigger threshold ...
+  release_cycles: 100           # ... for 100 consecutive cycles (hysteresis)
+  min_std_m: 0.002              # added to the calibrated standard deviations (a still stance is not singular)
+
+step:
+  # Weight sets of the paper's Fig. optWeights (alpha1 cop, alpha2 DCM offset, alpha3 sigma of
+  # eq. costStep). The paper gives no numbers; these reproduce its ordering: w1 chases a zero DCM
+  # offset (long, quick steps), w3 keeps close to the nominal step and duration (shorter steps,
+  # longer durations), w2 lies between. The paper used w3 in its experiments.
+  weight_presets:
+    w1: {cop: 1.0, offset: 100.0, sigma: 0.1}
+    w2: {cop: 3.0, offset: 3.0, sigma: 10.0}
+    w3: {cop: 10.0, offset: 1.0, sigma: 10.0}
+  weight_preset: w3
+  nominal_length_m: 0.30        # nominal recovery step from the swing foot along the DCM direction
+  nominal_duration_s: 0.45      # T_nom; swing of a recovery step 0.35-0.45 s (HUMAN_MODEL.md, Hof 2010)
+  nominal_offset_m: 0.0         # |gamma_nom|: the paper minimises the DCM offset
+  duration_min_s: 0.30          # T_min, fastest step the actuators follow
+  duration_max_s: 0.80          # T_max
+  min_remaining_s: 0.10         # the plan is frozen when less than this remains
+  max_forward_m: 0.60           # cop_T bounds around the stance foot centre (leg reach ~0.6 m)
+  max_backward_m: 0.30
+  min_width_m: 0.12             # swing foot at least this far to its own side of the stance foot
+  max_width_m: 0.50
+  lateral_deadband_m: 0.02      # lateral DCM below this: the less loaded leg swings
+  preferred_leg: right          # ... and this one when both are equally loaded
+  touchdown_min_fraction: 0.5   # foot contact before half the step duration is not a touchdown
+  touchdown_force_n: 100.0      # swing-foot load that counts as contact (~15 % body weight)
+  touchdown_timeout_s: 0.20     # no contact 0.2 s after T: the step ends anyway (reason step_timeout)
+  rearm_delay_s: 0.30           # after touchdown, no new recovery step for this long
+
+swing:
+  apex_height_m: 0.07           # paper III "Foot Trajectory Design": peak 0.07 m ...
+  apex_fraction: 0.40           # ... at 40 % of the duration
+
+legs:
+  # eq. IK segment lengths for the paper's mean subject (1.68 m), adjustable per user.
+  l0_m: 0.05                    # trunk middle -> hip abd/add axis
+  l1_m: 0.04                    # abd/add axis -> flex/ext joint (lateral); feet 2 (l0 + l1) = 0.18 m apart
+  l2_m: 0.41                    # thigh, 0.245 x height (Winter)
+  l3_m: 0.41                    # shank, 0.246 x height (Winter)
+  min_knee_deg: 2.0             # workspace clamp: never a fully straight (singular) knee
+  max_knee_deg: 110.0
+  foot_centre_forward_m: 0.05   # foot centre (CoP target) ahead of the ankle (0.152 H foot, ankle at ~1/4)
+
+impedance:
+  stiffness_nm_per_deg: [1.5, 0.4, 0.4]   # paper III "Impedance Controller": hip abd/add, hip and knee flex/ext
+  damping_nm_s_per_deg: [0.0, 0.0, 0.0]   # the paper renders a pure spring
+  torque_loop_kp: [0.0, 1.0, 1.0]         # inner P torque loop on hip/knee flex/ext (torque sensors)
+
+actuators:
+  # Joint torque per motor current, kt x transmission x efficiency. Flex/ext: a BP4-class brushless
+  # motor (kt ~ 0.03 Nm/A, assumed), 108:1 gearbox and 2.6:1 cable (paper), 0.6 efficiency (assumed)
+  # -> 0.03 x 280.8 x 0.6 = 5.05. Abd/add: ball screw, assumed 3.0 Nm/A.
+  torque_per_amp_nm_per_a: [3.0, 5.05, 5.05]
+  has_torque_sensor: [false, true, true]  # paper: no torque sensor at hip abd/add
+
+limits:
+  max_torque_nm: [40.0, 60.0, 60.0]       # assumed actuator limits at the joint
+  min_position_deg: [-20.0, -30.0, 0.0]   # range of motion: abduction, flexion, knee flexion
+  max_position_deg: [30.0, 110.0, 110.0]

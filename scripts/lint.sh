@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Style (clang-format) and static checks (clang-tidy) on the project's own sources.
+# Usage: scripts/lint.sh [BUILD_DIR]   (BUILD_DIR holds compile_commands.json; default build/ci)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build/ci}
+
+mapfile -t sources < <(git ls-files '*.cpp' '*.hpp' 2>/dev/null || find controller tests -name '*.[ch]pp')
+clang-format --dry-run --Werror "${sources[@]}"
+echo "lint: clang-format clean on ${#sources[@]} files"
+
+if [ ! -f "$build/compile_commands.json" ]; then
+  echo "lint: $build/compile_commands.json missing; configure first (cmake --preset ci)" >&2
+  exit 2
+fi
+mapfile -t units < <(printf '%s\n' "${sources[@]}" | grep '\.cpp$')
+printf '%s\n' "${units[@]}" | xargs -P 2 -n 4 clang-tidy -p "$build" --quiet 2> "$build/clang-tidy.log" \
+  || { cat "$build/clang-tidy.log" >&2; echo "lint: clang-tidy found problems" >&2; exit 1; }
+echo "lint: clang-tidy clean on ${#units[@]} translation units"

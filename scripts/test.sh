@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Runs every test: installs dependencies, configures (warnings as errors), builds with ccache,
+# runs ctest, then the style and static checks. Usage: scripts/test.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+scripts/setup.sh
+export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/exohil-ccache}"
+cmake --preset ci > /dev/null
+cmake --build --preset ci
+ctest --preset ci -j2
+scripts/lint.sh build/ci

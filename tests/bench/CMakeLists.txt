@@ -1,0 +1,9 @@
+add_executable(exo_controller_bench controller_bench.cpp)
+target_link_libraries(exo_controller_bench PRIVATE exo_controller benchmark::benchmark exo_warnings)
+target_compile_definitions(exo_controller_bench PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+
+# A short run as a test: the benchmark builds and runs; its figures are read, never asserted.
+if(EXO_BUILD_TESTS)
+  add_test(NAME exo_controller_bench_smoke
+           COMMAND exo_controller_bench --benchmark_min_time=0.01)
+endif()
