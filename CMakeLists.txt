@@ -50,6 +50,7 @@ if(EXO_BUILD_TESTS)
 endif()
 
 add_subdirectory(controller)
+add_subdirectory(sim)
 
 if(EXO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -7,6 +7,8 @@ packages=(
   libeigen3-dev                              # controller maths
   libyaml-cpp-dev                            # configuration files
   nlohmann-json3-dev                         # exo_plan JSON Lines
+  libbullet-dev                              # physics (the double-precision float64 build)
+  liburdfdom-dev                             # URDF models
   libgtest-dev libgmock-dev                  # unit tests
   libbenchmark-dev                           # benchmarks
   clang-format clang-tidy                    # style and static checks (scripts/lint.sh)

@@ -1,0 +1,24 @@
+# Physics of a person wearing the exoskeleton: Bullet (double precision) multibodies from URDF.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+
+add_library(exo_sim
+  src/multibody.cpp
+  src/world.cpp)
+add_library(exo::sim ALIAS exo_sim)
+target_include_directories(exo_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Bullet headers are third-party: included as system headers so our warning flags stay strict
+target_include_directories(exo_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
+target_compile_definitions(exo_sim PUBLIC BT_USE_DOUBLE_PRECISION)
+target_link_libraries(exo_sim PUBLIC Eigen3::Eigen ${BULLET_LINK_LIBRARIES} PRIVATE PkgConfig::URDFDOM
+                      yaml-cpp exo_warnings)
+target_link_directories(exo_sim PUBLIC ${BULLET_LIBRARY_DIRS})
+
+if(EXO_BUILD_TESTS)
+  add_executable(exo_sim_tests
+    tests/physics_test.cpp)
+  target_link_libraries(exo_sim_tests PRIVATE exo_sim GTest::gtest GTest::gtest_main exo_warnings)
+  target_compile_definitions(exo_sim_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+  gtest_discover_tests(exo_sim_tests DISCOVERY_TIMEOUT 60)
+endif()

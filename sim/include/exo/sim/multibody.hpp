@@ -1,0 +1,90 @@
+// sim/include/exo/sim/multibody.hpp
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "exo/sim/world.hpp"
+
+namespace exo::sim {
+
+/// Thrown on a URDF that cannot be built; names the file, link or joint.
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct BuildOptions {
+  bool fixed_base = false;
+  int collision_group = kGroupHuman;
+  double friction = 1.0;
+  double joint_damping_nm_s_per_rad =
+      0.0;  ///< passive viscous damping added by the caller each step
+};
+
+/// A URDF model built as one btMultiBody (Featherstone, revolute and fixed joints). Links are
+/// numbered depth-first from the root (the base, index -1); every link frame is the URDF link frame
+/// and the Bullet link is placed at its centre of mass.
+class MultiBody {
+ public:
+  /// Parses URDF text (urdfdom) and adds the multibody to the world. source names the origin.
+  MultiBody(World& world, const std::string& urdf_text, const std::string& source,
+            const BuildOptions& options = {});
+
+  [[nodiscard]] btMultiBody& bullet() { return *body_; }
+  [[nodiscard]] const btMultiBody& bullet() const { return *body_; }
+
+  /// Index of a link by URDF name (-1 for the root), throws ModelError when unknown.
+  [[nodiscard]] int link(const std::string& name) const;
+  /// Bullet link index of the child of a revolute joint, throws ModelError when unknown.
+  [[nodiscard]] int joint(const std::string& name) const;
+  [[nodiscard]] const std::vector<std::string>& joint_names() const { return joint_names_; }
+  [[nodiscard]] const std::vector<int>& joint_links() const { return joint_links_; }
+  [[nodiscard]] double total_mass() const { return total_mass_; }
+
+  /// Places the root link frame in the world and zeroes every velocity.
+  void set_root_pose(const Eigen::Isometry3d& pose);
+  void set_joint_position(int link, double q_rad);
+
+  /// World pose of a URDF link frame (not the COM frame).
+  [[nodiscard]] Eigen::Isometry3d link_pose(int link) const;
+  /// World position of the link's centre of mass.
+  [[nodiscard]] Eigen::Vector3d link_com(int link) const;
+  /// Whole-body centre of mass, world.
+  [[nodiscard]] Eigen::Vector3d com() const;
+  /// Whole-body linear momentum / mass = CoM velocity, world.
+  [[nodiscard]] Eigen::Vector3d com_velocity() const;
+  /// Angular and linear velocity of the link's COM, world.
+  void link_velocity(int link, Eigen::Vector3d& omega, Eigen::Vector3d& v_com) const;
+  /// Velocity of a world point attached to the link.
+  [[nodiscard]] Eigen::Vector3d point_velocity(int link, const Eigen::Vector3d& world_point) const;
+
+  /// Force at a world point on a link plus a torque, both world, for the next step.
+  void apply_wrench(int link, const Eigen::Vector3d& world_point, const Eigen::Vector3d& force,
+                    const Eigen::Vector3d& torque);
+
+  [[nodiscard]] double link_mass(int link) const;
+  /// Offset of the COM from the link frame, in the link frame.
+  [[nodiscard]] const Eigen::Vector3d& com_offset(int link) const { return com_offset_[link + 1]; }
+
+  /// Recomputes link transforms and velocities after the state changed (called by World users
+  /// after each step).
+  void update_kinematics();
+
+ private:
+  btMultiBody* body_ = nullptr;
+  std::map<std::string, int> links_;
+  std::map<std::string, int> joints_;
+  std::vector<std::string> joint_names_;
+  std::vector<int> joint_links_;
+  std::vector<Eigen::Vector3d> com_offset_;  // per link + 1
+  double total_mass_ = 0.0;
+  mutable btAlignedObjectArray<btVector3> omega_, vel_;
+  btAlignedObjectArray<btQuaternion> scratch_q_;
+  btAlignedObjectArray<btVector3> scratch_v_;
+};
+
+}  // namespace exo::sim

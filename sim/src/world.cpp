@@ -1,0 +1,46 @@
+#include "exo/sim/world.hpp"
+
+namespace exo::sim {
+
+World::World(const WorldParams& params)
+    : params_(params),
+      config_(std::make_unique<btDefaultCollisionConfiguration>()),
+      dispatcher_(std::make_unique<btCollisionDispatcher>(config_.get())),
+      broadphase_(std::make_unique<btDbvtBroadphase>()),
+      solver_(std::make_unique<btMultiBodyConstraintSolver>()),
+      world_(std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
+                                                        solver_.get(), config_.get())) {
+  world_->setGravity(btVector3(0, 0, -params.gravity_m_per_s2));
+  world_->getSolverInfo().m_numIterations = params.solver_iterations;
+  if (params.ground) {
+    ground_shape_ = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0.0);
+    ground_ = std::make_unique<btCollisionObject>();
+    ground_->setCollisionShape(ground_shape_.get());
+    ground_->setFriction(params.ground_friction);
+    ground_->setRestitution(0.0);
+    world_->addCollisionObject(ground_.get(), kGroupGround, kGroupHuman | kGroupExo);
+  }
+}
+
+World::~World() {
+  for (auto& c : colliders_) world_->removeCollisionObject(c.get());
+  for (auto& b : bodies_) world_->removeMultiBody(b.get());
+  if (ground_) world_->removeCollisionObject(ground_.get());
+}
+
+void World::step(double dt_s) { world_->stepSimulation(dt_s, 0, dt_s); }
+
+btCollisionShape* World::own(std::unique_ptr<btCollisionShape> shape) {
+  shapes_.push_back(std::move(shape));
+  return shapes_.back().get();
+}
+btMultiBodyLinkCollider* World::own(std::unique_ptr<btMultiBodyLinkCollider> collider) {
+  colliders_.push_back(std::move(collider));
+  return colliders_.back().get();
+}
+btMultiBody* World::own(std::unique_ptr<btMultiBody> body) {
+  bodies_.push_back(std::move(body));
+  return bodies_.back().get();
+}
+
+}  // namespace exo::sim

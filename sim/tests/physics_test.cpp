@@ -1,0 +1,274 @@
+// Analytic checks of the Bullet multibody built by our URDF builder: pendulums against RK4,
+// a free-falling and a sliding box against their closed forms.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "exo/sim/multibody.hpp"
+#include "exo/sim/world.hpp"
+
+namespace exo::sim {
+namespace {
+
+constexpr double kG = 9.81;
+constexpr double kDt = 0.5e-3;  // 2 kHz, the simulator's default physics rate
+
+std::string link_xml(const std::string& name, double mass, const Eigen::Vector3d& com,
+                     const Eigen::Vector3d& inertia, const std::string& collision = "") {
+  std::ostringstream s;
+  s << "<link name='" << name << "'><inertial><origin xyz='" << com.x() << " " << com.y() << " "
+    << com.z() << "'/><mass value='" << mass << "'/><inertia ixx='" << inertia.x() << "' iyy='"
+    << inertia.y() << "' izz='" << inertia.z() << "' ixy='0' ixz='0' iyz='0'/></inertial>"
+    << collision << "</link>";
+  return s.str();
+}
+
+std::string joint_xml(const std::string& name, const std::string& parent, const std::string& child,
+                      const Eigen::Vector3d& xyz) {
+  std::ostringstream s;
+  s << "<joint name='" << name << "' type='continuous'><parent link='" << parent
+    << "'/><child link='" << child << "'/><origin xyz='" << xyz.x() << " " << xyz.y() << " "
+    << xyz.z() << "'/><axis xyz='0 1 0'/></joint>";
+  return s.str();
+}
+
+// Rod of mass m and length l hanging from its joint, COM at l/2: I_cm = m l^2 / 12 about y.
+struct Rod {
+  double m, l;
+  double i_cm() const { return m * l * l / 12.0; }
+};
+
+std::string double_pendulum_urdf(const Rod& a, const Rod& b) {
+  const Eigen::Vector3d small(1e-4, 1e-4, 1e-4);
+  return "<robot name='pendulum'>" + link_xml("anchor", 1.0, {0, 0, 0}, small) +
+         link_xml("upper", a.m, {0, 0, -a.l / 2}, {a.i_cm(), a.i_cm(), 1e-4}) +
+         joint_xml("shoulder", "anchor", "upper", {0, 0, 2.0}) +
+         (b.m > 0 ? link_xml("lower", b.m, {0, 0, -b.l / 2}, {b.i_cm(), b.i_cm(), 1e-4}) +
+                        joint_xml("elbow", "upper", "lower", {0, 0, -a.l})
+                  : std::string()) +
+         "</robot>";
+}
+
+// Planar double pendulum of two rods (Lagrange), angles from the downward vertical, about +y.
+// With the angle q about +y, a rod hanging down swings its tip to -x... only the relative
+// geometry matters for the dynamics, so the ODE is the standard one.
+struct State2 {
+  double q1, q2, w1, w2;
+};
+
+State2 deriv(const State2& s, const Rod& a, const Rod& b) {
+  const double m1 = a.m, m2 = b.m, l1 = a.l;
+  const double c1 = a.l / 2, c2 = b.l / 2;
+  const double i1 = a.i_cm(), i2 = b.i_cm();
+  const double d = s.q1 - s.q2;
+  // mass matrix
+  const double m11 = i1 + m1 * c1 * c1 + m2 * l1 * l1;
+  const double m12 = m2 * l1 * c2 * std::cos(d);
+  const double m22 = i2 + m2 * c2 * c2;
+  const double h1 =
+      m2 * l1 * c2 * std::sin(d) * s.w2 * s.w2 + (m1 * c1 + m2 * l1) * kG * std::sin(s.q1);
+  const double h2 = -m2 * l1 * c2 * std::sin(d) * s.w1 * s.w1 + m2 * c2 * kG * std::sin(s.q2);
+  const double det = m11 * m22 - m12 * m12;
+  const double a1 = (-h1 * m22 + h2 * m12) / det;
+  const double a2 = (h1 * m12 - h2 * m11) / det;
+  return {s.w1, s.w2, a1, a2};
+}
+
+State2 rk4(State2 s, const Rod& a, const Rod& b, double t, int n) {
+  const double h = t / n;
+  auto add = [](const State2& x, const State2& k, double f) {
+    return State2{x.q1 + f * k.q1, x.q2 + f * k.q2, x.w1 + f * k.w1, x.w2 + f * k.w2};
+  };
+  for (int i = 0; i < n; ++i) {
+    const State2 k1 = deriv(s, a, b);
+    const State2 k2 = deriv(add(s, k1, h / 2), a, b);
+    const State2 k3 = deriv(add(s, k2, h / 2), a, b);
+    const State2 k4 = deriv(add(s, k3, h), a, b);
+    s.q1 += h / 6 * (k1.q1 + 2 * k2.q1 + 2 * k3.q1 + k4.q1);
+    s.q2 += h / 6 * (k1.q2 + 2 * k2.q2 + 2 * k3.q2 + k4.q2);
+    s.w1 += h / 6 * (k1.w1 + 2 * k2.w1 + 2 * k3.w1 + k4.w1);
+    s.w2 += h / 6 * (k1.w2 + 2 * k2.w2 + 2 * k3.w2 + k4.w2);
+  }
+  return s;
+}
+
+double energy(const State2& s, const Rod& a, const Rod& b) {
+  const double c1 = a.l / 2, c2 = b.l / 2;
+  const double d = s.q1 - s.q2;
+  const double t = 0.5 * (a.i_cm() + a.m * c1 * c1 + b.m * a.l * a.l) * s.w1 * s.w1 +
+                   0.5 * (b.i_cm() + b.m * c2 * c2) * s.w2 * s.w2 +
+                   b.m * a.l * c2 * std::cos(d) * s.w1 * s.w2;
+  const double v = -(a.m * c1 + b.m * a.l) * kG * std::cos(s.q1) - b.m * c2 * kG * std::cos(s.q2);
+  return t + v;
+}
+
+TEST(Physics, PendulumMatchesRk4PeriodAndEnergy) {
+  World world(WorldParams{kG, 1.0, 10, false});
+  const Rod rod{2.0, 0.8};
+  MultiBody body(world, double_pendulum_urdf(rod, Rod{0, 0}), "pendulum", BuildOptions{true});
+  const int j = body.joint("shoulder");
+  const double q0 = 0.6;
+  body.set_joint_position(j, q0);
+  State2 ref{q0, 0, 0, 0};
+  const Rod none{0.0, 0.0};
+  double e_max = 0.0;
+  const double e0 = energy(ref, rod, Rod{1e-12, 1e-12});
+  // zero crossings going down give the period
+  double last_q = q0, t_cross_first = -1, t_cross_last = -1;
+  int crossings = 0;
+  for (int k = 1; k <= 10000; ++k) {  // 5 s
+    world.step(kDt);
+    body.update_kinematics();
+    const double q = body.bullet().getJointPos(j);
+    const double w = body.bullet().getJointVel(j);
+    if (last_q > 0 && q <= 0) {
+      const double t = (k - 1 + last_q / (last_q - q)) * kDt;
+      if (t_cross_first < 0) t_cross_first = t;
+      t_cross_last = t;
+      ++crossings;
+    }
+    last_q = q;
+    e_max = std::max(e_max, std::abs(energy(State2{q, 0, w, 0}, rod, Rod{1e-12, 1e-12}) - e0));
+  }
+  (void)none;
+  // reference period from RK4: time between downward zero crossings
+  double rq = q0, rt_first = -1, rt_last = -1;
+  State2 s = ref;
+  const double h = 1e-4;
+  for (int k = 1; k <= 50000; ++k) {
+    const State2 n = rk4(s, rod, Rod{1e-12, 1e-12}, h, 1);
+    if (rq > 0 && n.q1 <= 0) {
+      const double t = (k - 1 + rq / (rq - n.q1)) * h;
+      if (rt_first < 0) rt_first = t;
+      rt_last = t;
+    }
+    rq = n.q1;
+    s = n;
+  }
+  ASSERT_GE(crossings, 3);
+  const double period = (t_cross_last - t_cross_first) / (crossings - 1);
+  const double ref_period = (rt_last - rt_first) / (crossings - 1);
+  EXPECT_NEAR(period, ref_period, 1e-3 * ref_period) << "period within 0.1 %";
+  EXPECT_LT(e_max, 1e-3 * std::abs(e0)) << "energy within 0.1 % over 5 s";
+  RecordProperty("period_s", std::to_string(period));
+}
+
+TEST(Physics, DoublePendulumMatchesRk4) {
+  World world(WorldParams{kG, 1.0, 10, false});
+  const Rod a{2.0, 0.6}, b{1.0, 0.5};
+  MultiBody body(world, double_pendulum_urdf(a, b), "double pendulum", BuildOptions{true});
+  const int j1 = body.joint("shoulder"), j2 = body.joint("elbow");
+  const State2 s0{0.4, 0.0, 0.0, 0.0};
+  body.bullet().setJointPos(j1, s0.q1);
+  body.bullet().setJointPos(j2, s0.q2 - s0.q1);  // Bullet's elbow angle is relative
+  body.update_kinematics();
+  const double e0 = energy(s0, a, b);
+  double max_err = 0.0, max_de = 0.0;
+  State2 ref = s0;
+  for (int k = 1; k <= 4000; ++k) {  // 2 s
+    world.step(kDt);
+    body.update_kinematics();
+    ref = rk4(ref, a, b, kDt, 5);
+    const double q1 = body.bullet().getJointPos(j1);
+    const double q2 = q1 + body.bullet().getJointPos(j2);
+    const double w1 = body.bullet().getJointVel(j1);
+    const double w2 = w1 + body.bullet().getJointVel(j2);
+    max_err = std::max({max_err, std::abs(q1 - ref.q1), std::abs(q2 - ref.q2)});
+    max_de = std::max(max_de, std::abs(energy(State2{q1, q2, w1, w2}, a, b) - e0));
+  }
+  EXPECT_LT(max_err, 5e-3) << "angles within 5 mrad over 2 s";
+  EXPECT_LT(max_de, 2e-3 * std::abs(e0)) << "energy within 0.2 %";
+}
+
+std::string box_urdf(double mass, double half) {
+  const double i = mass * (2 * half) * (2 * half) / 6.0;
+  std::ostringstream col;
+  col << "<collision><geometry><box size='" << 2 * half << " " << 2 * half << " " << 2 * half
+      << "'/></geometry></collision>";
+  return "<robot name='box'>" + link_xml("box", mass, {0, 0, 0}, {i, i, i}, col.str()) + "</robot>";
+}
+
+TEST(Physics, FreeFallMatchesTheClosedForm) {
+  World world(WorldParams{kG, 1.0, 10, false});
+  MultiBody box(world, box_urdf(3.0, 0.1), "box");
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(0, 0, 10.0);
+  box.set_root_pose(pose);
+  box.bullet().setBaseVel(btVector3(1.0, 0.0, 2.0));
+  const int n = 2000;  // 1 s
+  for (int k = 0; k < n; ++k) world.step(kDt);
+  box.update_kinematics();
+  const double t = n * kDt;
+  const Eigen::Vector3d p = box.link_com(-1);
+  const Eigen::Vector3d v = box.com_velocity();
+  // semi-implicit Euler is first order: the position error is g t dt / 2
+  EXPECT_NEAR(p.z(), 10.0 + 2.0 * t - 0.5 * kG * t * t, 0.6 * kG * t * kDt);
+  EXPECT_NEAR(p.x(), 1.0 * t, 1e-9);
+  EXPECT_NEAR(v.z(), 2.0 - kG * t, 1e-9);
+  EXPECT_NEAR(v.x(), 1.0, 1e-9);
+}
+
+TEST(Physics, SlidingBoxStopsWhereCoulombFrictionSays) {
+  World world(WorldParams{kG, 1.0, 20, true});
+  const double mu = 0.5;
+  BuildOptions o;
+  o.friction = mu;  // combined with the ground's 1.0 by product
+  MultiBody box(world, box_urdf(3.0, 0.1), "box", o);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(0, 0, 0.1);
+  box.set_root_pose(pose);
+  for (int k = 0; k < 400; ++k) world.step(kDt);  // settle
+  box.update_kinematics();
+  const double x0 = box.link_com(-1).x();
+  const double v0 = 2.0;
+  box.bullet().setBaseVel(btVector3(v0, 0, 0));
+  double t_stop = -1;
+  for (int k = 1; k <= 4000; ++k) {
+    world.step(kDt);
+    box.update_kinematics();
+    if (t_stop < 0 && box.com_velocity().x() < 1e-3) t_stop = k * kDt;
+  }
+  const double d = box.link_com(-1).x() - x0;
+  EXPECT_NEAR(d, v0 * v0 / (2 * mu * kG), 0.02 * v0 * v0 / (2 * mu * kG)) << "distance within 2 %";
+  EXPECT_NEAR(t_stop, v0 / (mu * kG), 0.02 * v0 / (mu * kG)) << "stopping time within 2 %";
+  EXPECT_NEAR(box.link_com(-1).z(), 0.1, 2e-3) << "resting on the ground";
+}
+
+TEST(Physics, LinkVelocitiesMatchFiniteDifferences) {
+  World world(WorldParams{kG, 1.0, 10, false});
+  const Rod a{2.0, 0.6}, b{1.0, 0.5};
+  MultiBody body(world, double_pendulum_urdf(a, b), "double pendulum", BuildOptions{true});
+  body.bullet().setJointPos(body.joint("shoulder"), 0.7);
+  body.update_kinematics();
+  for (int k = 0; k < 300; ++k) world.step(kDt);
+  body.update_kinematics();
+  const int lower = body.link("lower");
+  const Eigen::Vector3d tip_local(0.0, 0.0, -0.5);
+  const Eigen::Vector3d p0 = body.link_pose(lower) * tip_local;
+  const Eigen::Vector3d v0 = body.point_velocity(lower, p0);
+  world.step(kDt);
+  body.update_kinematics();
+  const Eigen::Vector3d p1 = body.link_pose(lower) * tip_local;
+  const Eigen::Vector3d v1 = body.point_velocity(lower, p1);
+  // semi-implicit Euler moves the coordinates with the new velocity: compare with v1; the rest is
+  // the curvature of the tip's path within one step
+  EXPECT_LT(((p1 - p0) / kDt - v1).norm(), 2e-3 * v1.norm());
+  EXPECT_GT(((p1 - p0) / kDt - v0).norm(), ((p1 - p0) / kDt - v1).norm());
+  EXPECT_GT(v0.norm(), 0.5);
+}
+
+TEST(Physics, BadUrdfGivesAClearError) {
+  World world;
+  EXPECT_THROW(MultiBody(world, "<robot name='x'><link name='a'/>", "bad.urdf"), ModelError);
+  try {
+    MultiBody(world, "<robot name='x'><link name='a'/></robot>", "nomass.urdf");
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("nomass.urdf: link 'a': no <inertial>"),
+              std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace exo::sim
