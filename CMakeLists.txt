@@ -49,6 +49,7 @@ if(EXO_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
+add_subdirectory(common)
 add_subdirectory(controller)
 add_subdirectory(sim)
 

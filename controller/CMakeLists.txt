@@ -1,5 +1,5 @@
 # ExoRecovery control library: pure C++/Eigen, no Bullet, DDS or CAN.
-add_library(exo_controller
+set(EXO_CONTROLLER_SOURCES
   src/attitude.cpp
   src/balance_detector.cpp
   src/com_estimator.cpp
@@ -11,9 +11,10 @@ add_library(exo_controller
   src/step_planner.cpp
   src/step_qp.cpp
   src/swing_trajectory.cpp)
+add_library(exo_controller ${EXO_CONTROLLER_SOURCES})
 add_library(exo::controller ALIAS exo_controller)
 target_include_directories(exo_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(exo_controller PUBLIC Eigen3::Eigen PRIVATE yaml-cpp exo_warnings)
+target_link_libraries(exo_controller PUBLIC Eigen3::Eigen exo_common PRIVATE exo_warnings)
 # Eigen checks every dynamic allocation against a flag the allocation test switches off.
 target_compile_definitions(exo_controller PUBLIC EIGEN_RUNTIME_NO_MALLOC
                            PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
@@ -42,6 +43,17 @@ if(EXO_BUILD_TESTS)
   target_link_libraries(exo_controller_alloc_test PRIVATE exo_controller GTest::gtest exo_warnings)
   target_compile_definitions(exo_controller_alloc_test PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_controller_alloc_test DISCOVERY_TIMEOUT 60)
+
+  # the same test with the controller compiled with assertions on, so that Eigen's own
+  # EIGEN_RUNTIME_NO_MALLOC check is live too (release builds compile eigen_assert out)
+  add_executable(exo_controller_alloc_test_asserts tests/allocation_test.cpp ${EXO_CONTROLLER_SOURCES})
+  target_include_directories(exo_controller_alloc_test_asserts PRIVATE include)
+  target_link_libraries(exo_controller_alloc_test_asserts PRIVATE Eigen3::Eigen exo_common GTest::gtest
+                        exo_warnings)
+  target_compile_definitions(exo_controller_alloc_test_asserts PRIVATE EIGEN_RUNTIME_NO_MALLOC
+                             EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+  target_compile_options(exo_controller_alloc_test_asserts PRIVATE -UNDEBUG)
+  gtest_discover_tests(exo_controller_alloc_test_asserts TEST_SUFFIX .asserts DISCOVERY_TIMEOUT 60)
 
   add_test(NAME exo_plan_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_plan_cli_test.sh
                                      $<TARGET_FILE:exo_plan> ${EXO_MODELS_DIR})

@@ -37,12 +37,15 @@ balance_loss:
 step:
   # Weight sets of the paper's Fig. optWeights (alpha1 cop, alpha2 DCM offset, alpha3 sigma of
   # eq. costStep). The paper gives no numbers; these reproduce its ordering: w1 chases a zero DCM
-  # offset (long, quick steps), w3 keeps close to the nominal step and duration (shorter steps,
-  # longer durations), w2 lies between. The paper used w3 in its experiments.
+  # offset (long, quick steps), w3 stays close to the nominal step and duration (shorter steps,
+  # longer durations), w2 lies between. The paper used w3 in its experiments. Measured with
+  # `exo_plan --preset wN --push-velocity 0.5,0`: step 0.59 / 0.59 / 0.40 m, T 0.413 / 0.446 /
+  # 0.450 s, |gamma_T| 0.12 / 0.14 / 0.30 m. Durations barely exceed T_nom: a longer step time lets
+  # the DCM run further, which only a longer step can catch.
   weight_presets:
     w1: {cop: 1.0, offset: 100.0, sigma: 0.1}
-    w2: {cop: 3.0, offset: 3.0, sigma: 10.0}
-    w3: {cop: 10.0, offset: 1.0, sigma: 10.0}
+    w2: {cop: 2.0, offset: 10.0, sigma: 2.0}
+    w3: {cop: 10.0, offset: 5.0, sigma: 50.0}
   weight_preset: w3
   nominal_length_m: 0.30        # nominal recovery step from the swing foot along the DCM direction
   nominal_duration_s: 0.45      # T_nom; swing of a recovery step 0.35-0.45 s (HUMAN_MODEL.md, Hof 2010)

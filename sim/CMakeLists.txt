@@ -4,6 +4,7 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 
 add_library(exo_sim
+  src/models.cpp
   src/multibody.cpp
   src/world.cpp)
 add_library(exo::sim ALIAS exo_sim)
@@ -14,6 +15,9 @@ target_compile_definitions(exo_sim PUBLIC BT_USE_DOUBLE_PRECISION)
 target_link_libraries(exo_sim PUBLIC Eigen3::Eigen ${BULLET_LINK_LIBRARIES} PRIVATE PkgConfig::URDFDOM
                       yaml-cpp exo_warnings)
 target_link_directories(exo_sim PUBLIC ${BULLET_LIBRARY_DIRS})
+
+add_executable(exo_model apps/exo_model.cpp)
+target_link_libraries(exo_model PRIVATE exo_sim exo_warnings)
 
 if(EXO_BUILD_TESTS)
   add_executable(exo_sim_tests

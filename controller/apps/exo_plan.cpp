@@ -5,6 +5,7 @@
 //   a CoM velocity
 //
 // See README.md for the fields.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -28,17 +29,19 @@ using exo::controller::StepQpSolution;
 using json = nlohmann::json;
 
 constexpr const char* kUsage = R"(usage:
-  exo_plan [--input FILE]
+  exo_plan [--input FILE] [--sequence]
       Reads one step-planning problem per line (JSON Lines) from FILE or stdin and writes one
       JSON result per line to stdout. A malformed line gets {"line": N, "error": "..."} and the
-      run goes on. The solver keeps its warm start and last valid plan from line to line, as the
-      controller does from cycle to cycle.
+      run goes on. Lines are independent problems (an invalid one falls back to its own nominal
+      step); with --sequence they are successive control cycles of one step: the solver keeps its
+      warm start and its last valid plan from line to line, as the controller does.
       Input fields: xi0 [x,y], cop0 [x,y], omega, weights {cop, offset, sigma},
         nominal {cop [x,y], offset [x,y], duration_s},
         bounds {cop_min [x,y], cop_max [x,y], duration_min_s, duration_max_s},
         optional elapsed_s (time since lift-off, default 0), optional min_remaining_s (default 0).
       Output fields: line, cop_T, sigma, duration_s, gamma_T, status, equality_residual,
-        active_bounds, and input_error when the status is not "optimal".
+        active_bounds, input_error when the status is not "optimal", overdue when the remaining-
+        time bounds have met (elapsed_s + min_remaining_s > duration_max_s).
   exo_plan --preset w1|w2|w3 --push-velocity VX,VY [--config FILE]
       Prints the planned step of a subject standing in the default posture whose CoM was pushed
       to the velocity (VX, VY) in m/s (x forward, y left), with the weights of the preset in the
@@ -90,6 +93,7 @@ struct LineProblem {
   StepQpProblem problem;
   double omega = 0.0;
   double elapsed_s = 0.0;
+  bool overdue = false;
 };
 
 LineProblem parse_problem(const json& in) {
@@ -127,6 +131,12 @@ LineProblem parse_problem(const json& in) {
     min_remaining = number(in["min_remaining_s"], "min_remaining_s");
   if (out.elapsed_s < 0.0) throw FieldError("field 'elapsed_s': expected a number >= 0");
   if (min_remaining < 0.0) throw FieldError("field 'min_remaining_s': expected a number >= 0");
+  // e^{omega T} must stay finite: beyond e^700 the double overflows
+  if (!(out.omega * std::max({t_nom, t_max, t_min}) < 700.0)) {
+    throw FieldError("omega x duration (" + std::to_string(out.omega) + " 1/s x " +
+                     std::to_string(std::max({t_nom, t_max, t_min})) +
+                     " s) too large: sigma = e^{omega T} overflows; expected omega T < 700");
+  }
   if (t_max < t_min) {
     // inverted duration bounds are passed on as inverted sigma bounds: the solver reports them
     p.sigma_nominal = std::exp(out.omega * std::max(t_nom - out.elapsed_s, 0.0));
@@ -138,6 +148,7 @@ LineProblem parse_problem(const json& in) {
     p.sigma_nominal = s.nominal;
     p.sigma_min = s.min;
     p.sigma_max = s.max;
+    out.overdue = s.overdue;
   }
   return out;
 }
@@ -168,7 +179,7 @@ json result_json(const StepQpSolution& s, double omega, double elapsed_s) {
   return out;
 }
 
-int run_stream(std::istream& in) {
+int run_stream(std::istream& in, bool sequence) {
   StepQp qp;
   std::string text;
   long line = 0;
@@ -181,8 +192,10 @@ int run_stream(std::istream& in) {
       const json parsed = json::parse(text);
       const LineProblem lp = parse_problem(parsed);
       StepQpSolution s;
+      if (!sequence) qp.reset();
       qp.solve(lp.problem, s);
       out = result_json(s, lp.omega, lp.elapsed_s);
+      if (lp.overdue) out["overdue"] = true;
       out["line"] = line;
     } catch (const json::parse_error& e) {
       out = json{{"line", line}, {"error", std::string("not valid JSON: ") + e.what()}};
@@ -190,8 +203,12 @@ int run_stream(std::istream& in) {
     } catch (const FieldError& e) {
       out = json{{"line", line}, {"error", e.what()}};
       ++errors;
+    } catch (const std::exception& e) {  // e.g. a number out of the range of a double
+      out = json{{"line", line}, {"error", std::string("unusable value: ") + e.what()}};
+      ++errors;
     }
-    std::cout << out.dump() << '\n';
+    // an error message may quote invalid UTF-8 from the input: replace it rather than throw
+    std::cout << out.dump(-1, ' ', false, json::error_handler_t::replace) << '\n';
   }
   std::cout.flush();
   if (errors > 0) std::cerr << "exo_plan: " << errors << " of " << line << " lines had errors\n";
@@ -233,6 +250,7 @@ int run_quick_look(const std::string& config_path, const std::string& preset,
 
 int main(int argc, char** argv) {
   std::optional<std::string> input, preset, velocity;
+  bool sequence = false;
   std::string config_path = exo::controller::default_controller_config_path();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -246,6 +264,8 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;
       return 0;
+    } else if (a == "--sequence") {
+      sequence = true;
     } else if (a == "--input") {
       input = value("--input");
     } else if (a == "--preset") {
@@ -273,9 +293,9 @@ int main(int argc, char** argv) {
         std::cerr << "exo_plan: cannot open --input '" << *input << "'\n";
         return 2;
       }
-      return run_stream(f);
+      return run_stream(f, sequence);
     }
-    return run_stream(std::cin);
+    return run_stream(std::cin, sequence);
   } catch (const std::exception& e) {
     std::cerr << "exo_plan: " << e.what() << '\n';
     return 2;

@@ -9,6 +9,11 @@ Eigen::Vector2d ComEstimator::lean_offset(double roll, double pitch, double leng
   return {length * std::cos(roll) * std::sin(pitch), -length * std::sin(roll)};
 }
 
+void ComEstimator::rebase(const Eigen::Vector2d& base) noexcept {
+  com_ += base - base_;
+  base_ = base;
+}
+
 void ComEstimator::update(double roll, double pitch, const Eigen::Vector2d& base,
                           double dt) noexcept {
   const Eigen::Vector2d com = base + lean_offset(roll, pitch, params_.pendulum_length_m);

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "exo/common/yaml_reader.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -16,161 +18,10 @@
 namespace exo::controller {
 namespace {
 
+using common::kInf;
+using common::Section;
+
 constexpr double kDegToRad = M_PI / 180.0;
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string describe(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "<missing>";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  if (node.IsSequence()) return "<a list>";
-  return "<a map>";
-}
-
-std::string range_text(double lo, double hi, bool lo_open) {
-  std::ostringstream s;
-  if (hi == kInf) {
-    s << "a number " << (lo_open ? "> " : ">= ") << lo;
-  } else {
-    s << "a number in " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
-  }
-  return s.str();
-}
-
-// A map in the file with the keys it has handed out, so that leftovers can be rejected.
-class Section {
- public:
-  Section(std::string source, std::string path, const YAML::Node& node)
-      : source_(std::move(source)), path_(std::move(path)), node_(node) {
-    if (!node_.IsMap()) fail_here("expected a map of keys");
-  }
-
-  [[noreturn]] void fail(const std::string& key, const YAML::Node& value,
-                         const std::string& expected) const {
-    throw ConfigError(source_ + ": key '" + full(key) + "': value " + describe(value) +
-                      ": expected " + expected);
-  }
-
-  Section section(const std::string& key) {
-    const YAML::Node n = get(key);
-    if (!n.IsMap()) fail(key, n, "a map of keys");
-    return Section(source_, full(key), n);
-  }
-
-  double number(const std::string& key, double lo, double hi, bool lo_open = false) {
-    return to_number(key, get(key), lo, hi, lo_open);
-  }
-
-  int integer(const std::string& key, int lo, int hi) {
-    const YAML::Node n = get(key);
-    const std::string expected =
-        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    int v = 0;
-    try {
-      if (!n.IsScalar()) fail(key, n, expected);
-      v = n.as<int>();
-    } catch (const YAML::Exception&) {
-      fail(key, n, expected);
-    }
-    if (v < lo || v > hi) fail(key, n, expected);
-    return v;
-  }
-
-  LegArray array3(const std::string& key, double lo, double hi, bool lo_open = false) {
-    const YAML::Node n = get(key);
-    if (!n.IsSequence() || n.size() != 3) {
-      fail(key, n, "a list of 3 numbers (hip abd/add, hip flex/ext, knee flex/ext)");
-    }
-    LegArray out{};
-    for (std::size_t i = 0; i < 3; ++i) {
-      out[i] = to_number(key + "[" + std::to_string(i) + "]", n[i], lo, hi, lo_open);
-    }
-    return out;
-  }
-
-  std::array<bool, 3> bools3(const std::string& key) {
-    const YAML::Node n = get(key);
-    const std::string expected = "a list of 3 booleans (hip abd/add, hip flex/ext, knee flex/ext)";
-    if (!n.IsSequence() || n.size() != 3) fail(key, n, expected);
-    std::array<bool, 3> out{};
-    for (std::size_t i = 0; i < 3; ++i) {
-      try {
-        if (!n[i].IsScalar()) fail(key, n, expected);
-        out[i] = n[i].as<bool>();
-      } catch (const YAML::Exception&) {
-        fail(key + "[" + std::to_string(i) + "]", n[i], "true or false");
-      }
-    }
-    return out;
-  }
-
-  std::string choice(const std::string& key, const std::vector<std::string>& allowed) {
-    const YAML::Node n = get(key);
-    std::string list;
-    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    if (!n.IsScalar()) fail(key, n, "one of " + list);
-    const std::string& v = n.Scalar();
-    for (const auto& a : allowed) {
-      if (v == a) return a;
-    }
-    fail(key, n, "one of " + list);
-  }
-
-  std::vector<std::string> keys() const {
-    std::vector<std::string> out;
-    for (const auto& kv : node_) out.push_back(kv.first.Scalar());
-    return out;
-  }
-
-  // Rejects every key that was not read.
-  void done() const {
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.Scalar();
-      if (!used_.count(k)) {
-        throw ConfigError(source_ + ": key '" + full(k) + "': unknown key (not part of the " +
-                          (path_.empty() ? std::string("top level") : "'" + path_ + "' section") +
-                          "; check the spelling)");
-      }
-    }
-  }
-
-  [[nodiscard]] std::string full(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
-
- private:
-  [[noreturn]] void fail_here(const std::string& expected) const {
-    throw ConfigError(source_ + ": key '" + (path_.empty() ? std::string("<top level>") : path_) +
-                      "': value " + describe(node_) + ": " + expected);
-  }
-
-  YAML::Node get(const std::string& key) {
-    used_.insert(key);
-    const YAML::Node n = node_[key];
-    if (!n.IsDefined() || n.IsNull()) {
-      throw ConfigError(source_ + ": key '" + full(key) + "': missing (every key is required)");
-    }
-    return n;
-  }
-
-  double to_number(const std::string& key, const YAML::Node& n, double lo, double hi,
-                   bool lo_open) const {
-    const std::string expected = range_text(lo, hi, lo_open);
-    double v = 0.0;
-    try {
-      if (!n.IsScalar()) fail(key, n, expected);
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, n, expected);
-    }
-    if (!std::isfinite(v) || v > hi || v < lo || (lo_open && v == lo)) fail(key, n, expected);
-    return v;
-  }
-
-  std::string source_;
-  std::string path_;
-  YAML::Node node_;
-  std::set<std::string> used_;
-};
 
 LegArray deg_to_rad(const LegArray& a) {
   return {a[0] * kDegToRad, a[1] * kDegToRad, a[2] * kDegToRad};
@@ -185,9 +36,8 @@ StepWeights read_weights(Section s) {
   return w;
 }
 
-ControllerConfig parse(const YAML::Node& root_node, const std::string& source) {
+ControllerConfig parse(Section root) {
   ControllerConfig c;
-  Section root(source, "", root_node);
 
   {
     Section s = root.section("control");
@@ -250,7 +100,8 @@ ControllerConfig parse(const YAML::Node& root_node, const std::string& source) {
     }
     st.nominal_duration_s = s.number("nominal_duration_s", st.duration_min_s, st.duration_max_s);
     st.nominal_offset_m = s.number("nominal_offset_m", 0.0, 1.0);
-    st.min_remaining_s = s.number("min_remaining_s", 0.0, st.duration_min_s);
+    st.min_remaining_s =
+        s.number("min_remaining_s", SwingTrajectory::kMinSegmentS, st.duration_min_s);
     st.max_forward_m = s.number("max_forward_m", 0.0, 2.0, true);
     st.max_backward_m = s.number("max_backward_m", 0.0, 2.0);
     st.min_width_m = s.number("min_width_m", 0.0, 2.0);
@@ -332,13 +183,7 @@ StepWeights find_weight_preset(const StepConfig& step, const std::string& name) 
 }
 
 ControllerConfig parse_controller_config(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ": not valid YAML: " + e.what());
-  }
-  return parse(root, source);
+  return parse(Section::parse(yaml_text, source));
 }
 
 ControllerConfig load_controller_config(const std::string& path) {

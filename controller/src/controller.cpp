@@ -1,6 +1,7 @@
 #include "exo/controller/controller.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "exo/controller/lipm.hpp"
@@ -8,11 +9,15 @@
 namespace exo::controller {
 namespace {
 
-bool finite_frame(const SensorFrame& s) noexcept {
+// Only the channels the controller uses: a back-end may report NaN for a sensor that is not there
+// (the hip abd/add torque sensor, motor currents).
+bool finite_frame(const SensorFrame& s, const ImpedanceParams& p) noexcept {
   bool ok = s.accel_mps2.allFinite() && s.gyro_radps.allFinite();
   for (int i = 0; i < kJoints; ++i) {
-    ok = ok && std::isfinite(s.q_rad[i]) && std::isfinite(s.qdot_radps[i]) &&
-         std::isfinite(s.tau_sensor_nm[i]) && std::isfinite(s.motor_current_a[i]);
+    ok = ok && std::isfinite(s.q_rad[i]) && std::isfinite(s.qdot_radps[i]);
+    if (p.has_torque_sensor[i % kJointsPerLeg] && p.torque_loop_kp[i % kJointsPerLeg] != 0.0) {
+      ok = ok && std::isfinite(s.tau_sensor_nm[i]);
+    }
   }
   return ok && std::isfinite(s.foot_force_n[0]) && std::isfinite(s.foot_force_n[1]);
 }
@@ -96,16 +101,13 @@ void Controller::transition(Mode mode, Reason reason, ControllerStatus& status) 
 
 TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
                             ControllerStatus& status) noexcept {
-  if (!finite_frame(s)) {
+  if (!finite_frame(s, config_.impedance)) {
     ++invalid_frames_;
     command.tau_desired_nm.fill(0.0);
     command.tau_command_nm.fill(0.0);
     command.current_command_a.fill(0.0);
     if (step_active_) end_step(Reason::kInvalidSensor, status);
-    status.mode = mode_;
-    status.reason = reason_;
-    status.invalid_sensor_frames = invalid_frames_;
-    status.impedance_status = ImpedanceStatus::kInvalidInput;
+    fill_status(ImpedanceStatus::kInvalidInput, status);
     return TickResult::kInvalidSensor;
   }
 
@@ -134,8 +136,9 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
   }
   const Eigen::Vector2d centre_offset(config_.foot_centre_forward_m, 0.0);
 
-  // CoM of the rigid pendulum over the support centre (paper III-B), DCM (eq. 2)
-  com_.update(attitude_.roll(), attitude_.pitch(), support_centre_m_, dt_);
+  // CoM of the rigid pendulum over the stance foot, or the centre of both feet in double support
+  // (paper III-B), DCM (eq. 2)
+  com_.update(attitude_.roll(), attitude_.pitch(), pendulum_base(), dt_);
   dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
   const DetectorState detector = detector_.update(dcm_m_ - support_centre_m_);
 
@@ -175,6 +178,7 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
   q_des_ = s.q_rad;
   qdot_des_ = s.qdot_radps;
   std::array<bool, kLegs> assisted{false, false};
+  ik_status_ = IkStatus::kOk;
   if (step_active_) {
     const Leg sw = plan_.swing_leg;
     const int isw = static_cast<int>(sw);
@@ -185,10 +189,17 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
     const Eigen::Vector3d rel(foot.p.x() - ankle_m_[ist].x(), foot.p.y() - ankle_m_[ist].y(),
                               foot.p.z());
     const Eigen::Vector3d target = fk_trunk_m_[ist] + tilt_.transpose() * rel;
-    const IkResult ik = leg_ik(config_.legs, sw, target);
+    IkResult ik = leg_ik(config_.legs, sw, target);
     ik_status_ = ik.status;
     if (ik.status != IkStatus::kInvalidInput) {
-      if (ik.status == IkStatus::kClamped) ++ik_clamped_;
+      // the IK's reach is clamped; the range of motion is clamped here, and flagged the same way
+      for (int k = 0; k < kJointsPerLeg; ++k) {
+        const double q = std::clamp(ik.q[k], config_.impedance.min_position_rad[k],
+                                    config_.impedance.max_position_rad[k]);
+        if (q != ik.q[k]) ik_status_ = IkStatus::kClamped;
+        ik.q[k] = q;
+      }
+      if (ik_status_ == IkStatus::kClamped) ++ik_clamped_;
       const Eigen::Matrix3d j = leg_jacobian(config_.legs, sw, ik.q);
       Eigen::Vector3d qdot = Eigen::Vector3d::Zero();
       if (std::abs(j.determinant()) > 1e-9) qdot = j.inverse() * (tilt_.transpose() * foot.v);
@@ -203,7 +214,12 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
   const ImpedanceStatus imp = impedance_control(config_.impedance, assisted, q_des_, qdot_des_,
                                                 s.q_rad, s.qdot_radps, s.tau_sensor_nm, command);
 
-  // status
+  fill_status(imp, status);
+  return TickResult::kOk;
+}
+
+void Controller::fill_status(ImpedanceStatus impedance, ControllerStatus& status) const noexcept {
+  const Eigen::Vector2d centre_offset(config_.foot_centre_forward_m, 0.0);
   status.mode = mode_;
   status.reason = reason_;
   status.transitions = transitions_;
@@ -214,7 +230,7 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
   status.dcm_m = dcm_m_;
   status.support_centre_m = support_centre_m_;
   for (int l = 0; l < kLegs; ++l) status.foot_centre_m[l] = ankle_m_[l] + centre_offset;
-  status.detector = detector;
+  status.detector = detector_.state();
   status.balance_distance2 = detector_.distance2();
   status.balance_threshold = detector_.trigger_threshold();
   status.step_active = step_active_;
@@ -223,11 +239,10 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
   status.q_desired_rad = q_des_;
   status.qdot_desired_radps = qdot_des_;
   status.ik_status = ik_status_;
-  status.impedance_status = imp;
+  status.impedance_status = impedance;
   status.invalid_sensor_frames = invalid_frames_;
   status.qp_invalid_solves = qp_invalid_;
   status.ik_clamped_ticks = ik_clamped_;
-  return TickResult::kOk;
 }
 
 void Controller::start_step(const SensorFrame& s, ControllerStatus& status) noexcept {
@@ -237,6 +252,9 @@ void Controller::start_step(const SensorFrame& s, ControllerStatus& status) noex
   plan_.elapsed_s = 0.0;
   qp_.reset();
   step_active_ = true;
+  // from now on the body pivots over the stance foot
+  com_.rebase(pendulum_base());
+  dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
   transition(Mode::kRecoveryStep, Reason::kBalanceLoss, status);
   update_step();
 }
@@ -270,6 +288,7 @@ void Controller::update_step() noexcept {
   plan_.duration_s = step_duration_from_sigma(omega_, solution.sigma, plan_.elapsed_s);
   plan_.remaining_s = plan_.duration_s - plan_.elapsed_s;
   plan_.qp_status = solution.status;
+  plan_.overdue = problem.sigma_max <= problem.sigma_min && plan_.elapsed_s > 0.0;
   plan_.active = solution.active;
   plan_.equality_residual = solution.equality_residual;
   const Eigen::Vector2d target = solution.cop - centre_offset;
@@ -277,9 +296,17 @@ void Controller::update_step() noexcept {
     swing_.start(swing_start_ankle_m_, target, plan_.duration_s);
   } else if ((target - swing_target_ankle_m_).cwiseAbs().maxCoeff() > 1e-9 ||
              std::abs(plan_.duration_s - swing_.duration()) > 1e-9) {
-    swing_.replan(plan_.elapsed_s, target, plan_.duration_s);
+    if (!swing_.replan(plan_.elapsed_s, target, plan_.duration_s)) {
+      plan_.frozen = true;  // too close to touchdown for a new spline: keep the last one
+    }
   }
   swing_target_ankle_m_ = target;
+}
+
+Eigen::Vector2d Controller::pendulum_base() const noexcept {
+  if (!step_active_) return support_centre_m_;
+  const int st = 1 - static_cast<int>(plan_.swing_leg);
+  return ankle_m_[st] + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
 }
 
 void Controller::end_step(Reason reason, ControllerStatus& status) noexcept {
@@ -288,6 +315,8 @@ void Controller::end_step(Reason reason, ControllerStatus& status) noexcept {
   support_centre_m_ =
       0.5 * (ankle_m_[0] + ankle_m_[1]) + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
   hold_off_s_ = config_.step.rearm_delay_s;
+  com_.rebase(pendulum_base());
+  dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
   transition(Mode::kZeroTorque, reason, status);
 }
 

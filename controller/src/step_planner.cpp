@@ -15,6 +15,7 @@ SigmaBounds remaining_sigma_bounds(double omega, double t_nom, double t_min, dou
   b.nominal = std::exp(omega * std::max(t_nom - t, 0.0));
   b.min = std::exp(omega * std::max(lo, 0.0));
   b.max = std::exp(omega * std::max(hi, 0.0));
+  b.overdue = t_max - t < lo;
   return b;
 }
 
@@ -47,7 +48,8 @@ StepQpProblem make_step_problem(const StepConfig& step, double omega,
   p.cop0 = ctx.stance_centre_m;
   p.weights = step.weights;
   p.cop_nominal = ctx.swing_start_m + step.nominal_length_m * u;
-  // Hof's rule: the CoP lands beyond the DCM by the margin, so gamma = xi_T - cop_T = -b u
+  // to stop, the CoP lands beyond the DCM by a margin b along its motion (Hof's margin of
+  // stability; in walking it is placed behind instead, to keep moving): gamma = xi_T - cop_T = -b u
   p.offset_nominal = -step.nominal_offset_m * u;
   const SigmaBounds s =
       remaining_sigma_bounds(omega, step.nominal_duration_s, step.duration_min_s,
@@ -80,12 +82,14 @@ StandingPushPlan plan_standing_push(const ControllerConfig& config, const StepWe
   step.weights = weights;
   const auto feet = standing_foot_centres(config);
   const Eigen::Vector2d support = 0.5 * (feet[0] + feet[1]);
-  // the CoM stands over the support centre; the push gives it a velocity (eq. 2)
-  out.context.dcm_m = dcm(support, push_velocity, out.omega);
+  // the push gives the CoM a velocity; the swing leg follows the DCM direction, and from lift-off
+  // the controller's pendulum stands on the stance foot (eq. 2 with the CoM over it)
   out.context.support_centre_m = support;
-  out.context.swing_leg = choose_swing_leg(step, out.context.dcm_m - support, {0.0, 0.0});
+  out.context.swing_leg =
+      choose_swing_leg(step, dcm(support, push_velocity, out.omega) - support, {0.0, 0.0});
   out.context.swing_start_m = feet[static_cast<int>(out.context.swing_leg)];
   out.context.stance_centre_m = feet[static_cast<int>(other_leg(out.context.swing_leg))];
+  out.context.dcm_m = dcm(out.context.stance_centre_m, push_velocity, out.omega);
   out.context.elapsed_s = 0.0;
   out.problem = make_step_problem(step, out.omega, out.context);
   StepQp qp;

@@ -17,15 +17,18 @@ bool finite2(const Eigen::Vector2d& v) noexcept {
 // For fixed s each coordinate of c minimises a 1-D quadratic: c_i*(s) = (a1 c_nom,i + a2 (d_i s -
 // e_i)) / (a1 + a2), clamped to its box. g(s) = (1/2) dJ/ds at the clamped c (envelope theorem) is
 // piecewise linear and non-decreasing.
+double max_weight(const StepWeights& w) noexcept { return std::max({w.cop, w.offset, w.sigma}); }
+
 struct Reduced {
   double a1, a2, a3, a;
   Eigen::Vector2d d, e, cn, lo, hi;
   double sn, smin, smax;
 
+  // the weights are scaled by their maximum: the same minimiser, and nothing overflows
   explicit Reduced(const StepQpProblem& p) noexcept
-      : a1(p.weights.cop),
-        a2(p.weights.offset),
-        a3(p.weights.sigma),
+      : a1(p.weights.cop / max_weight(p.weights)),
+        a2(p.weights.offset / max_weight(p.weights)),
+        a3(p.weights.sigma / max_weight(p.weights)),
         a(a1 + a2),
         d(p.xi0 - p.cop0),
         e(p.offset_nominal - p.cop0),

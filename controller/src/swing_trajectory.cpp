@@ -51,8 +51,9 @@ void SwingTrajectory::start(const Eigen::Vector2d& lift_off_m, const Eigen::Vect
   fall_ = Quintic(t_apex, duration_s - t_apex, Pva{params_.apex_height_m, 0.0, 0.0}, Pva{});
 }
 
-void SwingTrajectory::replan(double t_s, const Eigen::Vector2d& target_m,
+bool SwingTrajectory::replan(double t_s, const Eigen::Vector2d& target_m,
                              double duration_s) noexcept {
+  if (duration_s - t_s < kMinSegmentS) return false;
   const FootState now = eval(t_s);
   duration_ = std::max(duration_s, t_s);
   target_ = target_m;
@@ -63,7 +64,7 @@ void SwingTrajectory::replan(double t_s, const Eigen::Vector2d& target_m,
   }
   const Pva z{now.p.z(), now.v.z(), now.a.z()};
   const double t_apex = params_.apex_fraction * duration_;
-  if (t_s < rise_.t1() && t_s < t_apex) {
+  if (t_s < rise_.t1() && t_s + kMinSegmentS < t_apex) {
     // still rising: reach the apex at the new apex time, then come down
     rise_ = Quintic(t_s, t_apex - t_s, z, Pva{params_.apex_height_m, 0.0, 0.0});
     fall_ = Quintic(t_apex, duration_ - t_apex, Pva{params_.apex_height_m, 0.0, 0.0}, Pva{});
@@ -72,6 +73,7 @@ void SwingTrajectory::replan(double t_s, const Eigen::Vector2d& target_m,
     rise_ = Quintic(t_s, 0.0, z, z);
     fall_ = Quintic(t_s, remaining, z, Pva{});
   }
+  return true;
 }
 
 FootState SwingTrajectory::eval(double t_s) const noexcept {

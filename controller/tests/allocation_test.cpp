@@ -1,6 +1,7 @@
 // Proves that the control path allocates nothing after start-up: malloc is interposed and counts
-// every heap allocation of this process, and Eigen's EIGEN_RUNTIME_NO_MALLOC check is switched off
-// around each tick (in builds with assertions, an Eigen allocation then aborts as well).
+// every heap allocation of this process, and Eigen's EIGEN_RUNTIME_NO_MALLOC flag forbids Eigen
+// allocations around each tick (exo_controller_alloc_test_asserts compiles the controller with
+// assertions on, where an Eigen allocation then aborts as well).
 #include <gtest/gtest.h>
 
 #include <atomic>

@@ -24,7 +24,7 @@ std::string edit(const std::string& pattern, const std::string& replacement) {
   const std::string text = shipped_text();
   std::string out = std::regex_replace(text, std::regex(pattern), replacement,
                                        std::regex_constants::format_first_only);
-  EXPECT_NE(out, text) << "pattern not found: " << pattern;
+  EXPECT_TRUE(out != text) << "pattern not found: " << pattern;
   return out;
 }
 
@@ -103,7 +103,7 @@ TEST(Config, PresetsAreNamedAndChecked) {
   EXPECT_NE(e.find("step.weight_preset': value 'w9': expected one of w1, w2, w3"),
             std::string::npos)
       << e;
-  const std::string w = error_of(edit("w2: \\{cop: 3.0", "w2: {cop: 0.0"));
+  const std::string w = error_of(edit("w2: \\{cop: 2.0", "w2: {cop: 0.0"));
   EXPECT_NE(w.find("step.weight_presets.w2.cop"), std::string::npos) << w;
   const ControllerConfig c = load_controller_config(kPath);
   EXPECT_THROW((void)find_weight_preset(c.step, "w4"), ConfigError);

@@ -106,7 +106,7 @@ TEST_F(ControllerTest, ForwardPushTriggersARecoveryStepThatTouchesDown) {
   }
   EXPECT_LT(max_jump, 0.01) << "desired joint angles move less than 0.6 deg per tick";
   EXPECT_GT(max_hip_flex_torque, 2.0) << "the hip flexion spring pulls the leg forward";
-  EXPECT_TRUE(status.plan.frozen || status.plan.remaining_s > config.step.min_remaining_s);
+  EXPECT_TRUE(status.plan.frozen) << "the last 0.1 s run on a frozen plan";
 
   // touchdown: the swing foot is loaded again
   body.frame().foot_force_n[sw] = 300.0;
@@ -151,9 +151,14 @@ TEST_F(ControllerTest, LateralPushesSwingTheLegOnThatSide) {
     ASSERT_EQ(status.mode, Mode::kRecoveryStep);
     EXPECT_EQ(status.plan.swing_leg, sign > 0 ? Leg::kLeft : Leg::kRight);
     const int sw = static_cast<int>(status.plan.swing_leg);
-    EXPECT_GT(sign * (status.plan.cop_target_m.y() - status.foot_centre_m[sw].y()), 0.1);
+    // the plan is re-solved every tick as the filtered CoM velocity catches up with the push
+    b.frame().foot_force_n[sw] = 0.0;
+    for (int k = 0; k < 50; ++k) ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
+    ASSERT_EQ(status.mode, Mode::kRecoveryStep);
+    EXPECT_GT(sign * (status.plan.cop_target_m.y() - status.foot_centre_m[sw].y()), 0.2);
+    EXPECT_LT(std::abs(status.plan.cop_target_m.x() - status.foot_centre_m[sw].x()), 0.03);
     // abduction on the swing side: the hip abd/add spring pulls outward
-    for (int k = 0; k < 100; ++k) ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
+    for (int k = 0; k < 50; ++k) ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
     EXPECT_GT(command.tau_desired_nm[sw * 3 + 0], 1.0);
   }
 }

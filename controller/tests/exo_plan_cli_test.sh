@@ -40,11 +40,16 @@ PY
   sed -n 1p "$models/examples/plan_problems.jsonl" | sed 's/"omega": 3.2655/"omega": 3.2655, "colour": 1/'
   sed -n 1p "$models/examples/plan_problems.jsonl" | sed 's/"cop": 10/"cop": -1/'
   sed -n 3p "$models/examples/plan_problems.jsonl"
-} | "$plan" > "$tmp/mixed.jsonl" 2> "$tmp/mixed.err"
+  sed -n 1p "$models/examples/plan_problems.jsonl" | sed 's/"xi0": \[0.17/"xi0": [1e400/'
+  printf '{"xi0": "\xff\xfe"}\n'
+  sed -n 1p "$models/examples/plan_problems.jsonl" | sed 's/"omega": 3.2655/"omega": 1000/'
+  sed -n 1p "$models/examples/plan_problems.jsonl"
+} > "$tmp/mixed.in"
+"$plan" --sequence < "$tmp/mixed.in" > "$tmp/mixed.jsonl" 2> "$tmp/mixed.err"
 python3 - "$tmp/mixed.jsonl" <<'PY' || fail "malformed lines"
 import json, sys
 r = [json.loads(l) for l in open(sys.argv[1])]
-assert len(r) == 6, r           # the empty line is skipped
+assert len(r) == 10, r          # the empty line is skipped
 assert r[0]["status"] == "optimal"
 assert r[1]["line"] == 2 and "xi0" in r[1]["error"], r[1]
 assert r[2]["line"] == 3 and "not valid JSON" in r[2]["error"], r[2]
@@ -54,8 +59,27 @@ assert r[4]["line"] == 6 and r[4]["status"] == "invalid_input_kept_last_plan", r
 assert r[4]["input_error"] == "non_positive_weight"
 assert r[4]["cop_T"] == r[0]["cop_T"]
 assert r[5]["line"] == 7 and r[5]["status"] == "optimal"
+# a number beyond a double, invalid UTF-8 and an overflowing sigma are errors of their line only
+assert r[6]["line"] == 8 and "error" in r[6], r[6]
+assert r[7]["line"] == 9 and "error" in r[7], r[7]
+assert r[8]["line"] == 10 and "overflows" in r[8]["error"], r[8]
+assert r[9]["line"] == 11 and r[9]["status"] == "optimal", r[9]
 PY
-grep -q "3 of 7 lines had errors" "$tmp/mixed.err" || fail "error summary on stderr: $(cat "$tmp/mixed.err")"
+grep -q "6 of 11 lines had errors" "$tmp/mixed.err" || fail "error summary on stderr: $(cat "$tmp/mixed.err")"
+
+# 2b. without --sequence every line stands alone: an invalid line falls back to its own nominal
+"$plan" < "$tmp/mixed.in" > "$tmp/alone.jsonl" 2> /dev/null
+python3 - "$tmp/alone.jsonl" <<'PY' || fail "independent lines"
+import json, sys
+r = [json.loads(l) for l in open(sys.argv[1])]
+assert r[4]["status"] == "invalid_input_used_nominal", r[4]
+assert r[4]["cop_T"] == [0.35, -0.09], r[4]
+PY
+
+# 2c. past T_max the remaining-time bounds meet and the answer says so
+sed -n 1p "$models/examples/plan_problems.jsonl" | sed 's/"duration_max_s": 0.8}}/"duration_max_s": 0.8}, "elapsed_s": 0.9}/' \
+  | "$plan" | python3 -c 'import json,sys; r=json.loads(sys.stdin.readline()); assert r.get("overdue") is True and abs(r["duration_s"]-0.9)<1e-9, r' \
+  || fail "overdue step"
 
 # 3. the quick look
 "$plan" --preset w3 --push-velocity 0.5,0 > "$tmp/quick.json"

@@ -440,12 +440,13 @@ TEST(StepPlanner, PresetW3GivesShorterStepsAndLongerDurationsThanW1) {
     const double l1 = (w1.solution.cop - w1.context.swing_start_m).norm();
     const double l2 = (w2.solution.cop - w2.context.swing_start_m).norm();
     const double l3 = (w3.solution.cop - w3.context.swing_start_m).norm();
-    EXPECT_LT(l3, l2) << "v=" << v;
-    EXPECT_LT(l2, l1) << "v=" << v;
-    EXPECT_GT(w3.duration_s, w1.duration_s) << "v=" << v;
-    EXPECT_GE(w3.duration_s, w2.duration_s - 1e-9) << "v=" << v;
-    // w1 chases the DCM offset: it ends far closer to capture than w3
-    EXPECT_LT(w1.solution.offset.norm(), 0.5 * w3.solution.offset.norm()) << "v=" << v;
+    EXPECT_LT(l3, l2 - 0.05) << "v=" << v;
+    EXPECT_LE(l2, l1 + 1e-12) << "v=" << v;  // both may reach the forward bound
+    EXPECT_GT(w3.duration_s, w1.duration_s + 0.01) << "v=" << v;
+    EXPECT_GT(w3.duration_s, w2.duration_s) << "v=" << v;
+    // w1 chases the DCM offset: along the push it ends far closer to capture than w3
+    EXPECT_LT(std::abs(w1.solution.offset.x()), 0.5 * std::abs(w3.solution.offset.x()))
+        << "v=" << v;
   }
 }
 

@@ -46,11 +46,11 @@ TEST_F(SwingTest, RestsAtLiftOffAndTouchdown) {
   EXPECT_NEAR(a.p.z(), 0.0, 1e-15);
   EXPECT_NEAR(a.v.norm(), 0.0, 1e-15);
   EXPECT_NEAR(a.a.norm(), 0.0, 1e-15);
-  const FootState b = s.eval(duration);
+  const FootState b = s.eval(duration * (1 - 1e-12));  // the polynomial itself, not the held end
   EXPECT_NEAR((b.p.head<2>() - target).norm(), 0.0, 1e-12);
   EXPECT_NEAR(b.p.z(), 0.0, 1e-12);
   EXPECT_NEAR(b.v.norm(), 0.0, 1e-12);
-  EXPECT_NEAR(b.a.norm(), 0.0, 1e-12);
+  EXPECT_NEAR(b.a.norm(), 0.0, 1e-9);  // jerk x 1e-12 of the duration
   // and just before touchdown it is already nearly at rest
   const FootState c = s.eval(duration - 1e-4);
   EXPECT_LT(c.v.norm(), 1e-5);

@@ -262,8 +262,8 @@ TEST(Physics, BadUrdfGivesAClearError) {
   World world;
   EXPECT_THROW(MultiBody(world, "<robot name='x'><link name='a'/>", "bad.urdf"), ModelError);
   try {
-    MultiBody(world, "<robot name='x'><link name='a'/></robot>", "nomass.urdf");
-    FAIL();
+    const MultiBody body(world, "<robot name='x'><link name='a'/></robot>", "nomass.urdf");
+    FAIL() << body.total_mass();
   } catch (const ModelError& e) {
     EXPECT_NE(std::string(e.what()).find("nomass.urdf: link 'a': no <inertial>"),
               std::string::npos);

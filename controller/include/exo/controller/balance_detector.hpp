@@ -14,7 +14,7 @@ struct BalanceDetectorParams {
   int trigger_cycles = 10;         ///< ... for this many consecutive cycles
   double release_scale = 0.5;      ///< release when m^2 < release_scale * scale * 5.991
   int release_cycles = 100;        ///< ... for this many consecutive cycles
-  double min_std_m = 0.002;        ///< floor on the calibrated standard deviations
+  double min_std_m = 0.002;        ///< min_std^2 is added to the calibrated variances
 };
 
 enum class DetectorState : std::uint8_t { kCalibrating = 0, kBalanced = 1, kBalanceLost = 2 };

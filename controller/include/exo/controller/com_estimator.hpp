@@ -10,7 +10,8 @@ struct ComEstimatorParams {
 };
 
 /// CoM of a rigid pendulum of fixed length over the support point (paper III-B "Center of Mass
-/// Estimation"): the whole body leans with the trunk, so the CoM is at
+/// Estimation"; the controller uses the stance foot during a step and the centre of both feet in
+/// double support): the whole body leans with the trunk, so the CoM is at
 /// base + L (cos(roll) sin(pitch), -sin(roll)) horizontally. The velocity is the finite difference
 /// through a first-order low-pass. A change of the base point is carried into the stored
 /// previous position, so moving the base does not produce a velocity spike.
@@ -23,6 +24,9 @@ class ComEstimator {
   /// One update. base_m: support point, world horizontal, m.
   void update(double roll_rad, double pitch_rad, const Eigen::Vector2d& base_m,
               double dt_s) noexcept;
+
+  /// Moves the pendulum's base to a new support point at once (velocity kept, CoM moved with it).
+  void rebase(const Eigen::Vector2d& base_m) noexcept;
 
   [[nodiscard]] const Eigen::Vector2d& com() const noexcept { return com_; }
   [[nodiscard]] const Eigen::Vector2d& velocity() const noexcept { return velocity_; }

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "exo/common/yaml_reader.hpp"
 #include "exo/controller/attitude.hpp"
 #include "exo/controller/balance_detector.hpp"
 #include "exo/controller/impedance.hpp"
@@ -17,10 +18,7 @@ namespace exo::controller {
 
 /// Thrown on a bad configuration; the message names the file, the key, the value and what was
 /// expected.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using ConfigError = common::ConfigError;
 
 /// Step planning: nominal step, bounds and timing (paper Sec. II-C and III).
 struct StepConfig {

@@ -60,6 +60,7 @@ struct StepPlan {
   double elapsed_s = 0.0;    ///< t since lift-off
   double remaining_s = 0.0;  ///< T - t
   bool frozen = false;       ///< remaining time below min_remaining_s: no more re-planning
+  bool overdue = false;      ///< the step has run past T_max: the plan says touch down now
   QpStatus qp_status = QpStatus::kOptimal;
   ActiveSet active{};
   double equality_residual = 0.0;
@@ -97,6 +98,8 @@ enum class TickResult : std::uint8_t { kOk = 0, kInvalidSensor = 1 };
 /// The ExoRecovery controller (paper Sec. II-III): IMU attitude -> CoM -> DCM -> balance-loss
 /// detector -> step QP with shrinking remaining time -> swing spline -> IK -> impedance and
 /// torque loop. Built once from a configuration; tick() allocates nothing and never throws.
+/// After a touchdown and the re-arm delay, a DCM still outside the release threshold starts the
+/// next recovery step at once (a second step, as people take when one is not enough).
 class Controller {
  public:
   explicit Controller(const ControllerConfig& config);
@@ -116,6 +119,8 @@ class Controller {
   void start_step(const SensorFrame& sensors, ControllerStatus& status) noexcept;
   void update_step() noexcept;
   void end_step(Reason reason, ControllerStatus& status) noexcept;
+  void fill_status(ImpedanceStatus impedance, ControllerStatus& status) const noexcept;
+  [[nodiscard]] Eigen::Vector2d pendulum_base() const noexcept;
 
   ControllerConfig config_;
   double dt_ = 1e-3;

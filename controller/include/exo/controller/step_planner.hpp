@@ -16,6 +16,7 @@ struct SigmaBounds {
   double nominal = 1.0;
   double min = 1.0;
   double max = 1.0;
+  bool overdue = false;  ///< t + min_remaining > T_max: the bounds met, the step is due now
 };
 
 [[nodiscard]] SigmaBounds remaining_sigma_bounds(double omega, double nominal_duration_s,
@@ -56,8 +57,9 @@ struct StepContext {
 [[nodiscard]] std::array<Eigen::Vector2d, kLegs> standing_foot_centres(
     const ControllerConfig& config) noexcept;
 
-/// The quick look of exo_plan: a subject standing still with the CoM over the support centre is
-/// pushed to a CoM velocity; returns the context and the planned step at lift-off.
+/// The quick look of exo_plan: a subject standing still is pushed to a CoM velocity; at lift-off,
+/// as in the controller, the CoM pendulum stands on the stance foot. Returns the context and the
+/// planned step.
 struct StandingPushPlan {
   StepContext context;
   StepQpProblem problem;

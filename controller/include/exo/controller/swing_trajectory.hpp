@@ -56,8 +56,13 @@ class SwingTrajectory {
   void start(const Eigen::Vector2d& lift_off_m, const Eigen::Vector2d& target_m,
              double duration_s) noexcept;
 
+  /// Shortest spline segment a re-plan creates, s: closer to touchdown or to the apex than this,
+  /// the current splines are kept (a shorter quintic would ask for unbounded velocity).
+  static constexpr double kMinSegmentS = 0.02;
+
   /// Re-plans at time t_s (since lift-off) to a new target and total duration (from lift-off).
-  void replan(double t_s, const Eigen::Vector2d& target_m, double duration_s) noexcept;
+  /// Returns false (nothing changed) when less than kMinSegmentS would remain.
+  bool replan(double t_s, const Eigen::Vector2d& target_m, double duration_s) noexcept;
 
   [[nodiscard]] FootState eval(double t_s) const noexcept;
 
