@@ -6,6 +6,7 @@ pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 add_library(exo_sim
   src/models.cpp
   src/multibody.cpp
+  src/simulator.cpp
   src/world.cpp)
 add_library(exo::sim ALIAS exo_sim)
 target_include_directories(exo_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -13,16 +14,25 @@ target_include_directories(exo_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(exo_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 target_compile_definitions(exo_sim PUBLIC BT_USE_DOUBLE_PRECISION)
 target_link_libraries(exo_sim PUBLIC Eigen3::Eigen ${BULLET_LINK_LIBRARIES} PRIVATE PkgConfig::URDFDOM
-                      yaml-cpp exo_warnings)
+                      exo_common exo_warnings)
 target_link_directories(exo_sim PUBLIC ${BULLET_LIBRARY_DIRS})
 
 add_executable(exo_model apps/exo_model.cpp)
 target_link_libraries(exo_model PRIVATE exo_sim exo_warnings)
 
+add_executable(exo_scenario apps/exo_scenario.cpp)
+target_link_libraries(exo_scenario PRIVATE exo_sim exo_controller exo_common nlohmann_json::nlohmann_json exo_warnings)
+
 if(EXO_BUILD_TESTS)
   add_executable(exo_sim_tests
+    tests/interaction_test.cpp
     tests/physics_test.cpp)
   target_link_libraries(exo_sim_tests PRIVATE exo_sim GTest::gtest GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_sim_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_sim_tests DISCOVERY_TIMEOUT 60)
+  add_test(NAME exo_scenario_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_scenario_test.sh
+                                         $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})
+  set_tests_properties(exo_scenario_cli PROPERTIES TIMEOUT 600)
+  add_test(NAME exo_model_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_model_test.sh
+                                      $<TARGET_FILE:exo_model> ${EXO_MODELS_DIR})
 endif()

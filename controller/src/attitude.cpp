@@ -30,10 +30,16 @@ void AttitudeFilter::reset(const Eigen::Vector3d& a) noexcept {
 bool AttitudeFilter::update(const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel,
                             double dt) noexcept {
   if (!gyro.allFinite() || !accel.allFinite() || !(dt > 0.0)) return false;
-  if (!initialised_) reset(accel);
-  Eigen::Vector3d correction = Eigen::Vector3d::Zero();
   const double norm = accel.norm();
-  if (norm > 0.0 && std::abs(norm - kGravity) < params_.max_accel_error_g * kGravity) {
+  const bool gravity_like =
+      norm > 0.0 && std::abs(norm - kGravity) < params_.max_accel_error_g * kGravity;
+  if (!initialised_) {
+    // start from the first sample that looks like gravity (not from a shock or a free fall)
+    if (!gravity_like) return false;
+    reset(accel);
+  }
+  Eigen::Vector3d correction = Eigen::Vector3d::Zero();
+  if (gravity_like) {
     // measured vs estimated "up" in the body frame; their cross product drives the correction
     const Eigen::Vector3d measured = accel / norm;
     const Eigen::Vector3d estimated = q_.conjugate() * Eigen::Vector3d::UnitZ();

@@ -129,6 +129,7 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
       ankle_sum_m_[l] += ankle_m_[l];
     }
     ++calibration_count_;
+    support_centre_m_ = Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
   } else if (step_active_) {
     const int sw = static_cast<int>(plan_.swing_leg);
     const int st = 1 - sw;

@@ -115,6 +115,18 @@ TEST(Attitude, InitialisesFromTheAccelerometerAndRejectsNonFinite) {
   EXPECT_NEAR(f.roll(), 0.1, 1e-12);
 }
 
+TEST(Attitude, WaitsForAGravityLikeSampleBeforeInitialising) {
+  AttitudeFilter f;
+  EXPECT_FALSE(
+      f.update(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.02, 0.03, -0.04), 1e-3));  // free fall
+  EXPECT_FALSE(f.initialised());
+  const Eigen::Matrix3d r = tilt_rotation(0.05, 0.1);
+  EXPECT_TRUE(f.update(Eigen::Vector3d::Zero(), r.transpose() * Eigen::Vector3d(0, 0, kG), 1e-3));
+  EXPECT_TRUE(f.initialised());
+  EXPECT_NEAR(f.roll(), 0.05, 1e-9);
+  EXPECT_NEAR(f.pitch(), 0.1, 1e-9);
+}
+
 TEST(Attitude, IgnoresTheAccelerometerDuringImpacts) {
   AttitudeFilter f;
   f.reset(Eigen::Vector3d(0, 0, kG));

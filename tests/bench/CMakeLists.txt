@@ -7,3 +7,11 @@ if(EXO_BUILD_TESTS)
   add_test(NAME exo_controller_bench_smoke
            COMMAND exo_controller_bench --benchmark_min_time=0.01)
 endif()
+
+add_executable(exo_sim_bench sim_bench.cpp)
+target_link_libraries(exo_sim_bench PRIVATE exo_sim exo_controller benchmark::benchmark exo_warnings)
+target_compile_definitions(exo_sim_bench PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+if(EXO_BUILD_TESTS)
+  add_test(NAME exo_sim_bench_smoke COMMAND exo_sim_bench --benchmark_min_time=0.01
+                                                          --benchmark_filter=BM_ClosedLoopHumanAndExo$)
+endif()

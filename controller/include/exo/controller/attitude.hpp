@@ -22,7 +22,8 @@ class AttitudeFilter {
   /// Initialises roll and pitch from one accelerometer sample (yaw 0, bias 0).
   void reset(const Eigen::Vector3d& accel_mps2) noexcept;
 
-  /// One update over dt_s. Non-finite input is ignored (state kept) and returns false.
+  /// One update over dt_s. Non-finite input is ignored (state kept) and returns false; before the
+  /// first gravity-like accelerometer sample the filter stays uninitialised and returns false.
   bool update(const Eigen::Vector3d& gyro_radps, const Eigen::Vector3d& accel_mps2,
               double dt_s) noexcept;
 

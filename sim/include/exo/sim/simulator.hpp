@@ -1,0 +1,216 @@
+// sim/include/exo/sim/simulator.hpp
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "exo/sim/models.hpp"
+#include "exo/sim/multibody.hpp"
+#include "exo/sim/world.hpp"
+
+namespace exo::sim {
+
+inline constexpr int kExoJoints = 6;  ///< left hip abd/add, hip flex/ext, knee, then right
+inline constexpr int kHumanJoints =
+    12;  ///< per leg: hip abd/add, flex/ext, rotation, knee, ankle pd, ankle ie
+inline constexpr int kCuffs = 7;  ///< trunk, then per leg thigh, shank, foot (left, right)
+
+extern const std::array<const char*, kExoJoints> kExoJointNames;
+extern const std::array<const char*, kHumanJoints> kHumanJointNames;
+extern const std::array<const char*, kCuffs> kCuffNames;
+
+/// One joint group of the muscle model (HUMAN_MODEL.md), SI units.
+struct MuscleJoint {
+  double tau_max_nm = 100.0;   ///< strength (symmetric)
+  double k_intrinsic = 100.0;  ///< undelayed stiffness, Nm/rad
+  double b_intrinsic = 5.0;    ///< undelayed damping, Nm s/rad
+  double k_reflex = 100.0;     ///< delayed stiffness, Nm/rad
+  double b_reflex = 10.0;      ///< delayed damping, Nm s/rad
+  double q_min_rad = -1.0;     ///< passive range of motion
+  double q_max_rad = 1.0;
+};
+
+/// Defaults per joint group, healthy young adult (HUMAN_MODEL.md; models/human.yaml cites them).
+inline std::array<MuscleJoint, 6> default_muscles() {
+  constexpr double kDeg = M_PI / 180.0;
+  return {{
+      {100.0, 300.0, 20.0, 30.0, 3.0, -30 * kDeg, 45 * kDeg},   // hip abd/add
+      {150.0, 300.0, 20.0, 40.0, 4.0, -30 * kDeg, 120 * kDeg},  // hip flex/ext
+      {60.0, 100.0, 6.0, 10.0, 1.0, -40 * kDeg, 40 * kDeg},     // hip rotation
+      {200.0, 400.0, 20.0, 60.0, 4.0, 0.0, 140 * kDeg},         // knee flex/ext
+      {150.0, 700.0, 20.0, 40.0, 4.0, -50 * kDeg, 30 * kDeg},   // ankle plantar/dorsiflexion
+      {80.0, 200.0, 10.0, 20.0, 2.0, -30 * kDeg, 30 * kDeg},    // ankle inversion/eversion
+  }};
+}
+
+struct HumanParams {
+  std::array<MuscleJoint, 6> joints =
+      default_muscles();  ///< hip abd/add, hip flex/ext, hip rotation, knee, ankle pd, ankle ie
+  double strength_scale = 1.0;  ///< s: 1 healthy, < 1 impaired
+  double reflex_delay_s = 0.04;
+  double cns_delay_s = 0.10;
+  double activation_time_s = 0.04;
+  /// slow tonic adaptation: the delayed layer integrates the posture error with this gain
+  /// (fraction of the intrinsic stiffness per second), so a load such as the exo's 20 kg is carried
+  /// without a standing sag
+  double posture_integral_per_s = 0.1;
+  double limit_stiffness_nm_per_rad = 300.0;
+  double limit_damping_nm_s_per_rad = 10.0;
+  // balance layer
+  double ankle_dcm_gain = 0.3;         ///< desired CoP shift per DCM error (dimensionless)
+  double trunk_kp_nm_per_rad = 300.0;  ///< trunk upright PD through the stance hips
+  double trunk_kd_nm_s_per_rad = 30.0;
+  // standing posture, rad
+  double stand_hip_flex_rad = 0.0436;
+  double stand_knee_rad = 0.0873;
+  /// forward lean of the legs about the ankles: people stand with the CoM a few cm ahead of the
+  /// ankles (Winter: 4-6 cm), which keeps the plantarflexors loaded and the CoP mid-foot
+  double stand_lean_rad = 0.035;
+};
+
+struct CuffParams {
+  double k_translation_n_per_m = 10000.0;
+  double d_translation_n_s_per_m = 100.0;
+  double k_rotation_nm_per_rad = 50.0;
+  double d_rotation_nm_s_per_rad = 1.0;
+  Eigen::Vector3d misalignment_m = Eigen::Vector3d::Zero();  ///< exo frame offset at strap-on
+};
+
+/// Defaults per cuff (trunk, then thigh, shank, foot per leg). Limb cuffs from HUMAN_MODEL.md
+/// (soft tissue + strap: 5-20 kN/m, 10-100 Nm/rad, ~0.6 of critical damping for the exo segment);
+/// the trunk harness (hip belt and shoulder straps) carries the 12.6 kg back module hung behind the
+/// pelvis, so it is stiffer in rotation: 800 Nm/rad holds its 15 Nm of gravity moment to 1 degree.
+inline std::array<CuffParams, kCuffs> default_cuffs() {
+  const CuffParams trunk{20000.0, 400.0, 800.0, 15.0, Eigen::Vector3d::Zero()};
+  const CuffParams limb{10000.0, 100.0, 50.0, 1.0, Eigen::Vector3d::Zero()};
+  const CuffParams foot{15000.0, 100.0, 50.0, 1.0, Eigen::Vector3d::Zero()};
+  return {trunk, limb, limb, foot, limb, limb, foot};
+}
+
+struct ActuatorParams {
+  double max_torque_nm = 60.0;
+  double max_speed_rad_s = 6.0;
+  double current_lag_s = 0.001;
+  double coulomb_nm = 0.5;
+  double viscous_nm_s_per_rad = 0.2;
+  double torque_per_amp_nm_per_a = 5.05;
+  double torque_sensor_noise_nm = 0.05;
+};
+
+struct SensorParams {
+  double accel_noise_mps2 = 0.05;
+  double gyro_noise_radps = 0.005;
+  Eigen::Vector3d gyro_bias_radps{0.005, -0.004, 0.002};
+  double encoder_counts_per_rev = 1048576.0;  ///< 2^20 per joint revolution
+  double velocity_noise_radps = 0.002;
+};
+
+/// A push on the trunk.
+enum class PushProfile : std::uint8_t { kStep, kRamp, kHalfSine };
+struct Push {
+  double start_s = 1.0;
+  double duration_s = 0.1;
+  double force_n = 100.0;      ///< peak
+  double direction_deg = 0.0;  ///< 0 = forward (+x), 90 = to the left (+y)
+  double height_m = 0.3;       ///< point of application above the hip joint centres, on the trunk
+  PushProfile profile = PushProfile::kHalfSine;
+  [[nodiscard]] double magnitude(double t_s) const noexcept;
+};
+
+struct SimParams {
+  Subject subject;
+  bool with_exo = true;
+  double physics_rate_hz = 2000.0;
+  double control_rate_hz = 1000.0;
+  double ground_friction = 0.9;
+  int solver_iterations = 10;
+  HumanParams human;
+  std::array<CuffParams, kCuffs> cuffs = default_cuffs();
+  std::array<ActuatorParams, 3> actuators{};  ///< hip abd/add, hip flex/ext, knee flex/ext
+  SensorParams sensors;
+  std::uint64_t seed = 1;
+  double fall_height_fraction =
+      0.7;  ///< fell when the pelvis is below this fraction of its standing height
+  /// the start pose is simulated this long before t = 0 (zero exo torque, no push), so that the
+  /// run starts from the loaded standing equilibrium rather than from the unloaded geometry
+  double settle_s = 3.0;
+};
+
+/// What the exoskeleton's own sensors read at one control tick (like a real exo).
+struct ExoSensors {
+  std::uint64_t tick = 0;
+  double time_s = 0.0;
+  Eigen::Vector3d accel_mps2 =
+      Eigen::Vector3d::Zero();  ///< back-module IMU, body frame, specific force
+  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();
+  std::array<double, kExoJoints> q_rad{};
+  std::array<double, kExoJoints> qdot_radps{};
+  std::array<double, kExoJoints>
+      tau_sensor_nm{};  ///< torque sensors (flex/ext); current-derived on abd/add
+  std::array<double, kExoJoints> motor_current_a{};
+  std::array<double, 2> foot_force_n{};         ///< vertical load under each foot
+  std::array<Eigen::Vector2d, 2> foot_cop_m{};  ///< CoP under each foot, world
+};
+
+/// Joint-level torque setpoints for the 6 actuators.
+struct ExoCommand {
+  std::array<double, kExoJoints> torque_nm{};
+};
+
+struct Wrench {
+  Eigen::Vector3d force_n = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_nm = Eigen::Vector3d::Zero();
+};
+
+/// Ground truth at one control tick.
+struct Truth {
+  double time_s = 0.0;
+  Eigen::Vector3d com_m = Eigen::Vector3d::Zero();  ///< human + exo
+  Eigen::Vector3d com_velocity_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector2d dcm_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d cop_m = Eigen::Vector2d::Zero();
+  std::array<double, kHumanJoints> human_q_rad{};
+  std::array<double, kHumanJoints> muscle_torque_nm{};
+  std::array<Wrench, kCuffs> cuff_on_human{};      ///< world frame, at the cuff point
+  std::array<double, kExoJoints> exo_torque_nm{};  ///< applied at the joints (motor - friction)
+  std::array<double, kExoJoints> exo_q_rad{};
+  std::array<double, kExoJoints> exo_qdot_radps{};
+  Eigen::Vector3d push_force_n = Eigen::Vector3d::Zero();
+  double pelvis_height_m = 0.0;
+  std::array<bool, 2> foot_contact{};
+  bool fell = false;
+};
+
+/// The physics of a person wearing the exoskeleton: two Bullet multibodies coupled by cuffs, the
+/// virtual human's muscles and balance layer, the exo's actuators and sensors, pushes.
+/// Deterministic for a given SimParams (every noise source is seeded from params.seed).
+class Simulator {
+ public:
+  explicit Simulator(const SimParams& params);
+  ~Simulator();
+
+  void add_push(const Push& push);
+
+  /// One control tick (1 / control_rate_hz): applies the command through the actuators for
+  /// every physics substep, then reads the sensors and the truth.
+  void step(const ExoCommand& command, ExoSensors& sensors, Truth& truth);
+
+  [[nodiscard]] double time_s() const noexcept { return time_s_; }
+  [[nodiscard]] const SimParams& params() const noexcept { return params_; }
+  [[nodiscard]] double total_mass_kg() const;
+  [[nodiscard]] double standing_pelvis_height_m() const noexcept { return stand_pelvis_z_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  SimParams params_;
+  double time_s_ = 0.0;
+  double stand_pelvis_z_ = 0.0;
+};
+
+}  // namespace exo::sim

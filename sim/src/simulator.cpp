@@ -1,0 +1,466 @@
+#include "exo/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+namespace exo::sim {
+
+const std::array<const char*, kExoJoints> kExoJointNames = {
+    "left_hip_abd_add",  "left_hip_flex_ext",  "left_knee_flex_ext",
+    "right_hip_abd_add", "right_hip_flex_ext", "right_knee_flex_ext"};
+const std::array<const char*, kHumanJoints> kHumanJointNames = {
+    "left_hip_abd_add",    "left_hip_flex_ext",         "left_hip_rotation",
+    "left_knee_flex_ext",  "left_ankle_plantar_dorsi",  "left_ankle_inv_ev",
+    "right_hip_abd_add",   "right_hip_flex_ext",        "right_hip_rotation",
+    "right_knee_flex_ext", "right_ankle_plantar_dorsi", "right_ankle_inv_ev"};
+const std::array<const char*, kCuffs> kCuffNames = {
+    "trunk", "left_thigh", "left_shank", "left_foot", "right_thigh", "right_shank", "right_foot"};
+
+double Push::magnitude(double t) const noexcept {
+  const double s = t - start_s;
+  if (s < 0.0 || s > duration_s || duration_s <= 0.0) return 0.0;
+  switch (profile) {
+    case PushProfile::kStep:
+      return force_n;
+    case PushProfile::kRamp:
+      return force_n * s / duration_s;
+    case PushProfile::kHalfSine:
+      return force_n * std::sin(M_PI * s / duration_s);
+  }
+  return 0.0;
+}
+
+namespace {
+
+// A fixed-size delay line of samples taken at the control rate.
+template <class T>
+class Delay {
+ public:
+  Delay(int length, const T& initial)
+      : buffer_(static_cast<std::size_t>(std::max(length, 0) + 1), initial) {}
+  void push(const T& v) {
+    head_ = (head_ + 1) % buffer_.size();
+    buffer_[head_] = v;
+  }
+  [[nodiscard]] const T& delayed() const { return buffer_[(head_ + 1) % buffer_.size()]; }
+
+ private:
+  std::vector<T> buffer_;
+  std::size_t head_ = 0;
+};
+
+struct CuffDef {
+  int human_link, exo_link;
+  Eigen::Vector3d human_local, exo_local;
+};
+
+struct BalanceState {
+  Eigen::Vector2d dcm = Eigen::Vector2d::Zero();
+  double pitch = 0, roll = 0, pitch_rate = 0, roll_rate = 0;
+};
+
+using JointVec = std::array<double, kHumanJoints>;
+
+}  // namespace
+
+struct Simulator::Impl {
+  World world;
+  std::unique_ptr<MultiBody> human;
+  std::unique_ptr<MultiBody> exo;
+  std::array<int, kHumanJoints> human_joint{};
+  std::array<int, kExoJoints> exo_joint{};
+  std::vector<int> exo_passive;
+  std::array<CuffDef, kCuffs> cuffs{};
+  std::array<int, 2> human_foot{};
+  int pelvis = -1;
+  std::array<double, kHumanJoints> q_ref{};
+  std::array<double, kHumanJoints> activation{};
+  std::array<double, kHumanJoints> posture_integral{};
+  Delay<JointVec> q_delay, qd_delay;
+  Delay<BalanceState> cns_delay;
+  std::array<double, kExoJoints> motor_torque{};
+  std::array<double, kExoJoints> command{};
+  std::vector<Push> pushes;
+  std::mt19937_64 rng;
+  std::normal_distribution<double> normal{0.0, 1.0};
+  Eigen::Vector3d imu_local{-0.08, 0.0, 0.15};  // the IMU in the back module
+  Eigen::Vector3d imu_velocity_prev = Eigen::Vector3d::Zero();
+  Eigen::Vector2d balance_ref = Eigen::Vector2d::Zero();
+  double total_mass = 0.0;
+  double omega = 1.0;
+  // per-tick accumulators of the substeps
+  std::array<double, 2> foot_force{};
+  std::array<Eigen::Vector2d, 2> foot_moment{};
+  std::array<Wrench, kCuffs> cuff_sum{};
+  std::array<double, kExoJoints> exo_torque_sum{};
+  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
+  JointVec muscle{};
+
+  Impl(const SimParams& p, int reflex_samples, int cns_samples)
+      : world(WorldParams{9.81, p.ground_friction, p.solver_iterations, true}),
+        q_delay(reflex_samples, JointVec{}),
+        qd_delay(reflex_samples, JointVec{}),
+        cns_delay(cns_samples, BalanceState{}),
+        rng(p.seed) {}
+};
+
+Simulator::Simulator(const SimParams& params) : params_(params) {
+  const double dt_ctrl = 1.0 / params.control_rate_hz;
+  impl_ = std::make_unique<Impl>(
+      params, static_cast<int>(std::lround(params.human.reflex_delay_s / dt_ctrl)),
+      static_cast<int>(std::lround(params.human.cns_delay_s / dt_ctrl)));
+  Impl& m = *impl_;
+  const Anthropometry a = anthropometry(params.subject);
+  BuildOptions human_options;
+  human_options.collision_group = kGroupHuman;
+  human_options.friction = 1.0;
+  m.human = std::make_unique<MultiBody>(m.world, human_urdf(params.subject), "human model",
+                                        human_options);
+  for (int i = 0; i < kHumanJoints; ++i) m.human_joint[i] = m.human->joint(kHumanJointNames[i]);
+  m.human_foot = {m.human->link("left_foot"), m.human->link("right_foot")};
+  m.pelvis = m.human->link("pelvis");
+
+  // standing posture: hips and knees slightly flexed, the legs leaning forward about flat feet,
+  // the trunk upright
+  const double hip = params.human.stand_hip_flex_rad - params.human.stand_lean_rad;
+  const double knee = params.human.stand_knee_rad;
+  const double ankle =
+      params.human.stand_knee_rad - params.human.stand_hip_flex_rad + params.human.stand_lean_rad;
+  for (int leg = 0; leg < 2; ++leg) {
+    m.q_ref[leg * 6 + 1] = hip;
+    m.q_ref[leg * 6 + 3] = knee;
+    m.q_ref[leg * 6 + 4] = ankle;
+  }
+  Eigen::Isometry3d pelvis_pose = Eigen::Isometry3d::Identity();
+  m.human->set_root_pose(pelvis_pose);
+  for (int i = 0; i < kHumanJoints; ++i)
+    m.human->bullet().setJointPos(m.human_joint[i], m.q_ref[i]);
+  m.human->update_kinematics();
+  // soles on the ground (0.1 mm into it, so that contact holds from the first step)
+  const double sole = m.human->link_pose(m.human_foot[0]).translation().z() - a.ankle_height;
+  stand_pelvis_z_ = -sole - 0.0001;
+  pelvis_pose.translation() = Eigen::Vector3d(0, 0, stand_pelvis_z_);
+  m.human->set_root_pose(pelvis_pose);
+  m.total_mass = m.human->total_mass();
+
+  if (params.with_exo) {
+    BuildOptions exo_options;
+    exo_options.collision_group = kGroupExo;
+    m.exo =
+        std::make_unique<MultiBody>(m.world, exo_urdf(params.subject), "exo model", exo_options);
+    // the exo's feet ride on the human's shoes: only the human's feet touch the ground
+    for (int i = -1; i < m.exo->bullet().getNumLinks(); ++i) {
+      btMultiBodyLinkCollider* c =
+          i < 0 ? m.exo->bullet().getBaseCollider() : m.exo->bullet().getLink(i).m_collider;
+      if (c) m.world.bullet().removeCollisionObject(c);
+    }
+    for (int i = 0; i < kExoJoints; ++i)
+      m.exo_joint[i] = m.exo->joint(std::string("exo_") + kExoJointNames[i]);
+    for (const char* side : {"left", "right"}) {
+      for (const char* j : {"ankle_plantar_dorsi", "ankle_inv_ev", "ankle_abd_add"}) {
+        m.exo_passive.push_back(m.exo->joint(std::string("exo_") + side + "_" + j));
+      }
+    }
+    m.exo->set_root_pose(pelvis_pose);
+    for (int leg = 0; leg < 2; ++leg) {
+      m.exo->bullet().setJointPos(m.exo_joint[leg * 3 + 1], hip);
+      m.exo->bullet().setJointPos(m.exo_joint[leg * 3 + 2], knee);
+      m.exo->bullet().setJointPos(m.exo_passive[leg * 3 + 0], ankle);
+    }
+    m.exo->update_kinematics();
+    m.total_mass += m.exo->total_mass();
+    // cuffs: both frames coincide at strap-on; the points are mid-segment
+    const auto& h = *m.human;
+    const auto& e = *m.exo;
+    m.cuffs[0] = {h.link("pelvis"), e.link("exo_back"), {0, 0, 0.1}, {0, 0, 0.1}};
+    for (int leg = 0; leg < 2; ++leg) {
+      const std::string s = leg == 0 ? "left" : "right";
+      m.cuffs[1 + leg * 3] = {h.link(s + "_thigh"),
+                              e.link("exo_" + s + "_thigh"),
+                              {0, 0, -0.5 * a.thigh_length},
+                              {0, 0, -0.5 * a.thigh_length}};
+      m.cuffs[2 + leg * 3] = {h.link(s + "_shank"),
+                              e.link("exo_" + s + "_shank"),
+                              {0, 0, -0.5 * a.shank_length},
+                              {0, 0, -0.5 * a.shank_length}};
+      const Eigen::Vector3d foot(0.25 * a.foot_length, 0, -0.5 * a.ankle_height);
+      m.cuffs[3 + leg * 3] = {h.link(s + "_foot"), e.link("exo_" + s + "_foot"), foot, foot};
+    }
+    for (int c = 0; c < kCuffs; ++c) m.cuffs[c].exo_local += params.cuffs[c].misalignment_m;
+  }
+  const Eigen::Vector3d com = m.human->com();
+  m.balance_ref = com.head<2>();
+  m.omega = std::sqrt(9.81 / com.z());
+  JointVec q0{};
+  for (int i = 0; i < kHumanJoints; ++i) q0[i] = m.q_ref[i];
+  m.q_delay =
+      Delay<JointVec>(static_cast<int>(std::lround(params.human.reflex_delay_s / dt_ctrl)), q0);
+  BalanceState b0;
+  b0.dcm = m.balance_ref;
+  m.cns_delay =
+      Delay<BalanceState>(static_cast<int>(std::lround(params.human.cns_delay_s / dt_ctrl)), b0);
+
+  // settle into the loaded standing equilibrium, then start the clock
+  const ExoCommand none{};
+  ExoSensors s;
+  Truth t;
+  const long settle_ticks = std::lround(params.settle_s * params.control_rate_hz);
+  for (long k = 0; k < settle_ticks; ++k) step(none, s, t);
+  time_s_ = 0.0;
+}
+
+Simulator::~Simulator() = default;
+
+void Simulator::add_push(const Push& push) { impl_->pushes.push_back(push); }
+
+double Simulator::total_mass_kg() const { return impl_->total_mass; }
+
+void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& truth) {
+  Impl& m = *impl_;
+  const double dt_ctrl = 1.0 / params_.control_rate_hz;
+  const int substeps =
+      std::max(1, static_cast<int>(std::lround(params_.physics_rate_hz / params_.control_rate_hz)));
+  const double dt = dt_ctrl / substeps;
+  const HumanParams& hp = params_.human;
+  MultiBody& human = *m.human;
+
+  // --- the virtual human's delayed layers, once per control tick
+  JointVec q{}, qd{};
+  for (int i = 0; i < kHumanJoints; ++i) {
+    q[i] = human.bullet().getJointPos(m.human_joint[i]);
+    qd[i] = human.bullet().getJointVel(m.human_joint[i]);
+  }
+  m.q_delay.push(q);
+  m.qd_delay.push(qd);
+  {
+    BalanceState b;
+    const Eigen::Vector3d com =
+        m.exo
+            ? (human.com() * human.total_mass() + m.exo->com() * m.exo->total_mass()) / m.total_mass
+            : human.com();
+    const Eigen::Vector3d vcom = m.exo ? (human.com_velocity() * human.total_mass() +
+                                          m.exo->com_velocity() * m.exo->total_mass()) /
+                                             m.total_mass
+                                       : human.com_velocity();
+    b.dcm = com.head<2>() + vcom.head<2>() / m.omega;
+    const Eigen::Matrix3d r = human.link_pose(m.pelvis).linear();
+    b.pitch = std::atan2(r(0, 2), r(2, 2));
+    b.roll = std::atan2(-r(1, 2), r(2, 2));
+    Eigen::Vector3d w, v;
+    human.link_velocity(m.pelvis, w, v);
+    b.pitch_rate = w.y();
+    b.roll_rate = w.x();
+    m.cns_delay.push(b);
+  }
+  const JointVec& qdel = m.q_delay.delayed();
+  const JointVec& qddel = m.qd_delay.delayed();
+  const BalanceState& cns = m.cns_delay.delayed();
+  JointVec u{};
+  {
+    // trunk upright through both hips (SIMBICON's torso torque), ankle strategy on the DCM
+    const double pitch_torque =
+        -(hp.trunk_kp_nm_per_rad * cns.pitch + hp.trunk_kd_nm_s_per_rad * cns.pitch_rate);
+    const double roll_torque =
+        hp.trunk_kp_nm_per_rad * cns.roll + hp.trunk_kd_nm_s_per_rad * cns.roll_rate;
+    const Eigen::Vector2d e = cns.dcm - m.balance_ref;
+    const double half_weight = 0.5 * m.total_mass * 9.81;
+    for (int leg = 0; leg < 2; ++leg) {
+      const double side = leg == 0 ? 1.0 : -1.0;
+      u[leg * 6 + 1] = 0.5 * pitch_torque;
+      u[leg * 6 + 0] = 0.5 * side * roll_torque;
+      u[leg * 6 + 4] = -half_weight * hp.ankle_dcm_gain * e.x();
+      u[leg * 6 + 5] = side * half_weight * hp.ankle_dcm_gain * e.y();
+    }
+  }
+  for (int i = 0; i < kHumanJoints; ++i) {
+    const MuscleJoint& j = hp.joints[i % 6];
+    m.posture_integral[i] += dt_ctrl * (qdel[i] - m.q_ref[i]);
+    const double e = -j.k_reflex * (qdel[i] - m.q_ref[i]) - j.b_reflex * qddel[i] + u[i] -
+                     hp.posture_integral_per_s * j.k_intrinsic * m.posture_integral[i];
+    m.activation[i] += dt_ctrl / hp.activation_time_s * (e - m.activation[i]);
+  }
+  m.command = command.torque_nm;
+
+  // --- physics substeps
+  m.foot_force = {0.0, 0.0};
+  m.foot_moment = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  for (auto& w : m.cuff_sum) w = Wrench{};
+  m.exo_torque_sum.fill(0.0);
+  m.push_force.setZero();
+  m.muscle.fill(0.0);
+  for (int sub = 0; sub < substeps; ++sub) {
+    const double t = time_s_ + sub * dt;
+    // muscles: intrinsic (undelayed) impedance + saturated active torque + passive joint limits
+    for (int i = 0; i < kHumanJoints; ++i) {
+      const MuscleJoint& j = hp.joints[i % 6];
+      const int link = m.human_joint[i];
+      const double qi = human.bullet().getJointPos(link);
+      const double vi = human.bullet().getJointVel(link);
+      const double strength = hp.strength_scale * j.tau_max_nm;
+      double tau = -j.k_intrinsic * (qi - m.q_ref[i]) - j.b_intrinsic * vi +
+                   std::clamp(m.activation[i], -strength, strength);
+      if (qi > j.q_max_rad)
+        tau -=
+            hp.limit_stiffness_nm_per_rad * (qi - j.q_max_rad) + hp.limit_damping_nm_s_per_rad * vi;
+      if (qi < j.q_min_rad)
+        tau -=
+            hp.limit_stiffness_nm_per_rad * (qi - j.q_min_rad) + hp.limit_damping_nm_s_per_rad * vi;
+      human.bullet().addJointTorque(link, tau);
+      m.muscle[i] += tau / substeps;
+    }
+    // pushes on the trunk
+    Eigen::Vector3d push = Eigen::Vector3d::Zero();
+    for (const Push& p : m.pushes) {
+      const double f = p.magnitude(t);
+      const double dir = p.direction_deg * M_PI / 180.0;
+      push += f * Eigen::Vector3d(std::cos(dir), std::sin(dir), 0.0);
+    }
+    if (push.squaredNorm() > 0.0) {
+      const double h = m.pushes.front().height_m;
+      human.apply_wrench(m.pelvis, human.link_pose(m.pelvis) * Eigen::Vector3d(0, 0, h), push,
+                         Eigen::Vector3d::Zero());
+    }
+    m.push_force += push / substeps;
+    if (m.exo) {
+      MultiBody& exo = *m.exo;
+      // actuators: current-loop lag, torque and speed limits, Coulomb + viscous friction
+      for (int i = 0; i < kExoJoints; ++i) {
+        const ActuatorParams& ap = params_.actuators[i % 3];
+        const int link = m.exo_joint[i];
+        const double vi = exo.bullet().getJointVel(link);
+        const double cmd = std::isfinite(m.command[i])
+                               ? std::clamp(m.command[i], -ap.max_torque_nm, ap.max_torque_nm)
+                               : 0.0;
+        m.motor_torque[i] += dt / (ap.current_lag_s + dt) * (cmd - m.motor_torque[i]);
+        // speed limit: no motor torque in the direction of motion beyond the no-load speed
+        double tm = m.motor_torque[i];
+        const double fade = std::clamp(1.0 - std::abs(vi) / ap.max_speed_rad_s, 0.0, 1.0);
+        if (tm * vi > 0.0) tm *= fade;
+        const double friction =
+            -ap.coulomb_nm * std::tanh(vi / 0.01) - ap.viscous_nm_s_per_rad * vi;
+        exo.bullet().addJointTorque(link, tm + friction);
+        m.exo_torque_sum[i] += (tm + friction) / substeps;
+      }
+      for (const int link : m.exo_passive)
+        exo.bullet().addJointTorque(link, -0.5 * exo.bullet().getJointVel(link));
+      // cuffs: 6-D spring-dampers between the strapped frames, equal and opposite
+      for (int c = 0; c < kCuffs; ++c) {
+        const CuffDef& d = m.cuffs[c];
+        const CuffParams& cp = params_.cuffs[c];
+        const Eigen::Isometry3d th = human.link_pose(d.human_link);
+        const Eigen::Isometry3d te = exo.link_pose(d.exo_link);
+        const Eigen::Vector3d ph = th * d.human_local;
+        const Eigen::Vector3d pe = te * d.exo_local;
+        Eigen::Vector3d wh, vh, we, ve;
+        human.link_velocity(d.human_link, wh, vh);
+        exo.link_velocity(d.exo_link, we, ve);
+        const Eigen::Vector3d vph = human.point_velocity(d.human_link, ph);
+        const Eigen::Vector3d vpe = exo.point_velocity(d.exo_link, pe);
+        const Eigen::AngleAxisd err(th.linear() * te.linear().transpose());
+        const Eigen::Vector3d rot = err.angle() * err.axis();
+        const Eigen::Vector3d f_exo =
+            cp.k_translation_n_per_m * (ph - pe) + cp.d_translation_n_s_per_m * (vph - vpe);
+        const Eigen::Vector3d t_exo =
+            cp.k_rotation_nm_per_rad * rot + cp.d_rotation_nm_s_per_rad * (wh - we);
+        exo.apply_wrench(d.exo_link, pe, f_exo, t_exo);
+        human.apply_wrench(d.human_link, ph, -f_exo, -t_exo);
+        m.cuff_sum[c].force_n += -f_exo / substeps;
+        m.cuff_sum[c].torque_nm += -t_exo / substeps;
+      }
+    }
+    m.world.step(dt);
+    human.update_kinematics();
+    if (m.exo) m.exo->update_kinematics();
+    // ground reaction under the human's feet
+    btDispatcher* disp = m.world.bullet().getDispatcher();
+    for (int k = 0; k < disp->getNumManifolds(); ++k) {
+      const btPersistentManifold* man = disp->getManifoldByIndexInternal(k);
+      for (int f = 0; f < 2; ++f) {
+        const btCollisionObject* foot = human.bullet().getLink(m.human_foot[f]).m_collider;
+        if (man->getBody0() != foot && man->getBody1() != foot) continue;
+        for (int c = 0; c < man->getNumContacts(); ++c) {
+          const btManifoldPoint& pt = man->getContactPoint(c);
+          const double fz = pt.getAppliedImpulse() / dt;
+          const btVector3 p = pt.getPositionWorldOnB();
+          m.foot_force[f] += fz / substeps;
+          m.foot_moment[f] += Eigen::Vector2d(p.x(), p.y()) * fz / substeps;
+        }
+      }
+    }
+  }
+  time_s_ += dt_ctrl;
+
+  // --- truth
+  truth.time_s = time_s_;
+  const Eigen::Vector3d hcom = human.com();
+  const Eigen::Vector3d hvel = human.com_velocity();
+  if (m.exo) {
+    truth.com_m = (hcom * human.total_mass() + m.exo->com() * m.exo->total_mass()) / m.total_mass;
+    truth.com_velocity_mps =
+        (hvel * human.total_mass() + m.exo->com_velocity() * m.exo->total_mass()) / m.total_mass;
+  } else {
+    truth.com_m = hcom;
+    truth.com_velocity_mps = hvel;
+  }
+  truth.dcm_m = truth.com_m.head<2>() + truth.com_velocity_mps.head<2>() / m.omega;
+  const double fz = m.foot_force[0] + m.foot_force[1];
+  truth.cop_m = fz > 1.0 ? Eigen::Vector2d((m.foot_moment[0] + m.foot_moment[1]) / fz)
+                         : truth.com_m.head<2>();
+  for (int i = 0; i < kHumanJoints; ++i)
+    truth.human_q_rad[i] = human.bullet().getJointPos(m.human_joint[i]);
+  truth.muscle_torque_nm = m.muscle;
+  truth.cuff_on_human = m.cuff_sum;
+  truth.exo_torque_nm = m.exo_torque_sum;
+  truth.push_force_n = m.push_force;
+  truth.pelvis_height_m = human.link_pose(m.pelvis).translation().z();
+  truth.foot_contact = {m.foot_force[0] > 20.0, m.foot_force[1] > 20.0};
+  truth.fell = truth.fell ||
+               !(truth.pelvis_height_m > params_.fall_height_fraction * stand_pelvis_z_) ||
+               !truth.com_m.allFinite();
+
+  // --- the exoskeleton's sensors
+  sensors.tick += 1;
+  sensors.time_s = time_s_;
+  for (int f = 0; f < 2; ++f) {
+    sensors.foot_force_n[f] = m.foot_force[f];
+    sensors.foot_cop_m[f] = m.foot_force[f] > 1.0
+                                ? Eigen::Vector2d(m.foot_moment[f] / m.foot_force[f])
+                                : Eigen::Vector2d::Zero();
+  }
+  if (m.exo) {
+    const MultiBody& exo = *m.exo;
+    const SensorParams& sp = params_.sensors;
+    const Eigen::Isometry3d back = exo.link_pose(-1);
+    const Eigen::Vector3d imu = back * m.imu_local;
+    const Eigen::Vector3d v = exo.point_velocity(-1, imu);
+    Eigen::Vector3d w, vc;
+    exo.link_velocity(-1, w, vc);
+    const Eigen::Vector3d acc = (v - m.imu_velocity_prev) / dt_ctrl;
+    m.imu_velocity_prev = v;
+    const Eigen::Matrix3d rt = back.linear().transpose();
+    sensors.accel_mps2 = rt * (acc + Eigen::Vector3d(0, 0, 9.81));
+    sensors.gyro_radps = rt * w + sp.gyro_bias_radps;
+    for (int k = 0; k < 3; ++k) {
+      sensors.accel_mps2[k] += sp.accel_noise_mps2 * m.normal(m.rng);
+      sensors.gyro_radps[k] += sp.gyro_noise_radps * m.normal(m.rng);
+    }
+    const double res = 2.0 * M_PI / sp.encoder_counts_per_rev;
+    for (int i = 0; i < kExoJoints; ++i) {
+      const ActuatorParams& ap = params_.actuators[i % 3];
+      const double qi = exo.bullet().getJointPos(m.exo_joint[i]);
+      const double vi = exo.bullet().getJointVel(m.exo_joint[i]);
+      truth.exo_q_rad[i] = qi;
+      truth.exo_qdot_radps[i] = vi;
+      sensors.q_rad[i] = std::round(qi / res) * res;
+      sensors.qdot_radps[i] = vi + sp.velocity_noise_radps * m.normal(m.rng);
+      sensors.motor_current_a[i] = m.motor_torque[i] / ap.torque_per_amp_nm_per_a;
+      // flex/ext: a torque sensor at the output; abd/add: the torque the current implies
+      sensors.tau_sensor_nm[i] =
+          (i % 3 == 0) ? m.motor_torque[i]
+                       : m.exo_torque_sum[i] + ap.torque_sensor_noise_nm * m.normal(m.rng);
+    }
+  }
+}
+
+}  // namespace exo::sim

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# exo_model writes the URDF the repository ships, and rejects bad subjects.
+set -euo pipefail
+model=$1
+models=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+"$model" human --height 1.68 --mass 67.7 > "$tmp/human.urdf"
+"$model" exo --height 1.68 --mass 67.7 > "$tmp/exo.urdf"
+cmp -s "$tmp/human.urdf" "$models/human.urdf" || { echo "models/human.urdf is not what exo_model writes (regenerate it)"; exit 1; }
+cmp -s "$tmp/exo.urdf" "$models/exo.urdf" || { echo "models/exo.urdf is not what exo_model writes (regenerate it)"; exit 1; }
+"$model" human --height 1.90 --mass 90 | grep -q "<mass value='61.02'/>" || { echo "HAT mass of a 90 kg subject"; exit 1; }
+set +e
+"$model" human --height 3.5 2> "$tmp/err"; rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "height 3.5" "$tmp/err" || { echo "bad height: exit $rc: $(cat "$tmp/err")"; exit 1; }
+echo "exo_model: checks passed"

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# End-to-end tests of exo_scenario: every shipped scenario passes its own criteria and writes the
+# documented summary; the same scenario and seed give byte-identical logs; bad scenario files exit
+# 2 with a message naming the problem. Usage: exo_scenario_test.sh EXO_SCENARIO MODELS_DIR
+set -euo pipefail
+run=$1
+models=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# 1. every shipped scenario meets its criteria; the summary has every documented key
+n=0
+for s in "$models"/scenarios/*.yaml; do
+  name=$(basename "$s" .yaml)
+  "$run" run "$s" --out "$tmp/$name" || fail "scenario $name"
+  python3 - "$tmp/$name" <<'PY' || fail "summary of $name"
+import json, os, sys
+d = sys.argv[1]
+s = json.load(open(os.path.join(d, "summary.json")))
+for key in ["fell", "fall_time_s", "steps", "balance_loss_time_s", "max_dcm_excursion_m", "recovery_time_s",
+            "peak_interaction", "human_effort_nm_s", "exo_positive_work_j", "realtime_factor", "passed"]:
+    assert key in s, key
+assert s["passed"] is True
+assert s["realtime_factor"] > 1.0
+for f in ["truth.csv", "human.csv", "cuffs.csv", "exo.csv"]:
+    lines = open(os.path.join(d, f)).read().splitlines()
+    assert len(lines) > 100, f
+    header = lines[0].split(",")
+    assert header[0] == "time_s" and len(lines[1].split(",")) == len(header), f
+for step in s["steps"]:
+    for key in ["leg", "lift_off_time_s", "touchdown_time_s", "landed_position_m", "planned_position_m"]:
+        assert key in step, key
+if s["exo_mode"] != "none":
+    assert set(s["peak_interaction"]) == {"trunk", "left_thigh", "left_shank", "left_foot", "right_thigh", "right_shank", "right_foot"}
+PY
+  n=$((n + 1))
+done
+[ "$n" -ge 8 ] || fail "only $n scenarios shipped"
+
+# 2. determinism: the same scenario and seed twice give byte-identical logs
+s="$models/scenarios/diagonal_push_200n_exo_assist.yaml"
+"$run" run "$s" --out "$tmp/a" > /dev/null
+"$run" run "$s" --out "$tmp/b" > /dev/null
+for f in truth.csv human.csv cuffs.csv exo.csv controller.csv; do
+  cmp -s "$tmp/a/$f" "$tmp/b/$f" || fail "$f differs between two runs of the same seed"
+done
+# ... and another seed gives other sensor noise
+sed 's/^seed: 1/seed: 2/' "$s" > "$tmp/seed2.yaml"
+"$run" run "$tmp/seed2.yaml" --out "$tmp/c" > /dev/null
+cmp -s "$tmp/a/controller.csv" "$tmp/c/controller.csv" && fail "seed 2 gives the same controller log as seed 1"
+
+# 3. a scenario whose criteria do not hold exits 1
+sed 's/criteria: {fell: false}/criteria: {fell: true}/' "$models/scenarios/forward_push_100n_human_absorbs.yaml" > "$tmp/wrong.yaml"
+set +e
+"$run" run "$tmp/wrong.yaml" --out "$tmp/wrong" > "$tmp/wrong.out"
+rc=$?
+set -e
+[ "$rc" -eq 1 ] || fail "unmet criteria: exit $rc, expected 1"
+grep -q "failed: fell: expected true" "$tmp/wrong.out" || fail "unmet criteria message: $(cat "$tmp/wrong.out")"
+[ -f "$tmp/wrong/truth.csv" ] || fail "a failing run must still leave its logs"
+
+# 4. bad scenario files exit 2 and name the problem
+base="$models/scenarios/quiet_standing_human.yaml"
+expect_bad() {
+  local want=$1 file=$2
+  set +e
+  "$run" run "$file" --out "$tmp/bad" > /dev/null 2> "$tmp/err"
+  local rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "exit $rc for $file, expected 2"
+  grep -q -- "$want" "$tmp/err" || fail "message for $(basename "$file"): $(cat "$tmp/err")"
+}
+grep -v '^duration_s' "$base" > "$tmp/missing.yaml"
+expect_bad "key 'duration_s': missing" "$tmp/missing.yaml"
+sed 's/duration_s: 10.0/duration_s: ten/' "$base" > "$tmp/type.yaml"
+expect_bad "key 'duration_s': value 'ten': expected a number" "$tmp/type.yaml"
+sed 's/mass_kg: 67.7/mass_kg: -67.7/' "$base" > "$tmp/mass.yaml"
+expect_bad "key 'human.mass_kg': value '-67.7'" "$tmp/mass.yaml"
+sed 's/mode: none/mode: turbo/' "$base" > "$tmp/mode.yaml"
+expect_bad "key 'exo.mode': value 'turbo': expected one of none, zero_torque, assist" "$tmp/mode.yaml"
+sed 's/^seed: 1/seed: 1\ncolour: red/' "$base" > "$tmp/unknown.yaml"
+expect_bad "key 'colour': unknown key" "$tmp/unknown.yaml"
+expect_bad "cannot open" "$tmp/nonexistent.yaml"
+echo "exo_scenario: $n scenarios passed; determinism, criteria and bad-input checks passed"

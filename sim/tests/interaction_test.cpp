@@ -1,0 +1,73 @@
+// The human-exoskeleton coupling: the cuffs carry the exo's weight, the cuff wrenches are equal and
+// opposite, and the simulator is deterministic.
+#include <gtest/gtest.h>
+
+#include "exo/sim/models.hpp"
+#include "exo/sim/simulator.hpp"
+
+namespace exo::sim {
+namespace {
+
+TEST(Interaction, InZeroTorqueTheCuffsCarryTheExoWeight) {
+  SimParams p;
+  p.with_exo = true;
+  Simulator sim(p);
+  ExoCommand zero;
+  ExoSensors s;
+  Truth t;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  const int n = 1000;
+  for (int k = 0; k < n; ++k) {
+    sim.step(zero, s, t);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const auto& w : t.cuff_on_human) sum += w.force_n;
+    mean += sum / n;
+  }
+  ASSERT_FALSE(t.fell);
+  // the cuffs push down on the human by the exo's weight (the exo's feet do not touch the ground)
+  const double weight = exo_total_mass() * 9.81;
+  EXPECT_NEAR(mean.z(), -weight, 0.03 * weight);
+  EXPECT_NEAR(mean.x(), 0.0, 0.05 * weight);
+  EXPECT_NEAR(mean.y(), 0.0, 0.01 * weight);
+  // and the ground carries human and exo together
+  EXPECT_NEAR(s.foot_force_n[0] + s.foot_force_n[1], sim.total_mass_kg() * 9.81,
+              0.03 * sim.total_mass_kg() * 9.81);
+}
+
+TEST(Interaction, ModelsMatchTheirTables) {
+  const Subject mean_subject;
+  const Anthropometry a = anthropometry(mean_subject);
+  EXPECT_NEAR(a.hat_mass + 2 * (a.thigh_mass + a.shank_mass + a.foot_mass), 67.7, 1e-9);
+  EXPECT_NEAR(a.thigh_length, 0.245 * 1.68, 1e-12);
+  EXPECT_NEAR(exo_total_mass(), 20.0, 0.5) << "paper: about 20 kg with batteries";
+  EXPECT_THROW(validate(Subject{0.5, 60}), std::invalid_argument);
+  EXPECT_THROW(validate(Subject{1.7, -3}), std::invalid_argument);
+}
+
+TEST(Interaction, SameSeedSameRunOtherSeedOtherNoise) {
+  auto run = [](std::uint64_t seed) {
+    SimParams p;
+    p.seed = seed;
+    Simulator sim(p);
+    Push push;
+    push.start_s = 0.2;
+    push.force_n = 150;
+    sim.add_push(push);
+    ExoCommand c;
+    c.torque_nm = {0.0, 2.0, -1.0, 0.0, 0.0, 0.0};
+    ExoSensors s;
+    Truth t;
+    std::vector<double> out;
+    for (int k = 0; k < 600; ++k) {
+      sim.step(c, s, t);
+      out.push_back(t.com_m.x());
+      out.push_back(s.gyro_radps.y());
+    }
+    return out;
+  };
+  EXPECT_EQ(run(5), run(5));
+  EXPECT_NE(run(5), run(6));
+}
+
+}  // namespace
+}  // namespace exo::sim

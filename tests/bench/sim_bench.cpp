@@ -1,0 +1,59 @@
+// Real-time factor of the in-process closed loop: the full human + exoskeleton model at 2 kHz
+// physics with the ExoRecovery controller at 1 kHz, on one core. One iteration = one 1 ms tick;
+// realtime_factor = simulated time / wall time (target >= 10).
+#include <benchmark/benchmark.h>
+
+#include "exo/controller/config.hpp"
+#include "exo/controller/controller.hpp"
+#include "exo/sim/simulator.hpp"
+
+namespace {
+
+using namespace exo;
+
+void closed_loop(benchmark::State& state, bool with_exo, int solver_iterations) {
+  sim::SimParams p;
+  p.with_exo = with_exo;
+  p.solver_iterations = solver_iterations;
+  p.settle_s = 0.5;
+  sim::Simulator simulator(p);
+  const auto config =
+      controller::load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
+  controller::Controller ctl(config);
+  sim::ExoCommand command;
+  sim::ExoSensors sensors;
+  sim::Truth truth;
+  controller::SensorFrame frame;
+  controller::JointCommand joint;
+  controller::ControllerStatus status;
+  for (auto _ : state) {
+    simulator.step(command, sensors, truth);
+    if (with_exo) {
+      frame.sequence = sensors.tick;
+      frame.accel_mps2 = sensors.accel_mps2;
+      frame.gyro_radps = sensors.gyro_radps;
+      for (int i = 0; i < 6; ++i) {
+        frame.q_rad[i] = sensors.q_rad[i];
+        frame.qdot_radps[i] = sensors.qdot_radps[i];
+        frame.tau_sensor_nm[i] = sensors.tau_sensor_nm[i];
+      }
+      frame.foot_force_n = sensors.foot_force_n;
+      (void)ctl.tick(frame, joint, status);
+      for (int i = 0; i < 6; ++i) command.torque_nm[i] = joint.tau_command_nm[i];
+    }
+    benchmark::DoNotOptimize(truth);
+  }
+  state.counters["realtime_factor"] = benchmark::Counter(
+      1e-3 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_ClosedLoopHumanAndExo(benchmark::State& state) { closed_loop(state, true, 10); }
+void BM_HumanAlone(benchmark::State& state) { closed_loop(state, false, 10); }
+void BM_ClosedLoopHumanAndExoSolver5(benchmark::State& state) { closed_loop(state, true, 5); }
+BENCHMARK(BM_ClosedLoopHumanAndExo)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_HumanAlone)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_ClosedLoopHumanAndExoSolver5)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
