@@ -9,7 +9,8 @@ trap 'rm -rf "$tmp"' EXIT
 "$model" exo --height 1.68 --mass 67.7 > "$tmp/exo.urdf"
 cmp -s "$tmp/human.urdf" "$models/human.urdf" || { echo "models/human.urdf is not what exo_model writes (regenerate it)"; exit 1; }
 cmp -s "$tmp/exo.urdf" "$models/exo.urdf" || { echo "models/exo.urdf is not what exo_model writes (regenerate it)"; exit 1; }
-"$model" human --height 1.90 --mass 90 | grep -q "<mass value='61.02'/>" || { echo "HAT mass of a 90 kg subject"; exit 1; }
+"$model" human --height 1.90 --mass 90 > "$tmp/tall.urdf"   # to a file: grep -q on a pipe would SIGPIPE the writer
+grep -q "<mass value='61.02'/>" "$tmp/tall.urdf" || { echo "HAT mass of a 90 kg subject"; exit 1; }
 set +e
 "$model" human --height 3.5 2> "$tmp/err"; rc=$?
 set -e
