@@ -6,6 +6,7 @@ pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 add_library(exo_sim
   src/models.cpp
   src/multibody.cpp
+  src/sim_config.cpp
   src/simulator.cpp
   src/world.cpp)
 add_library(exo::sim ALIAS exo_sim)
@@ -13,9 +14,10 @@ target_include_directories(exo_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Bullet headers are third-party: included as system headers so our warning flags stay strict
 target_include_directories(exo_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 target_compile_definitions(exo_sim PUBLIC BT_USE_DOUBLE_PRECISION)
-target_link_libraries(exo_sim PUBLIC Eigen3::Eigen ${BULLET_LINK_LIBRARIES} PRIVATE PkgConfig::URDFDOM
-                      exo_common exo_warnings)
+target_link_libraries(exo_sim PUBLIC Eigen3::Eigen ${BULLET_LINK_LIBRARIES} exo_common PRIVATE PkgConfig::URDFDOM
+                      exo_warnings)
 target_link_directories(exo_sim PUBLIC ${BULLET_LIBRARY_DIRS})
+target_compile_definitions(exo_sim PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
 
 add_executable(exo_model apps/exo_model.cpp)
 target_link_libraries(exo_model PRIVATE exo_sim exo_warnings)
@@ -26,6 +28,7 @@ target_link_libraries(exo_scenario PRIVATE exo_sim exo_controller exo_common nlo
 if(EXO_BUILD_TESTS)
   add_executable(exo_sim_tests
     tests/interaction_test.cpp
+    tests/sim_config_test.cpp
     tests/physics_test.cpp)
   target_link_libraries(exo_sim_tests PRIVATE exo_sim GTest::gtest GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_sim_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")

@@ -20,6 +20,7 @@
 #include "exo/common/yaml_reader.hpp"
 #include "exo/controller/config.hpp"
 #include "exo/controller/controller.hpp"
+#include "exo/sim/sim_config.hpp"
 #include "exo/sim/simulator.hpp"
 
 namespace {
@@ -55,6 +56,7 @@ struct Scenario {
 
 Scenario load_scenario(const std::string& path) {
   Scenario sc;
+  sim::load_sim_params(sim::default_sim_config_path(), sc.sim);
   Section root = Section::load(path);
   sc.name = root.text("name");
   sc.description = root.text("description");

@@ -35,7 +35,13 @@ struct MuscleJoint {
   double q_max_rad = 1.0;
 };
 
-/// Defaults per joint group, healthy young adult (HUMAN_MODEL.md; models/human.yaml cites them).
+/// Defaults per joint group, SI units. Strengths are HUMAN_MODEL.md's healthy young adult. The
+/// intrinsic (undelayed) stiffness is about twice Loram and Lakie's 0.9 m g h at the ankle, and the
+/// delayed gains are low: with the 40 / 100 ms delays of this model, higher delayed gains made
+/// quiet standing oscillate and fall in simulation. Damping is explicit (applied as a torque each
+/// 0.5 ms substep), so it must stay below 2 I / dt for the lightest segment it moves: the foot
+/// about the ankle's inversion axis has I ~ 2e-3 kg m^2, hence 2 Nm s/rad there (10 went unstable
+/// in swing).
 inline std::array<MuscleJoint, 6> default_muscles() {
   constexpr double kDeg = M_PI / 180.0;
   return {{
@@ -44,7 +50,7 @@ inline std::array<MuscleJoint, 6> default_muscles() {
       {60.0, 100.0, 6.0, 10.0, 1.0, -40 * kDeg, 40 * kDeg},     // hip rotation
       {200.0, 400.0, 20.0, 60.0, 4.0, 0.0, 140 * kDeg},         // knee flex/ext
       {150.0, 700.0, 20.0, 40.0, 4.0, -50 * kDeg, 30 * kDeg},   // ankle plantar/dorsiflexion
-      {80.0, 200.0, 10.0, 20.0, 2.0, -30 * kDeg, 30 * kDeg},    // ankle inversion/eversion
+      {80.0, 200.0, 2.0, 20.0, 1.0, -30 * kDeg, 30 * kDeg},     // ankle inversion/eversion
   }};
 }
 

@@ -1,0 +1,131 @@
+#include "exo/sim/sim_config.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "exo/common/yaml_reader.hpp"
+
+#ifndef EXO_MODELS_DIR
+#define EXO_MODELS_DIR "models"
+#endif
+
+namespace exo::sim {
+namespace {
+
+using common::kInf;
+using common::Section;
+constexpr double kDeg = M_PI / 180.0;
+
+MuscleJoint read_muscle(Section s) {
+  MuscleJoint j;
+  j.tau_max_nm = s.number("tau_max_nm", 0.0, 1000.0, true);
+  j.k_intrinsic = s.number("k_intrinsic", 0.0, 10000.0);
+  j.b_intrinsic = s.number("b_intrinsic", 0.0, 200.0);
+  j.k_reflex = s.number("k_reflex", 0.0, 10000.0);
+  j.b_reflex = s.number("b_reflex", 0.0, 200.0);
+  j.q_min_rad = s.number("min_deg", -180.0, 180.0) * kDeg;
+  j.q_max_rad = s.number("max_deg", j.q_min_rad / kDeg, 180.0, true) * kDeg;
+  s.done();
+  return j;
+}
+
+CuffParams read_cuff(Section s) {
+  CuffParams c;
+  c.k_translation_n_per_m = s.number("k_translation_n_per_m", 0.0, 1e6, true);
+  c.d_translation_n_s_per_m = s.number("d_translation_n_s_per_m", 0.0, 1e5);
+  c.k_rotation_nm_per_rad = s.number("k_rotation_nm_per_rad", 0.0, 1e5, true);
+  c.d_rotation_nm_s_per_rad = s.number("d_rotation_nm_s_per_rad", 0.0, 1e4);
+  s.done();
+  return c;
+}
+
+ActuatorParams read_actuator(Section s) {
+  ActuatorParams a;
+  a.max_torque_nm = s.number("max_torque_nm", 0.0, 1000.0, true);
+  a.max_speed_rad_s = s.number("max_speed_rad_s", 0.0, 100.0, true);
+  a.current_lag_s = s.number("current_lag_s", 0.0, 1.0);
+  a.coulomb_nm = s.number("coulomb_nm", 0.0, 100.0);
+  a.viscous_nm_s_per_rad = s.number("viscous_nm_s_per_rad", 0.0, 100.0);
+  a.torque_per_amp_nm_per_a = s.number("torque_per_amp_nm_per_a", 0.0, kInf, true);
+  a.torque_sensor_noise_nm = s.number("torque_sensor_noise_nm", 0.0, 100.0);
+  s.done();
+  return a;
+}
+
+}  // namespace
+
+void load_sim_params(const std::string& path, SimParams& p) {
+  Section root = Section::load(path);
+  {
+    Section s = root.section("physics");
+    p.physics_rate_hz = s.number("physics_rate_hz", 100.0, 100000.0);
+    p.control_rate_hz = s.number("control_rate_hz", 10.0, p.physics_rate_hz);
+    const double ratio = p.physics_rate_hz / p.control_rate_hz;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9) {
+      s.fail("physics_rate_hz", YAML::Node(p.physics_rate_hz),
+             "a whole multiple of control_rate_hz");
+    }
+    p.solver_iterations = s.integer("solver_iterations", 1, 1000);
+    p.ground_friction = s.number("ground_friction", 0.0, 5.0);
+    p.settle_s = s.number("settle_s", 0.0, 60.0);
+    p.fall_height_fraction = s.number("fall_height_fraction", 0.0, 1.0, true);
+    s.done();
+  }
+  {
+    Section s = root.section("human");
+    Section j = s.section("joints");
+    const char* names[6] = {"hip_abd_add",   "hip_flex_ext",        "hip_rotation",
+                            "knee_flex_ext", "ankle_plantar_dorsi", "ankle_inv_ev"};
+    for (int i = 0; i < 6; ++i) p.human.joints[i] = read_muscle(j.section(names[i]));
+    j.done();
+    HumanParams& h = p.human;
+    h.strength_scale = s.number("strength_scale", 0.0, 2.0, true);
+    h.reflex_delay_s = s.number("reflex_delay_s", 0.0, 0.5);
+    h.cns_delay_s = s.number("cns_delay_s", 0.0, 0.5);
+    h.activation_time_s = s.number("activation_time_s", 0.001, 1.0);
+    h.posture_integral_per_s = s.number("posture_integral_per_s", 0.0, 10.0);
+    h.limit_stiffness_nm_per_rad = s.number("limit_stiffness_nm_per_rad", 0.0, 1e4);
+    h.limit_damping_nm_s_per_rad = s.number("limit_damping_nm_s_per_rad", 0.0, 1e3);
+    h.ankle_dcm_gain = s.number("ankle_dcm_gain", 0.0, 10.0);
+    h.trunk_kp_nm_per_rad = s.number("trunk_kp_nm_per_rad", 0.0, 1e4);
+    h.trunk_kd_nm_s_per_rad = s.number("trunk_kd_nm_s_per_rad", 0.0, 1e3);
+    h.stand_hip_flex_rad = s.number("stand_hip_flex_deg", -10.0, 30.0) * kDeg;
+    h.stand_knee_rad = s.number("stand_knee_deg", 0.0, 30.0) * kDeg;
+    h.stand_lean_rad = s.number("stand_lean_deg", -5.0, 10.0) * kDeg;
+    s.done();
+  }
+  {
+    Section s = root.section("cuffs");
+    const CuffParams trunk = read_cuff(s.section("trunk"));
+    const CuffParams thigh = read_cuff(s.section("thigh"));
+    const CuffParams shank = read_cuff(s.section("shank"));
+    const CuffParams foot = read_cuff(s.section("foot"));
+    s.done();
+    p.cuffs = {trunk, thigh, shank, foot, thigh, shank, foot};
+  }
+  {
+    Section s = root.section("actuators");
+    p.actuators[0] = read_actuator(s.section("hip_abd_add"));
+    p.actuators[1] = read_actuator(s.section("hip_flex_ext"));
+    p.actuators[2] = read_actuator(s.section("knee_flex_ext"));
+    s.done();
+  }
+  {
+    Section s = root.section("sensors");
+    p.sensors.accel_noise_mps2 = s.number("accel_noise_mps2", 0.0, 100.0);
+    p.sensors.gyro_noise_radps = s.number("gyro_noise_radps", 0.0, 10.0);
+    const std::vector<double> b = s.numbers("gyro_bias_radps", 3, -1.0, 1.0);
+    p.sensors.gyro_bias_radps = Eigen::Vector3d(b[0], b[1], b[2]);
+    p.sensors.encoder_counts_per_rev = s.number("encoder_counts_per_rev", 16.0, 1e9);
+    p.sensors.velocity_noise_radps = s.number("velocity_noise_radps", 0.0, 10.0);
+    s.done();
+  }
+  root.done();
+}
+
+std::string default_sim_config_path() {
+  if (const char* env = std::getenv("EXO_SIM_CONFIG"); env && *env) return env;
+  return std::string(EXO_MODELS_DIR) + "/sim.yaml";
+}
+
+}  // namespace exo::sim
