@@ -38,6 +38,33 @@ PY
 done
 [ "$n" -ge 8 ] || fail "only $n scenarios shipped"
 
+# 1b. interaction: in assist mode the cuffs push the human's swing thigh the way the exo drives
+# the hip (thigh cuff force along x on the human ~ a hip flexion moment), and harder than in
+# zero-torque mode
+python3 - "$tmp/forward_push_200n_exo_assist" "$tmp/forward_push_200n_exo_zero_torque_detects" <<'PY' || fail "assist interaction"
+import csv, json, os, sys
+assist, zero = sys.argv[1], sys.argv[2]
+c = list(csv.DictReader(open(os.path.join(assist, "controller.csv"))))
+e = list(csv.DictReader(open(os.path.join(assist, "exo.csv"))))
+k = list(csv.DictReader(open(os.path.join(assist, "cuffs.csv"))))
+agree = total = 0
+for ci, ei, ki in zip(c, e, k):
+    if ci["step_active"] != "1":
+        continue
+    leg = ci["swing_leg"]
+    cmd = float(ei["tau_command_%s_hip_flex_ext_nm" % leg])
+    fx = float(ki["%s_thigh_force_x_n" % leg])
+    if abs(cmd) > 3.0:
+        total += 1
+        agree += (cmd > 0) == (fx > 0)
+assert total > 100, total
+assert agree >= 0.95 * total, (agree, total)
+pa = json.load(open(os.path.join(assist, "summary.json")))["peak_interaction"]
+pz = json.load(open(os.path.join(zero, "summary.json")))["peak_interaction"]
+assert pa["right_thigh"]["force_n"] > 1.5 * pz["right_thigh"]["force_n"], (pa["right_thigh"], pz["right_thigh"])
+print("assist: thigh cuff agrees with the hip command on %d of %d ticks" % (agree, total))
+PY
+
 # 2. determinism: the same scenario and seed twice give byte-identical logs
 s="$models/scenarios/diagonal_push_200n_exo_assist.yaml"
 "$run" run "$s" --out "$tmp/a" > /dev/null

@@ -34,6 +34,27 @@ TEST(Interaction, InZeroTorqueTheCuffsCarryTheExoWeight) {
               0.03 * sim.total_mass_kg() * 9.81);
 }
 
+TEST(Interaction, ExoHipTorqueDrivesTheHumanThighThroughTheCuff) {
+  for (const double tau : {15.0, -15.0}) {
+    SimParams p;
+    p.with_exo = true;
+    Simulator sim(p);
+    ExoCommand c;
+    c.torque_nm[1] = tau;  // left hip flex/ext
+    ExoSensors s;
+    Truth t;
+    double fx = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      sim.step(c, s, t);
+      if (k >= 100) fx += t.cuff_on_human[1].force_n.x() / 100;  // left thigh cuff
+    }
+    // a flexion torque swings the exo thigh forward and the cuff pulls the human thigh with it
+    EXPECT_GT(fx * tau, 0.0) << "tau " << tau << " Fx " << fx;
+    EXPECT_GT(std::abs(fx), 10.0) << "tau " << tau;
+    EXPECT_NEAR(t.exo_torque_nm[1], tau, 1.0) << "motor torque less friction reaches the joint";
+  }
+}
+
 TEST(Interaction, ModelsMatchTheirTables) {
   const Subject mean_subject;
   const Anthropometry a = anthropometry(mean_subject);
