@@ -12,7 +12,9 @@ physics:
   fall_height_fraction: 0.7     # fell: pelvis below 70 % of its standing height
 
 human:
-  # Per joint group: strength tau_max (HUMAN_MODEL.md, healthy young adult: ankle plantarflexion
+  # Values for the reference subject (1.68 m, 67.7 kg); the simulator scales torques, stiffnesses
+  # and dampings by mass x height for other subjects, and strength_scale scales strength and
+  # intrinsic impedance together. Per joint group: strength tau_max (HUMAN_MODEL.md, healthy young adult: ankle plantarflexion
   # ~150, knee extension ~200, hip extension ~150-200, abduction ~100 Nm), intrinsic (undelayed)
   # stiffness and damping, delayed reflex stiffness and damping, passive range of motion.
   # Intrinsic ankle stiffness is ~2x Loram & Lakie's 0.9 m g h and the delayed gains are low:

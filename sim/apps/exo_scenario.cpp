@@ -234,6 +234,7 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   json steps = json::array();
   bool in_step = false;
   json current_step;
+  double step_min_load = 1e9;
   double last_push_end = 0.0;
   for (const auto& p : sc.pushes) last_push_end = std::max(last_push_end, p.start_s + p.duration_s);
   std::optional<double> recovery_time;
@@ -242,6 +243,7 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   long k = 0;
   for (; k < ticks; ++k) {
     simulator.step(command, sensors, truth);
+    const sim::ExoCommand applied = command;  // what the actuators were given during this tick
     if (controller) {
       to_frame(sensors, frame);
       (void)controller->tick(frame, joint_command, status);
@@ -252,8 +254,11 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
         if (!balance_loss_time) balance_loss_time = truth.time_s;
         current_step =
             json{{"leg", ctl::leg_name(status.plan.swing_leg)}, {"lift_off_time_s", truth.time_s}};
+        step_min_load = 1e9;
       }
       if (in_step) {
+        const int sw = status.plan.swing_leg == ctl::Leg::kLeft ? 0 : 1;
+        step_min_load = std::min(step_min_load, sensors.foot_force_n[sw]);
         current_step["planned_position_m"] = {status.plan.cop_target_m.x(),
                                               status.plan.cop_target_m.y()};
         current_step["planned_duration_s"] = status.plan.duration_s;
@@ -263,8 +268,10 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
         current_step["touchdown_time_s"] = truth.time_s;
         current_step["end_reason"] = ctl::to_string(status.reason);
         const int sw = current_step["leg"] == "left" ? 0 : 1;
-        current_step["landed_position_m"] = {sensors.foot_cop_m[sw].x(),
-                                             sensors.foot_cop_m[sw].y()};
+        // where the swing foot is (the frame of the plans: origin at the support centre at t = 0)
+        current_step["landed_position_m"] = {truth.foot_centre_m[sw].x(),
+                                             truth.foot_centre_m[sw].y()};
+        current_step["foot_lifted"] = step_min_load < 20.0;
         steps.push_back(current_step);
       }
     }
@@ -281,9 +288,8 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
       peak_torque[c] = std::max(peak_torque[c], truth.cuff_on_human[c].torque_nm.norm());
     }
     for (double t : truth.muscle_torque_nm) effort += std::abs(t) * dt;
-    for (int i = 0; i < sim::kExoJoints; ++i)
-      exo_work += std::max(0.0, truth.exo_torque_nm[i] * truth.exo_qdot_radps[i]) * dt;
-    if (truth.time_s > last_push_end && !sc.pushes.empty() && !recovery_time) {
+    exo_work = truth.exo_positive_work_j;
+    if (truth.time_s > last_push_end && !sc.pushes.empty() && !recovery_time && !truth.fell) {
       if (truth.com_velocity_mps.head<2>().norm() < 0.02) {
         if (still_since < 0) still_since = truth.time_s;
         if (truth.time_s - still_since >= 0.5) recovery_time = still_since - last_push_end;
@@ -313,7 +319,7 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
     exo_csv << truth.time_s;
     for (double q : truth.exo_q_rad) exo_csv << q;
     for (int i = 0; i < 6; ++i) exo_csv << (controller ? status.q_desired_rad[i] : 0.0);
-    for (double t : command.torque_nm) exo_csv << t;
+    for (double t : applied.torque_nm) exo_csv << t;
     for (double t : truth.exo_torque_nm) exo_csv << t;
     exo_csv.end();
     if (controller) {
@@ -339,6 +345,13 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (in_step) {  // a step still running when the run stopped
+    current_step["touchdown_time_s"] = nullptr;
+    current_step["end_reason"] = "run_ended";
+    current_step["landed_position_m"] = nullptr;
+    current_step["foot_lifted"] = step_min_load < 20.0;
+    steps.push_back(current_step);
+  }
 
   json summary;
   summary["scenario"] = sc.name;
@@ -350,6 +363,7 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   summary["seed"] = sc.seed;
   summary["simulated_s"] = static_cast<double>(k) * dt;
   summary["fell"] = fall_time.has_value();
+  summary["diverged"] = truth.diverged;
   summary["fall_time_s"] = fall_time ? json(*fall_time) : json(nullptr);
   summary["steps"] = steps;
   summary["human_steps"] = json::array();  // the stepping reflex comes with the next change
@@ -392,7 +406,17 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   }
   summary["passed"] = failures.empty();
   summary["failures"] = failures;
-  std::ofstream(out_dir / "summary.json") << summary.dump(2) << '\n';
+  {
+    std::ofstream out(out_dir / "summary.json");
+    out << summary.dump(2) << '\n';
+    if (!out) throw std::runtime_error("cannot write " + (out_dir / "summary.json").string());
+  }
+  if (truth.diverged) {
+    throw std::runtime_error(
+        "the simulation diverged at t = " + std::to_string(truth.time_s) +
+        " s (non-finite or runaway state); the logs up to there are in " + out_dir.string() +
+        "; check the damping and stiffness in models/sim.yaml against 2 I / dt");
+  }
   if (isatty(2)) std::fprintf(stderr, "\r");
   std::printf(
       "%s: %s (%s, fell %s, max CoM drift %.3f m, max DCM excursion %.3f m, %d controller steps, "

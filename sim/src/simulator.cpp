@@ -96,6 +96,10 @@ struct Simulator::Impl {
   std::array<double, kExoJoints> exo_torque_sum{};
   Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
   JointVec muscle{};
+  double exo_work = 0.0;
+  double foot_length = 0.0;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // support centre at t = 0
+  long tick = 0;
 
   Impl(const SimParams& p, int reflex_samples, int cns_samples)
       : world(WorldParams{9.81, p.ground_friction, p.solver_iterations, true}),
@@ -112,6 +116,7 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
       static_cast<int>(std::lround(params.human.cns_delay_s / dt_ctrl)));
   Impl& m = *impl_;
   const Anthropometry a = anthropometry(params.subject);
+  m.foot_length = a.foot_length;
   BuildOptions human_options;
   human_options.collision_group = kGroupHuman;
   human_options.friction = 1.0;
@@ -189,7 +194,10 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
     }
     for (int c = 0; c < kCuffs; ++c) m.cuffs[c].exo_local += params.cuffs[c].misalignment_m;
   }
-  const Eigen::Vector3d com = m.human->com();
+  const Eigen::Vector3d com = m.exo ? Eigen::Vector3d((m.human->com() * m.human->total_mass() +
+                                                       m.exo->com() * m.exo->total_mass()) /
+                                                      m.total_mass)
+                                    : m.human->com();
   m.balance_ref = com.head<2>();
   m.omega = std::sqrt(9.81 / com.z());
   JointVec q0{};
@@ -208,6 +216,14 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
   const long settle_ticks = std::lround(params.settle_s * params.control_rate_hz);
   for (long k = 0; k < settle_ticks; ++k) step(none, s, t);
   time_s_ = 0.0;
+  m.tick = 0;
+  m.exo_work = 0.0;
+  const double foot_centre = 0.25 * a.foot_length;
+  m.origin = Eigen::Vector2d::Zero();
+  for (int f = 0; f < 2; ++f) {
+    m.origin +=
+        0.5 * (m.human->link_pose(m.human_foot[f]) * Eigen::Vector3d(foot_centre, 0, 0)).head<2>();
+  }
 }
 
 Simulator::~Simulator() = default;
@@ -224,6 +240,8 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   const double dt = dt_ctrl / substeps;
   const HumanParams& hp = params_.human;
   MultiBody& human = *m.human;
+  // joint parameters are for the reference subject (1.68 m, 67.7 kg); torques scale with m g h
+  const double body = params_.subject.mass_kg / 67.7 * params_.subject.height_m / 1.68;
 
   // --- the virtual human's delayed layers, once per control tick
   JointVec q{}, qd{};
@@ -260,9 +278,9 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   {
     // trunk upright through both hips (SIMBICON's torso torque), ankle strategy on the DCM
     const double pitch_torque =
-        -(hp.trunk_kp_nm_per_rad * cns.pitch + hp.trunk_kd_nm_s_per_rad * cns.pitch_rate);
+        -body * (hp.trunk_kp_nm_per_rad * cns.pitch + hp.trunk_kd_nm_s_per_rad * cns.pitch_rate);
     const double roll_torque =
-        hp.trunk_kp_nm_per_rad * cns.roll + hp.trunk_kd_nm_s_per_rad * cns.roll_rate;
+        body * (hp.trunk_kp_nm_per_rad * cns.roll + hp.trunk_kd_nm_s_per_rad * cns.roll_rate);
     const Eigen::Vector2d e = cns.dcm - m.balance_ref;
     const double half_weight = 0.5 * m.total_mass * 9.81;
     for (int leg = 0; leg < 2; ++leg) {
@@ -276,9 +294,11 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   for (int i = 0; i < kHumanJoints; ++i) {
     const MuscleJoint& j = hp.joints[i % 6];
     m.posture_integral[i] += dt_ctrl * (qdel[i] - m.q_ref[i]);
-    const double e = -j.k_reflex * (qdel[i] - m.q_ref[i]) - j.b_reflex * qddel[i] + u[i] -
-                     hp.posture_integral_per_s * j.k_intrinsic * m.posture_integral[i];
-    m.activation[i] += dt_ctrl / hp.activation_time_s * (e - m.activation[i]);
+    const double e = body * (-j.k_reflex * (qdel[i] - m.q_ref[i]) - j.b_reflex * qddel[i] -
+                             hp.posture_integral_per_s * j.k_intrinsic * m.posture_integral[i]) +
+                     u[i];
+    // first-order activation, exact for a constant input over the tick
+    m.activation[i] += (1.0 - std::exp(-dt_ctrl / hp.activation_time_s)) * (e - m.activation[i]);
   }
   m.command = command.torque_nm;
 
@@ -290,15 +310,17 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   m.push_force.setZero();
   m.muscle.fill(0.0);
   for (int sub = 0; sub < substeps; ++sub) {
-    const double t = time_s_ + sub * dt;
+    const double t = time_s_ + static_cast<double>(sub) * dt;
     // muscles: intrinsic (undelayed) impedance + saturated active torque + passive joint limits
     for (int i = 0; i < kHumanJoints; ++i) {
       const MuscleJoint& j = hp.joints[i % 6];
       const int link = m.human_joint[i];
       const double qi = human.bullet().getJointPos(link);
       const double vi = human.bullet().getJointVel(link);
-      const double strength = hp.strength_scale * j.tau_max_nm;
-      double tau = -j.k_intrinsic * (qi - m.q_ref[i]) - j.b_intrinsic * vi +
+      // weaker muscles are also less stiff: strength scales the intrinsic impedance too
+      const double strength = hp.strength_scale * body * j.tau_max_nm;
+      const double k = hp.strength_scale * body;
+      double tau = -k * j.k_intrinsic * (qi - m.q_ref[i]) - k * j.b_intrinsic * vi +
                    std::clamp(m.activation[i], -strength, strength);
       if (qi > j.q_max_rad)
         tau -=
@@ -309,17 +331,16 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       human.bullet().addJointTorque(link, tau);
       m.muscle[i] += tau / substeps;
     }
-    // pushes on the trunk
+    // pushes on the trunk, each at its own height above the hips
     Eigen::Vector3d push = Eigen::Vector3d::Zero();
     for (const Push& p : m.pushes) {
       const double f = p.magnitude(t);
+      if (f == 0.0) continue;
       const double dir = p.direction_deg * M_PI / 180.0;
-      push += f * Eigen::Vector3d(std::cos(dir), std::sin(dir), 0.0);
-    }
-    if (push.squaredNorm() > 0.0) {
-      const double h = m.pushes.front().height_m;
-      human.apply_wrench(m.pelvis, human.link_pose(m.pelvis) * Eigen::Vector3d(0, 0, h), push,
-                         Eigen::Vector3d::Zero());
+      const Eigen::Vector3d force = f * Eigen::Vector3d(std::cos(dir), std::sin(dir), 0.0);
+      human.apply_wrench(m.pelvis, human.link_pose(m.pelvis) * Eigen::Vector3d(0, 0, p.height_m),
+                         force, Eigen::Vector3d::Zero());
+      push += force;
     }
     m.push_force += push / substeps;
     if (m.exo) {
@@ -341,6 +362,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
             -ap.coulomb_nm * std::tanh(vi / 0.01) - ap.viscous_nm_s_per_rad * vi;
         exo.bullet().addJointTorque(link, tm + friction);
         m.exo_torque_sum[i] += (tm + friction) / substeps;
+        m.exo_work += std::max(0.0, tm * vi) * dt;
       }
       for (const int link : m.exo_passive)
         exo.bullet().addJointTorque(link, -0.5 * exo.bullet().getJointVel(link));
@@ -363,8 +385,10 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
             cp.k_translation_n_per_m * (ph - pe) + cp.d_translation_n_s_per_m * (vph - vpe);
         const Eigen::Vector3d t_exo =
             cp.k_rotation_nm_per_rad * rot + cp.d_rotation_nm_s_per_rad * (wh - we);
-        exo.apply_wrench(d.exo_link, pe, f_exo, t_exo);
-        human.apply_wrench(d.human_link, ph, -f_exo, -t_exo);
+        // equal and opposite at one point, the midpoint, so the pair adds no spurious couple
+        const Eigen::Vector3d mid = 0.5 * (ph + pe);
+        exo.apply_wrench(d.exo_link, mid, f_exo, t_exo);
+        human.apply_wrench(d.human_link, mid, -f_exo, -t_exo);
         m.cuff_sum[c].force_n += -f_exo / substeps;
         m.cuff_sum[c].torque_nm += -t_exo / substeps;
       }
@@ -389,7 +413,8 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       }
     }
   }
-  time_s_ += dt_ctrl;
+  ++m.tick;
+  time_s_ = static_cast<double>(m.tick) * dt_ctrl;
 
   // --- truth
   truth.time_s = time_s_;
@@ -415,9 +440,17 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   truth.push_force_n = m.push_force;
   truth.pelvis_height_m = human.link_pose(m.pelvis).translation().z();
   truth.foot_contact = {m.foot_force[0] > 20.0, m.foot_force[1] > 20.0};
-  truth.fell = truth.fell ||
-               !(truth.pelvis_height_m > params_.fall_height_fraction * stand_pelvis_z_) ||
-               !truth.com_m.allFinite();
+  truth.diverged = truth.diverged || !truth.com_m.allFinite() ||
+                   !truth.com_velocity_mps.allFinite() || truth.pelvis_height_m > 3.0 ||
+                   truth.com_velocity_mps.norm() > 50.0;
+  truth.fell = truth.fell || truth.diverged ||
+               !(truth.pelvis_height_m > params_.fall_height_fraction * stand_pelvis_z_);
+  for (int f = 0; f < 2; ++f) {
+    truth.foot_centre_m[f] =
+        (human.link_pose(m.human_foot[f]) * Eigen::Vector3d(0.25 * m.foot_length, 0, 0)).head<2>() -
+        m.origin;
+  }
+  truth.exo_positive_work_j = m.exo_work;
 
   // --- the exoskeleton's sensors
   sensors.tick += 1;

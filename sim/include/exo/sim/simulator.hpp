@@ -57,7 +57,8 @@ inline std::array<MuscleJoint, 6> default_muscles() {
 struct HumanParams {
   std::array<MuscleJoint, 6> joints =
       default_muscles();  ///< hip abd/add, hip flex/ext, hip rotation, knee, ankle pd, ankle ie
-  double strength_scale = 1.0;  ///< s: 1 healthy, < 1 impaired
+  double strength_scale =
+      1.0;  ///< s: 1 healthy, < 1 impaired; scales strength and intrinsic impedance
   double reflex_delay_s = 0.04;
   double cns_delay_s = 0.10;
   double activation_time_s = 0.04;
@@ -189,7 +190,13 @@ struct Truth {
   Eigen::Vector3d push_force_n = Eigen::Vector3d::Zero();
   double pelvis_height_m = 0.0;
   std::array<bool, 2> foot_contact{};
+  /// foot centres (CoP targets), horizontal, relative to the support centre at t = 0 (the frame
+  /// of the controller's plans: x forward, y left)
+  std::array<Eigen::Vector2d, 2> foot_centre_m{};
+  double exo_positive_work_j =
+      0.0;  ///< cumulative sum over joints of max(0, motor torque x speed) dt
   bool fell = false;
+  bool diverged = false;  ///< the state is no longer finite or left the scene: the run is invalid
 };
 
 /// The physics of a person wearing the exoskeleton: two Bullet multibodies coupled by cuffs, the
