@@ -22,6 +22,7 @@
 #include "exo/controller/controller.hpp"
 #include "exo/sim/sim_config.hpp"
 #include "exo/sim/simulator.hpp"
+#include "hardware_bridge.hpp"
 
 namespace {
 
@@ -110,23 +111,6 @@ Scenario load_scenario(const std::string& path) {
   }
   root.done();
   return sc;
-}
-
-// Hardware interface of the in-process back-end: the exo's sensors as the controller's frame, the
-// controller's torque commands as the actuators' setpoints. The same shape the DDS and CAN
-// back-ends have.
-void to_frame(const sim::ExoSensors& s, ctl::SensorFrame& f) {
-  f.sequence = s.tick;
-  f.time_s = s.time_s;
-  f.accel_mps2 = s.accel_mps2;
-  f.gyro_radps = s.gyro_radps;
-  for (int i = 0; i < sim::kExoJoints; ++i) {
-    f.q_rad[i] = s.q_rad[i];
-    f.qdot_radps[i] = s.qdot_radps[i];
-    f.tau_sensor_nm[i] = s.tau_sensor_nm[i];
-    f.motor_current_a[i] = s.motor_current_a[i];
-  }
-  f.foot_force_n = s.foot_force_n;
 }
 
 class Csv {
@@ -245,10 +229,9 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
     simulator.step(command, sensors, truth);
     const sim::ExoCommand applied = command;  // what the actuators were given during this tick
     if (controller) {
-      to_frame(sensors, frame);
+      exo::apps::to_frame(sensors, frame);
       (void)controller->tick(frame, joint_command, status);
-      for (int i = 0; i < sim::kExoJoints; ++i)
-        command.torque_nm[i] = joint_command.tau_command_nm[i];
+      exo::apps::to_command(joint_command, command);
       if (status.mode == ctl::Mode::kRecoveryStep && !in_step) {
         in_step = true;
         if (!balance_loss_time) balance_loss_time = truth.time_s;

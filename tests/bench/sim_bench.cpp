@@ -3,6 +3,7 @@
 // realtime_factor = simulated time / wall time (target >= 10).
 #include <benchmark/benchmark.h>
 
+#include "../../sim/apps/hardware_bridge.hpp"
 #include "exo/controller/config.hpp"
 #include "exo/controller/controller.hpp"
 #include "exo/sim/simulator.hpp"
@@ -29,17 +30,9 @@ void closed_loop(benchmark::State& state, bool with_exo, int solver_iterations) 
   for (auto _ : state) {
     simulator.step(command, sensors, truth);
     if (with_exo) {
-      frame.sequence = sensors.tick;
-      frame.accel_mps2 = sensors.accel_mps2;
-      frame.gyro_radps = sensors.gyro_radps;
-      for (int i = 0; i < 6; ++i) {
-        frame.q_rad[i] = sensors.q_rad[i];
-        frame.qdot_radps[i] = sensors.qdot_radps[i];
-        frame.tau_sensor_nm[i] = sensors.tau_sensor_nm[i];
-      }
-      frame.foot_force_n = sensors.foot_force_n;
+      apps::to_frame(sensors, frame);
       (void)ctl.tick(frame, joint, status);
-      for (int i = 0; i < 6; ++i) command.torque_nm[i] = joint.tau_command_nm[i];
+      apps::to_command(joint, command);
     }
     benchmark::DoNotOptimize(truth);
   }

@@ -21,8 +21,6 @@ struct BuildOptions {
   bool fixed_base = false;
   int collision_group = kGroupHuman;
   double friction = 1.0;
-  double joint_damping_nm_s_per_rad =
-      0.0;  ///< passive viscous damping added by the caller each step
 };
 
 /// A URDF model built as one btMultiBody (Featherstone, revolute and fixed joints). Links are
