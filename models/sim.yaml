@@ -41,6 +41,22 @@ human:
   stand_hip_flex_deg: 2.5
   stand_knee_deg: 5.0
   stand_lean_deg: 2.0           # legs lean forward about the ankles: CoM a few cm ahead of them
+  stepping:
+    # Stepping reflex. Trigger: the CNS-delayed DCM (xCoM) leaves the feet's bounding box shrunk
+    # by stability_margin_m. Placement: Hof's rule (Hof, Gazendam & Sinke 2005, J Biomech 38:1-8;
+    # Hof 2008, Hum Mov Sci 27:112-125): the CoP lands beyond the extrapolated CoM by a margin of a
+    # few cm. Timing: compensatory steps leave the ground ~200-300 ms after the perturbation and
+    # swing in ~300-400 ms (Maki & McIlroy 1997, Phys Ther 77:488-507): 100 ms CNS delay + 80 ms
+    # reaction + 40 ms activation to foot-off, 350 ms swing.
+    enabled: true               # scenarios can switch it off (a user who does not step)
+    reaction_delay_s: 0.08
+    swing_duration_s: 0.35
+    margin_m: 0.05
+    stability_margin_m: 0.02
+    clearance_m: 0.05
+    max_step_length_m: 0.7
+    swing_stiffness_scale: 3.0  # co-contraction during a step
+    max_steps: 1
 
 cuffs:
   # 6-D spring-dampers: soft tissue + strap (HUMAN_MODEL.md: 5-20 kN/m, 10-100 Nm/rad, ~0.6 of

@@ -27,6 +27,7 @@ target_link_libraries(exo_scenario PRIVATE exo_sim exo_controller exo_common nlo
 
 if(EXO_BUILD_TESTS)
   add_executable(exo_sim_tests
+    tests/human_leg_test.cpp
     tests/interaction_test.cpp
     tests/sim_config_test.cpp
     tests/physics_test.cpp)

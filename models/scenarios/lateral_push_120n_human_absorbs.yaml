@@ -7,4 +7,4 @@ human: {height_m: 1.68, mass_kg: 67.7, strength_scale: 1.0, reflex_delay_s: 0.04
 exo: {mode: none, preset: w3}
 pushes:
   - {start_s: 3.0, duration_s: 0.1, force_n: 120, direction_deg: 90, profile: half_sine}
-criteria: {fell: false}
+criteria: {fell: false, max_steps: 0}

@@ -39,6 +39,8 @@ struct Criteria {
   std::optional<bool> fell;
   std::optional<double> max_com_drift_m;
   std::optional<double> max_dcm_excursion_m;
+  std::optional<int> min_steps;  ///< landed steps of the person (feet leaving and regaining ground)
+  std::optional<int> max_steps;
   std::optional<int> min_controller_steps;
   std::optional<int> max_controller_steps;
 };
@@ -70,6 +72,12 @@ Scenario load_scenario(const std::string& path) {
     sc.sim.human.strength_scale = h.number("strength_scale", 0.0, 2.0, true);
     sc.sim.human.reflex_delay_s = h.number("reflex_delay_s", 0.0, 0.5);
     sc.sim.human.cns_delay_s = h.number("cns_delay_s", 0.0, 0.5);
+    // the stepping reflex's knobs default to models/sim.yaml
+    if (h.has("stepping")) sc.sim.human.stepping = h.boolean("stepping");
+    sc.sim.human.step_reaction_delay_s =
+        h.number_or("step_reaction_delay_s", sc.sim.human.step_reaction_delay_s, 0.0, 1.0);
+    sc.sim.human.swing_duration_s =
+        h.number_or("swing_duration_s", sc.sim.human.swing_duration_s, 0.1, 2.0);
     h.done();
   }
   {
@@ -103,6 +111,8 @@ Scenario load_scenario(const std::string& path) {
       sc.criteria.max_com_drift_m = c.number("max_com_drift_m", 0.0, kInf);
     if (c.has("max_dcm_excursion_m"))
       sc.criteria.max_dcm_excursion_m = c.number("max_dcm_excursion_m", 0.0, kInf);
+    if (c.has("min_steps")) sc.criteria.min_steps = c.integer("min_steps", 0, 100);
+    if (c.has("max_steps")) sc.criteria.max_steps = c.integer("max_steps", 0, 100);
     if (c.has("min_controller_steps"))
       sc.criteria.min_controller_steps = c.integer("min_controller_steps", 0, 100);
     if (c.has("max_controller_steps"))
@@ -176,11 +186,15 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   if (sc.mode != ExoMode::kNone) controller.emplace(cc);
 
   const char* const axes[] = {"x", "y", "z"};
-  Csv truth_csv(out_dir / "truth.csv",
-                cat(cat(cat(cat({"time_s"}, names("com_", axes, 3, "_m")),
-                            names("com_velocity_", axes, 3, "_mps")),
-                        {"dcm_x_m", "dcm_y_m", "cop_x_m", "cop_y_m", "pelvis_height_m"}),
-                    cat(names("push_force_", axes, 3, "_n"), {"fell"})));
+  Csv truth_csv(
+      out_dir / "truth.csv",
+      cat(cat(cat(cat({"time_s"}, names("com_", axes, 3, "_m")),
+                  names("com_velocity_", axes, 3, "_mps")),
+              {"dcm_x_m", "dcm_y_m", "cop_x_m", "cop_y_m", "pelvis_height_m"}),
+          cat(names("push_force_", axes, 3, "_n"),
+              {"fell", "left_foot_x_m", "left_foot_y_m", "right_foot_x_m", "right_foot_y_m",
+               "left_foot_contact", "right_foot_contact", "human_step_phase", "human_swing_leg",
+               "human_step_target_x_m", "human_step_target_y_m"})));
   Csv human_csv(
       out_dir / "human.csv",
       cat(cat({"time_s"}, names("q_", sim::kHumanJointNames.data(), sim::kHumanJoints, "_rad")),
@@ -215,7 +229,14 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   Eigen::Vector2d com0 = Eigen::Vector2d::Zero(), dcm0 = Eigen::Vector2d::Zero();
   double max_drift = 0.0, max_dcm = 0.0, effort = 0.0, exo_work = 0.0;
   std::array<double, sim::kCuffs> peak_force{}, peak_torque{};
-  json steps = json::array();
+  json steps = json::array();  // the controller's recovery-step episodes
+  // landed steps: a foot off the ground for at least kMinSwingS, then back on it
+  constexpr double kMinSwingS = 0.03;
+  json landed = json::array();
+  std::array<double, 2> off_since{-1.0, -1.0};
+  std::array<Eigen::Vector2d, 2> lift_position{};
+  std::array<json, 2> plan_during{json(nullptr), json(nullptr)};
+  std::array<json, 2> human_target_during{json(nullptr), json(nullptr)};
   bool in_step = false;
   json current_step;
   double step_min_load = 1e9;
@@ -258,6 +279,35 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
         steps.push_back(current_step);
       }
     }
+    for (int f = 0; f < 2; ++f) {
+      if (!truth.foot_contact[f]) {
+        if (off_since[f] < 0.0) {
+          off_since[f] = truth.time_s;
+          lift_position[f] = truth.foot_centre_m[f];
+          plan_during[f] = nullptr;
+          human_target_during[f] = nullptr;
+        }
+        if (controller && status.step_active &&
+            status.plan.swing_leg == (f == 0 ? ctl::Leg::kLeft : ctl::Leg::kRight)) {
+          plan_during[f] = {status.plan.cop_target_m.x(), status.plan.cop_target_m.y()};
+        }
+        if (truth.human_swing_leg == f) {
+          human_target_during[f] = {truth.human_step_target_m.x(), truth.human_step_target_m.y()};
+        }
+      } else if (off_since[f] >= 0.0) {
+        if (truth.time_s - off_since[f] >= kMinSwingS && !truth.fell) {
+          const Eigen::Vector2d p = truth.foot_centre_m[f];
+          landed.push_back(json{{"leg", f == 0 ? "left" : "right"},
+                                {"lift_off_time_s", off_since[f]},
+                                {"touchdown_time_s", truth.time_s},
+                                {"lifted_from_m", {lift_position[f].x(), lift_position[f].y()}},
+                                {"landed_position_m", {p.x(), p.y()}},
+                                {"planned_position_m", plan_during[f]},
+                                {"human_target_m", human_target_during[f]}});
+        }
+        off_since[f] = -1.0;
+      }
+    }
     if (k == 0) {
       com0 = truth.com_m.head<2>();
       dcm0 = truth.dcm_m;
@@ -288,6 +338,11 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
               << truth.pelvis_height_m;
     for (int i = 0; i < 3; ++i) truth_csv << truth.push_force_n[i];
     truth_csv << (truth.fell ? 1.0 : 0.0);
+    for (const auto& c : truth.foot_centre_m) truth_csv << c.x() << c.y();
+    for (bool c : truth.foot_contact) truth_csv << (c ? 1.0 : 0.0);
+    truth_csv << static_cast<double>(truth.human_step_phase)
+              << static_cast<double>(truth.human_swing_leg) << truth.human_step_target_m.x()
+              << truth.human_step_target_m.y();
     truth_csv.end();
     human_csv << truth.time_s;
     for (double q : truth.human_q_rad) human_csv << q;
@@ -348,8 +403,8 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   summary["fell"] = fall_time.has_value();
   summary["diverged"] = truth.diverged;
   summary["fall_time_s"] = fall_time ? json(*fall_time) : json(nullptr);
-  summary["steps"] = steps;
-  summary["human_steps"] = json::array();  // the stepping reflex comes with the next change
+  summary["steps"] = landed;
+  summary["controller_steps"] = steps;
   summary["balance_loss_time_s"] = balance_loss_time ? json(*balance_loss_time) : json(nullptr);
   summary["settle_s"] = sc.sim.settle_s;
   summary["max_com_drift_m"] = max_drift;
@@ -378,6 +433,15 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
     failures.push_back("max_dcm_excursion_m: " + std::to_string(max_dcm) + " > " +
                        std::to_string(*cr.max_dcm_excursion_m));
   }
+  const int n_landed = static_cast<int>(landed.size());
+  if (cr.min_steps && n_landed < *cr.min_steps) {
+    failures.push_back("steps: " + std::to_string(n_landed) + " < " +
+                       std::to_string(*cr.min_steps));
+  }
+  if (cr.max_steps && n_landed > *cr.max_steps) {
+    failures.push_back("steps: " + std::to_string(n_landed) + " > " +
+                       std::to_string(*cr.max_steps));
+  }
   const int n_steps = static_cast<int>(steps.size());
   if (cr.min_controller_steps && n_steps < *cr.min_controller_steps) {
     failures.push_back("controller steps: " + std::to_string(n_steps) + " < " +
@@ -402,11 +466,11 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   }
   if (isatty(2)) std::fprintf(stderr, "\r");
   std::printf(
-      "%s: %s (%s, fell %s, max CoM drift %.3f m, max DCM excursion %.3f m, %d controller steps, "
-      "%.1fx real time) -> %s\n",
+      "%s: %s (%s, fell %s, max CoM drift %.3f m, max DCM excursion %.3f m, %d steps, %d "
+      "controller steps, %.1fx real time) -> %s\n",
       sc.name.c_str(), failures.empty() ? "PASS" : "FAIL",
       summary["exo_mode"].get<std::string>().c_str(), fall_time ? "yes" : "no", max_drift, max_dcm,
-      n_steps, (static_cast<double>(k) * dt) / wall, (out_dir / "summary.json").c_str());
+      n_landed, n_steps, (static_cast<double>(k) * dt) / wall, (out_dir / "summary.json").c_str());
   for (const auto& f : failures) std::printf("  failed: %s\n", f.get<std::string>().c_str());
   return failures.empty() ? 0 : 1;
 }

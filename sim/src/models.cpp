@@ -1,5 +1,6 @@
 #include "exo/sim/models.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -151,6 +152,47 @@ std::string human_urdf(const Subject& s) {
             sy > 0 ? "-1 0 0" : "1 0 0", -30 * kDeg, 30 * kDeg, 80);
   }
   return u.str();
+}
+
+bool human_leg_ik(const Anthropometry& a, int side, const Eigen::Vector3d& ankle_from_hip,
+                  double pelvis_pitch, double pelvis_roll, HumanLegAngles& out) {
+  const double l1 = a.thigh_length;
+  const double l2 = a.shank_length;
+  const double sd = side >= 0 ? 1.0 : -1.0;
+  // abduction turns the leg's sagittal plane about the pelvis x axis
+  const double y = ankle_from_hip.y();
+  const double z = ankle_from_hip.z();
+  out.abd_add = sd * std::atan2(y, -z);
+  double x = ankle_from_hip.x();
+  double zs = -std::hypot(y, z);
+  double d = std::hypot(x, zs);
+  const double reach = 0.999 * (l1 + l2);
+  const bool clamped = d > reach || d < 1e-6;
+  if (d > reach) {
+    x *= reach / d;
+    zs *= reach / d;
+    d = reach;
+  }
+  d = std::max(d, std::abs(l1 - l2) + 1e-6);
+  // law of cosines: knee flexion, then the thigh ahead of the hip-ankle line by beta
+  const double cos_knee = (l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2);
+  out.knee = M_PI - std::acos(std::clamp(cos_knee, -1.0, 1.0));
+  const double cos_beta = (l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d);
+  out.flex_ext = std::atan2(x, -zs) + std::acos(std::clamp(cos_beta, -1.0, 1.0));
+  // level sole: pitch of the foot = pelvis pitch - flexion + knee - dorsiflexion = 0; roll likewise
+  out.ankle_pd = out.knee - out.flex_ext + pelvis_pitch;
+  out.ankle_ie = out.abd_add + sd * pelvis_roll;
+  return clamped;
+}
+
+Eigen::Vector3d human_leg_fk(const Anthropometry& a, int side, const HumanLegAngles& q) {
+  const double sd = side >= 0 ? 1.0 : -1.0;
+  const double x =
+      a.thigh_length * std::sin(q.flex_ext) + a.shank_length * std::sin(q.flex_ext - q.knee);
+  const double z =
+      -a.thigh_length * std::cos(q.flex_ext) - a.shank_length * std::cos(q.flex_ext - q.knee);
+  const double ab = sd * q.abd_add;
+  return {x, -z * std::sin(ab), z * std::cos(ab)};
 }
 
 double exo_total_mass() {

@@ -92,6 +92,19 @@ void load_sim_params(const std::string& path, SimParams& p) {
     h.stand_hip_flex_rad = s.number("stand_hip_flex_deg", -10.0, 30.0) * kDeg;
     h.stand_knee_rad = s.number("stand_knee_deg", 0.0, 30.0) * kDeg;
     h.stand_lean_rad = s.number("stand_lean_deg", -5.0, 10.0) * kDeg;
+    {
+      Section st = s.section("stepping");
+      h.stepping = st.boolean("enabled");
+      h.step_reaction_delay_s = st.number("reaction_delay_s", 0.0, 1.0);
+      h.swing_duration_s = st.number("swing_duration_s", 0.1, 2.0);
+      h.step_margin_m = st.number("margin_m", -0.2, 0.5);
+      h.stability_margin_m = st.number("stability_margin_m", 0.0, 0.2);
+      h.swing_clearance_m = st.number("clearance_m", 0.0, 0.3);
+      h.max_step_length_m = st.number("max_step_length_m", 0.05, 1.5);
+      h.swing_stiffness_scale = st.number("swing_stiffness_scale", 0.1, 10.0);
+      h.max_steps = st.integer("max_steps", 0, 100);
+      st.done();
+    }
     s.done();
   }
   {

@@ -62,6 +62,17 @@ struct BalanceState {
 
 using JointVec = std::array<double, kHumanJoints>;
 
+enum class StepPhase : std::uint8_t { kStand = 0, kReact = 1, kSwing = 2 };
+
+/// minimum-jerk progress 0 -> 1 over s in [0, 1]
+double min_jerk(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+}
+
+constexpr double kPostureBlendS = 0.3;  // the standing posture of a new support is reached in this
+constexpr double kCoContractionAfterS = 1.0;
+
 }  // namespace
 
 struct Simulator::Impl {
@@ -98,8 +109,29 @@ struct Simulator::Impl {
   JointVec muscle{};
   double exo_work = 0.0;
   double foot_length = 0.0;
+  Anthropometry anthro{};
+  // stepping reflex
+  bool settling = true;
+  StepPhase phase = StepPhase::kStand;
+  double phase_t0 = 0.0;
+  int swing = -1;
+  int steps_taken = 0;
+  double last_touchdown = -1e9;
+  Eigen::Vector2d step_target = Eigen::Vector2d::Zero();  // swing foot centre, world
+  Eigen::Vector3d ankle0 = Eigen::Vector3d::Zero();       // swing ankle at foot-off, world
+  JointVec q_blend_from{}, q_blend_to{};
+  double blend_t0 = -1.0;
+  std::array<double, 2> load{};                      // last tick's foot loads
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // support centre at t = 0
   long tick = 0;
+
+  [[nodiscard]] Eigen::Vector2d foot_centre(int f) const {
+    return (human->link_pose(human_foot[f]) * Eigen::Vector3d(0.25 * foot_length, 0, 0)).head<2>();
+  }
+  void stepping_reflex(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
+  void stand_posture(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
+  void swing_target(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
+  [[nodiscard]] int choose_leg(const Eigen::Vector2d& dcm) const;
 
   Impl(const SimParams& p, int reflex_samples, int cns_samples)
       : world(WorldParams{9.81, p.ground_friction, p.solver_iterations, true}),
@@ -109,6 +141,151 @@ struct Simulator::Impl {
         rng(p.seed) {}
 };
 
+// The virtual human's stepping reflex, once per control tick, on the CNS-delayed DCM. Standing:
+// when the DCM leaves the stability region (the bounding box of the feet shrunk by a margin), a
+// step is decided; after the reaction delay the swing leg is chosen and lifted, and its ankle
+// follows a minimum-jerk path with a clearance bump to a target re-planned by Hof's rule during the
+// first 70 % of the swing. Touchdown is the swing foot taking load (or the swing running half its
+// duration over); the legs then hold the posture they landed in.
+void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector2d& dcm, double t) {
+  const double weight = total_mass * 9.81;
+  switch (phase) {
+    case StepPhase::kStand: {
+      if (!hp.stepping || settling || steps_taken >= hp.max_steps ||
+          t - last_touchdown < kPostureBlendS)
+        return;
+      const Eigen::Vector2d c0 = foot_centre(0), c1 = foot_centre(1);
+      const double hl = 0.5 * foot_length - hp.stability_margin_m;
+      const double hw = 0.5 * anthro.foot_width - hp.stability_margin_m;
+      const bool inside =
+          dcm.x() > std::min(c0.x(), c1.x()) - hl && dcm.x() < std::max(c0.x(), c1.x()) + hl &&
+          dcm.y() > std::min(c0.y(), c1.y()) - hw && dcm.y() < std::max(c0.y(), c1.y()) + hw;
+      if (inside) return;
+      phase = StepPhase::kReact;
+      phase_t0 = t;
+      return;
+    }
+    case StepPhase::kReact: {
+      // the leg: towards a lateral fall the leg on that side (a side step); otherwise the foot
+      // furthest behind along the fall, then the less loaded one, then the right
+      const int leg = choose_leg(dcm);
+      // when that foot is unloaded by someone else (the exo lifting the leg), the step starts at
+      // once: the load receptors cut the reaction short, the user goes along
+      const bool lifted = exo && load[leg] < 0.1 * weight && load[1 - leg] > 0.6 * weight;
+      if (!lifted && t - phase_t0 < hp.step_reaction_delay_s) return;
+      swing = leg;
+      ankle0 = human->link_pose(human_foot[swing]).translation();
+      phase = StepPhase::kSwing;
+      phase_t0 = t;
+      swing_target(hp, dcm, t);
+      return;
+    }
+    case StepPhase::kSwing: {
+      const double s = (t - phase_t0) / hp.swing_duration_s;
+      if (s < 0.7) swing_target(hp, dcm, t);
+      // ankle path: minimum jerk to the target, a clearance bump, ending 1 cm below the start so
+      // that the foot is pressed onto the ground
+      const Eigen::Vector3d a1(step_target.x() - 0.25 * foot_length, step_target.y(),
+                               ankle0.z() - 0.01);
+      Eigen::Vector3d target = ankle0 + (a1 - ankle0) * min_jerk(s);
+      const double sc = std::clamp(s, 0.0, 1.0);
+      target.z() += hp.swing_clearance_m * 16.0 * sc * sc * (1.0 - sc) * (1.0 - sc);
+      const Eigen::Isometry3d pelvis_pose = human->link_pose(pelvis);
+      const double sd = swing == 0 ? 1.0 : -1.0;
+      const Eigen::Vector3d hip = pelvis_pose * Eigen::Vector3d(0, sd * anthro.hip_half_width, 0);
+      const Eigen::Matrix3d r = pelvis_pose.linear();
+      HumanLegAngles q;
+      (void)human_leg_ik(anthro, swing == 0 ? 1 : -1, r.transpose() * (target - hip),
+                         std::atan2(r(0, 2), r(2, 2)), std::atan2(-r(1, 2), r(2, 2)), q);
+      const int b = swing * 6;
+      q_ref[b + 0] = q.abd_add;
+      q_ref[b + 1] = q.flex_ext;
+      q_ref[b + 2] = 0.0;
+      q_ref[b + 3] = q.knee;
+      q_ref[b + 4] = q.ankle_pd;
+      q_ref[b + 5] = q.ankle_ie;
+      const bool landed = s > 0.5 && load[swing] > 0.2 * weight;
+      if (landed || s > 1.5) {
+        ++steps_taken;
+        last_touchdown = t;
+        phase = StepPhase::kStand;
+        swing = -1;
+        stand_posture(hp, dcm, t);
+      }
+      return;
+    }
+  }
+}
+
+int Simulator::Impl::choose_leg(const Eigen::Vector2d& dcm) const {
+  const double weight = total_mass * 9.81;
+  const Eigen::Vector2d c0 = foot_centre(0), c1 = foot_centre(1);
+  const Eigen::Vector2d rel = dcm - 0.5 * (c0 + c1);
+  const bool sideways = std::abs(rel.y()) > std::abs(rel.x());
+  if (sideways && rel.y() > 0.0) {
+    return 0;
+  } else if (sideways && rel.y() < 0.0) {
+    return 1;
+  } else {
+    const Eigen::Vector2d u =
+        rel.norm() > 1e-9 ? Eigen::Vector2d(rel.normalized()) : Eigen::Vector2d::UnitX();
+    const double behind = u.dot(c0 - c1);  // < 0: the left foot is behind
+    if (std::abs(behind) > 0.02) {
+      return behind < 0.0 ? 0 : 1;
+    } else if (std::abs(load[0] - load[1]) > 0.1 * weight) {
+      return load[0] < load[1] ? 0 : 1;
+    }
+    return 1;
+  }
+}
+
+void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d& dcm, double t) {
+  const int stance = 1 - swing;
+  const Eigen::Vector2d cs = foot_centre(stance);
+  // the CoP under the stance foot goes to the edge the DCM is beyond
+  // sagittally; laterally the foot rolls, so the prediction takes the centre (conservative)
+  const Eigen::Vector2d half(0.5 * foot_length - 0.02, 0.0);
+  const Eigen::Vector2d cop = cs + (dcm - cs).cwiseMax(-half).cwiseMin(half);
+  // the DCM is CNS-delayed: extrapolate over the delay and the rest of the swing (eq. 4 of the
+  // LIPM), then place the foot beyond it by the margin (Hof)
+  const double remaining =
+      hp.cns_delay_s + std::max(0.0, hp.swing_duration_s - std::max(0.0, t - phase_t0));
+  const Eigen::Vector2d xi = cop + (dcm - cop) * std::exp(omega * remaining);
+  const Eigen::Vector2d d = xi - cop;
+  const Eigen::Vector2d u =
+      d.norm() > 1e-9 ? Eigen::Vector2d(d.normalized()) : Eigen::Vector2d::UnitX();
+  // beyond the xCoM along its motion, and to the swing side of it (Hof 2008: the lateral CoP is
+  // placed outside the lateral xCoM by the margin)
+  const double sd = swing == 0 ? 1.0 : -1.0;
+  Eigen::Vector2d target = xi + hp.step_margin_m * u;
+  target.y() = xi.y() + sd * 2.0 * hp.step_margin_m;
+  // the feet do not cross: at least 60 % of the hip width between them
+  const double min_width = 1.2 * anthro.hip_half_width;
+  if (sd * (target.y() - cs.y()) < min_width) target.y() = cs.y() + sd * min_width;
+  const Eigen::Vector2d v = target - cs;
+  if (v.norm() > hp.max_step_length_m) target = cs + v * (hp.max_step_length_m / v.norm());
+  step_target = target;
+}
+
+// After a touchdown: the CoM comes to rest over the DCM at touchdown (the capture point), held
+// inside the feet's bounding box shrunk by the stability margin; the balance layer's CoM reference
+// moves there.
+void Simulator::Impl::stand_posture(const HumanParams& hp, const Eigen::Vector2d& dcm, double t) {
+  const Eigen::Vector2d c0 = foot_centre(0), c1 = foot_centre(1);
+  const double hl = std::max(0.5 * foot_length - hp.stability_margin_m, 0.0);
+  const double hw = std::max(0.5 * anthro.foot_width - hp.stability_margin_m, 0.0);
+  const Eigen::Vector2d lo(std::min(c0.x(), c1.x()) - hl, std::min(c0.y(), c1.y()) - hw);
+  const Eigen::Vector2d hi(std::max(c0.x(), c1.x()) + hl, std::max(c0.y(), c1.y()) + hw);
+  const Eigen::Vector2d com_target = dcm.cwiseMax(lo).cwiseMin(hi);
+  // the legs hold the posture they landed in (co-contracted, see kCoContractionAfterS): joint
+  // references computed for a pelvis over the capture point dragged the unloaded trailing foot
+  q_blend_from = q_ref;
+  for (int i = 0; i < kHumanJoints; ++i)
+    q_blend_to[i] = human->bullet().getJointPos(human_joint[i]);
+  blend_t0 = t;
+  balance_ref = com_target;
+}
+
 Simulator::Simulator(const SimParams& params) : params_(params) {
   const double dt_ctrl = 1.0 / params.control_rate_hz;
   impl_ = std::make_unique<Impl>(
@@ -117,6 +294,7 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
   Impl& m = *impl_;
   const Anthropometry a = anthropometry(params.subject);
   m.foot_length = a.foot_length;
+  m.anthro = a;
   BuildOptions human_options;
   human_options.collision_group = kGroupHuman;
   human_options.friction = 1.0;
@@ -217,6 +395,7 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
   for (long k = 0; k < settle_ticks; ++k) step(none, s, t);
   time_s_ = 0.0;
   m.tick = 0;
+  m.settling = false;
   m.exo_work = 0.0;
   const double foot_centre = 0.25 * a.foot_length;
   m.origin = Eigen::Vector2d::Zero();
@@ -274,26 +453,45 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   const JointVec& qdel = m.q_delay.delayed();
   const JointVec& qddel = m.qd_delay.delayed();
   const BalanceState& cns = m.cns_delay.delayed();
+  m.stepping_reflex(hp, cns.dcm, time_s_);
+  const bool swinging = m.phase == StepPhase::kSwing;
+  // co-contraction from foot-off until the new support has settled
+  const bool stepping_now = swinging || time_s_ - m.last_touchdown < kCoContractionAfterS;
+  bool blending = false;
+  if (m.blend_t0 >= 0.0) {
+    const double b = min_jerk((time_s_ - m.blend_t0) / kPostureBlendS);
+    for (int i = 0; i < kHumanJoints; ++i)
+      m.q_ref[i] = m.q_blend_from[i] + b * (m.q_blend_to[i] - m.q_blend_from[i]);
+    blending = b < 1.0;
+    if (!blending) m.blend_t0 = -1.0;
+  }
   JointVec u{};
   {
-    // trunk upright through both hips (SIMBICON's torso torque), ankle strategy on the DCM
+    // trunk upright through the stance hips (SIMBICON's torso torque), ankle strategy on the DCM
     const double pitch_torque =
         -body * (hp.trunk_kp_nm_per_rad * cns.pitch + hp.trunk_kd_nm_s_per_rad * cns.pitch_rate);
     const double roll_torque =
         body * (hp.trunk_kp_nm_per_rad * cns.roll + hp.trunk_kd_nm_s_per_rad * cns.roll_rate);
-    const Eigen::Vector2d e = cns.dcm - m.balance_ref;
-    const double half_weight = 0.5 * m.total_mass * 9.81;
+    const double weight = m.total_mass * 9.81;
     for (int leg = 0; leg < 2; ++leg) {
+      if (swinging && leg == m.swing) continue;  // the swing leg follows its path only
+      // each stance leg carries its share of the load (half each when standing evenly)
+      const double total_load = m.load[0] + m.load[1];
+      const double share =
+          swinging ? 1.0 : (total_load > 0.2 * weight ? m.load[leg] / total_load : 0.5);
+      // in single support the ankle strategy works about the stance foot
+      const Eigen::Vector2d e = cns.dcm - (swinging ? m.foot_centre(leg) : m.balance_ref);
       const double side = leg == 0 ? 1.0 : -1.0;
-      u[leg * 6 + 1] = 0.5 * pitch_torque;
-      u[leg * 6 + 0] = 0.5 * side * roll_torque;
-      u[leg * 6 + 4] = -half_weight * hp.ankle_dcm_gain * e.x();
-      u[leg * 6 + 5] = side * half_weight * hp.ankle_dcm_gain * e.y();
+      u[leg * 6 + 1] = share * pitch_torque;
+      u[leg * 6 + 0] = share * side * roll_torque;
+      u[leg * 6 + 4] = -share * weight * hp.ankle_dcm_gain * e.x();
+      u[leg * 6 + 5] = side * share * weight * hp.ankle_dcm_gain * e.y();
     }
   }
+  const bool adapting = m.phase == StepPhase::kStand && !blending;
   for (int i = 0; i < kHumanJoints; ++i) {
     const MuscleJoint& j = hp.joints[i % 6];
-    m.posture_integral[i] += dt_ctrl * (qdel[i] - m.q_ref[i]);
+    if (adapting) m.posture_integral[i] += dt_ctrl * (qdel[i] - m.q_ref[i]);
     const double e = body * (-j.k_reflex * (qdel[i] - m.q_ref[i]) - j.b_reflex * qddel[i] -
                              hp.posture_integral_per_s * j.k_intrinsic * m.posture_integral[i]) +
                      u[i];
@@ -320,8 +518,15 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       // weaker muscles are also less stiff: strength scales the intrinsic impedance too
       const double strength = hp.strength_scale * body * j.tau_max_nm;
       const double k = hp.strength_scale * body;
-      double tau = -k * j.k_intrinsic * (qi - m.q_ref[i]) - k * j.b_intrinsic * vi +
-                   std::clamp(m.activation[i], -strength, strength);
+      // both legs co-contract during a step: stiffer, with the damping ratio kept
+      const int group = i % 6;  // hip abd/add, flex/ext and knee; the ankles stay compliant
+      const bool stiff = stepping_now && (group == 0 || group == 1 || group == 3);
+      const double ks = stiff ? hp.swing_stiffness_scale : 1.0;
+      const double bs = stiff ? std::sqrt(hp.swing_stiffness_scale) : 1.0;
+      // the muscle torque (intrinsic + active) is bounded by the joint's strength
+      double tau = std::clamp(-k * ks * j.k_intrinsic * (qi - m.q_ref[i]) -
+                                  k * bs * j.b_intrinsic * vi + m.activation[i],
+                              -strength, strength);
       if (qi > j.q_max_rad)
         tau -=
             hp.limit_stiffness_nm_per_rad * (qi - j.q_max_rad) + hp.limit_damping_nm_s_per_rad * vi;
@@ -415,6 +620,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   }
   ++m.tick;
   time_s_ = static_cast<double>(m.tick) * dt_ctrl;
+  m.load = m.foot_force;
 
   // --- truth
   truth.time_s = time_s_;
@@ -451,6 +657,9 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
         m.origin;
   }
   truth.exo_positive_work_j = m.exo_work;
+  truth.human_step_phase = static_cast<int>(m.phase);
+  truth.human_swing_leg = m.swing;
+  truth.human_step_target_m = m.step_target - m.origin;
 
   // --- the exoskeleton's sensors
   sensors.tick += 1;

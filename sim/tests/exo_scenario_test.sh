@@ -18,7 +18,7 @@ for s in "$models"/scenarios/*.yaml; do
 import json, os, sys
 d = sys.argv[1]
 s = json.load(open(os.path.join(d, "summary.json")))
-for key in ["fell", "fall_time_s", "steps", "balance_loss_time_s", "max_dcm_excursion_m", "recovery_time_s",
+for key in ["fell", "fall_time_s", "steps", "controller_steps", "balance_loss_time_s", "max_dcm_excursion_m", "recovery_time_s",
             "peak_interaction", "human_effort_nm_s", "exo_positive_work_j", "realtime_factor", "passed"]:
     assert key in s, key
 assert s["passed"] is True
@@ -29,7 +29,8 @@ for f in ["truth.csv", "human.csv", "cuffs.csv", "exo.csv"]:
     header = lines[0].split(",")
     assert header[0] == "time_s" and len(lines[1].split(",")) == len(header), f
 for step in s["steps"]:
-    for key in ["leg", "lift_off_time_s", "touchdown_time_s", "landed_position_m", "planned_position_m"]:
+    for key in ["leg", "lift_off_time_s", "touchdown_time_s", "lifted_from_m", "landed_position_m",
+                "planned_position_m", "human_target_m"]:
         assert key in step, key
 if s["exo_mode"] != "none":
     assert set(s["peak_interaction"]) == {"trunk", "left_thigh", "left_shank", "left_foot", "right_thigh", "right_shank", "right_foot"}
@@ -58,12 +59,42 @@ for ci, ei, ki in zip(c, e, k):
         total += 1
         agree += (cmd > 0) == (fx > 0)
 assert total > 100, total
-assert agree >= 0.95 * total, (agree, total)
-pa = json.load(open(os.path.join(assist, "summary.json")))["peak_interaction"]
-pz = json.load(open(os.path.join(zero, "summary.json")))["peak_interaction"]
-assert pa["right_thigh"]["force_n"] > 1.5 * pz["right_thigh"]["force_n"], (pa["right_thigh"], pz["right_thigh"])
-print("assist: thigh cuff agrees with the hip command on %d of %d ticks" % (agree, total))
+# the human steps by itself too, so the thigh also moves on its own: most, not all, ticks agree
+assert agree >= 0.8 * total, (agree, total)
+# the mean swing-thigh cuff force while the controller steps, against zero-torque (where the
+# human's own steps make the cuffs carry the exo's legs)
+def swing_thigh_force(run):
+    c = list(csv.DictReader(open(os.path.join(run, "controller.csv"))))
+    k = list(csv.DictReader(open(os.path.join(run, "cuffs.csv"))))
+    f = [abs(float(ki["%s_thigh_force_x_n" % ci["swing_leg"]])) for ci, ki in zip(c, k) if ci["step_active"] == "1"]
+    return sum(f) / len(f)
+fa, fz = swing_thigh_force(assist), swing_thigh_force(zero)
+assert fa > 1.5 * fz, (fa, fz)
+print("assist: thigh cuff agrees with the hip command on %d of %d ticks; mean swing-thigh force %.1f N vs %.1f N in zero-torque" % (agree, total, fa, fz))
 PY
+
+# 1c. the stepping reflex: beyond the ankle strategy the virtual human steps forward by itself, alone
+# and wearing the exo in zero-torque, the swing lasting about its set 0.35 s and landing near its
+# own Hof target; with the reflex off, a larger push makes it fall (that scenario's criteria)
+for name in forward_push_350n_human_steps; do
+  python3 - "$tmp/$name" <<'PY' || fail "stepping reflex in $name"
+import json, os, sys
+s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+first = s["steps"][0]
+length = first["landed_position_m"][0] - first["lifted_from_m"][0]
+swing = first["touchdown_time_s"] - first["lift_off_time_s"]
+assert first["human_target_m"] is not None, first
+assert 0.15 < length < 0.7, length
+assert 0.15 < swing < 0.6, swing
+assert 3.1 < first["lift_off_time_s"] < 3.5, first  # push at 3.0 s: CNS delay + reaction
+miss = ((first["landed_position_m"][0] - first["human_target_m"][0]) ** 2 +
+        (first["landed_position_m"][1] - first["human_target_m"][1]) ** 2) ** 0.5
+assert miss < 0.12, miss
+if s["exo_mode"] != "none":
+    assert len(s["controller_steps"]) >= 1
+print("%s: stepped %.2f m forward in %.2f s, %.3f m from its target" % (s["scenario"], length, swing, miss))
+PY
+done
 
 # 2. determinism: the same scenario and seed twice give byte-identical logs
 s="$models/scenarios/diagonal_push_200n_exo_assist.yaml"
@@ -78,7 +109,7 @@ sed 's/^seed: 1/seed: 2/' "$s" > "$tmp/seed2.yaml"
 cmp -s "$tmp/a/controller.csv" "$tmp/c/controller.csv" && fail "seed 2 gives the same controller log as seed 1"
 
 # 3. a scenario whose criteria do not hold exits 1
-sed 's/criteria: {fell: false}/criteria: {fell: true}/' "$models/scenarios/forward_push_100n_human_absorbs.yaml" > "$tmp/wrong.yaml"
+sed 's/criteria: {fell: false, max_steps: 0}/criteria: {fell: true}/' "$models/scenarios/forward_push_100n_human_absorbs.yaml" > "$tmp/wrong.yaml"
 set +e
 "$run" run "$tmp/wrong.yaml" --out "$tmp/wrong" > "$tmp/wrong.out"
 rc=$?

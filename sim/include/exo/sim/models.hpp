@@ -1,5 +1,6 @@
 // sim/include/exo/sim/models.hpp
 #pragma once
+#include <Eigen/Core>
 #include <string>
 
 namespace exo::sim {
@@ -30,6 +31,25 @@ struct Anthropometry {
 /// inversion/eversion, a box foot. Link frames sit on the joints; at zero angles the subject stands
 /// upright.
 [[nodiscard]] std::string human_urdf(const Subject& subject);
+
+/// Joint angles of one leg of the virtual human (hip rotation held at zero), radians, in the
+/// conventions of human_urdf: + = abduction, flexion, knee flexion, dorsiflexion, and the
+/// inversion/eversion that keeps the sole level.
+struct HumanLegAngles {
+  double abd_add = 0.0, flex_ext = 0.0, knee = 0.0, ankle_pd = 0.0, ankle_ie = 0.0;
+};
+
+/// Analytic inverse kinematics of the virtual human's leg: the ankle at `ankle_from_hip` (pelvis
+/// frame, from the hip joint centre), the knee bending backward, the sole level in the world for
+/// a pelvis tilted by `pelvis_pitch` (about +y, + = leaning forward) and `pelvis_roll` (about +x).
+/// `side` is +1 for the left leg, -1 for the right. A target out of reach is pulled in to 99.9 %
+/// of the leg length along the same direction; the return value says whether that happened.
+bool human_leg_ik(const Anthropometry& a, int side, const Eigen::Vector3d& ankle_from_hip,
+                  double pelvis_pitch, double pelvis_roll, HumanLegAngles& out);
+
+/// Forward kinematics of the same chain: the ankle relative to the hip joint centre, pelvis frame.
+[[nodiscard]] Eigen::Vector3d human_leg_fk(const Anthropometry& a, int side,
+                                           const HumanLegAngles& q);
 
 /// URDF of an autonomyo-like exoskeleton (paper Sec. III-A) fitted to the subject: a back module
 /// with batteries and electronics; per leg actuated hip abd/add, hip flex/ext and knee flex/ext, a

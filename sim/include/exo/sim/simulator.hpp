@@ -78,6 +78,19 @@ struct HumanParams {
   /// forward lean of the legs about the ankles: people stand with the CoM a few cm ahead of the
   /// ankles (Winter: 4-6 cm), which keeps the plantarflexors loaded and the CoP mid-foot
   double stand_lean_rad = 0.035;
+  // stepping reflex: when the delayed DCM leaves the stability region (the feet's bounding box
+  // shrunk by stability_margin_m), after step_reaction_delay_s the human lifts a leg and places
+  // the foot so that the CoP lands beyond the extrapolated CoM by step_margin_m (Hof's rule)
+  bool stepping = true;
+  double step_reaction_delay_s = 0.08;  ///< decision to foot-off, after the CNS delay
+  double swing_duration_s = 0.35;
+  double step_margin_m = 0.05;
+  double stability_margin_m = 0.05;
+  double swing_clearance_m = 0.05;
+  double max_step_length_m = 0.7;
+  /// co-contraction of the swing leg: its intrinsic impedance is this many times the standing one
+  double swing_stiffness_scale = 2.0;
+  int max_steps = 4;  ///< per run
 };
 
 struct CuffParams {
@@ -195,6 +208,11 @@ struct Truth {
   std::array<Eigen::Vector2d, 2> foot_centre_m{};
   double exo_positive_work_j =
       0.0;  ///< cumulative sum over joints of max(0, motor torque x speed) dt
+  /// the virtual human's stepping reflex: phase (0 standing, 1 reacting, 2 swinging), swing leg
+  /// (0 left, 1 right, -1 none) and the foot-centre target (frame of foot_centre_m)
+  int human_step_phase = 0;
+  int human_swing_leg = -1;
+  Eigen::Vector2d human_step_target_m = Eigen::Vector2d::Zero();
   bool fell = false;
   bool diverged = false;  ///< the state is no longer finite or left the scene: the run is invalid
 };
