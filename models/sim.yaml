@@ -34,7 +34,7 @@ human:
   activation_time_s: 0.04       # activation dynamics 30-50 ms
   posture_integral_per_s: 0.1   # slow tonic adaptation (carries the exo's 20 kg without a sag)
   limit_stiffness_nm_per_rad: 300
-  limit_damping_nm_s_per_rad: 10
+  limit_damping_nm_s_per_rad: 2    # explicit: kept below 2 I / dt of the foot about inversion (~8)
   ankle_dcm_gain: 0.3           # desired CoP shift per DCM error
   trunk_kp_nm_per_rad: 300      # trunk upright through the stance hips (SIMBICON-style)
   trunk_kd_nm_s_per_rad: 30
@@ -56,7 +56,7 @@ human:
     clearance_m: 0.05
     max_step_length_m: 0.7
     swing_stiffness_scale: 3.0  # co-contraction during a step
-    max_steps: 1
+    max_steps: 1                # recovery steps per run: further steps of this model fared worse (README)
 
 cuffs:
   # 6-D spring-dampers: soft tissue + strap (HUMAN_MODEL.md: 5-20 kN/m, 10-100 Nm/rad, ~0.6 of

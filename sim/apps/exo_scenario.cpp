@@ -190,7 +190,8 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
       out_dir / "truth.csv",
       cat(cat(cat(cat({"time_s"}, names("com_", axes, 3, "_m")),
                   names("com_velocity_", axes, 3, "_mps")),
-              {"dcm_x_m", "dcm_y_m", "cop_x_m", "cop_y_m", "pelvis_height_m"}),
+              {"dcm_x_m", "dcm_y_m", "cop_x_m", "cop_y_m", "pelvis_height_m", "pelvis_roll_rad",
+               "pelvis_pitch_rad", "pelvis_yaw_rad"}),
           cat(names("push_force_", axes, 3, "_n"),
               {"fell", "left_foot_x_m", "left_foot_y_m", "right_foot_x_m", "right_foot_y_m",
                "left_foot_contact", "right_foot_contact", "human_step_phase", "human_swing_leg",
@@ -335,7 +336,8 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
     for (int i = 0; i < 3; ++i) truth_csv << truth.com_m[i];
     for (int i = 0; i < 3; ++i) truth_csv << truth.com_velocity_mps[i];
     truth_csv << truth.dcm_m.x() << truth.dcm_m.y() << truth.cop_m.x() << truth.cop_m.y()
-              << truth.pelvis_height_m;
+              << truth.pelvis_height_m << truth.pelvis_rpy_rad.x() << truth.pelvis_rpy_rad.y()
+              << truth.pelvis_rpy_rad.z();
     for (int i = 0; i < 3; ++i) truth_csv << truth.push_force_n[i];
     truth_csv << (truth.fell ? 1.0 : 0.0);
     for (const auto& c : truth.foot_centre_m) truth_csv << c.x() << c.y();

@@ -1,7 +1,9 @@
 #include "exo/sim/simulator.hpp"
 
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <algorithm>
 #include <cmath>
+
 #include <deque>
 
 namespace exo::sim {
@@ -57,7 +59,8 @@ struct CuffDef {
 
 struct BalanceState {
   Eigen::Vector2d dcm = Eigen::Vector2d::Zero();
-  double pitch = 0, roll = 0, pitch_rate = 0, roll_rate = 0;
+  Eigen::Vector2d com_velocity = Eigen::Vector2d::Zero();
+  double pitch = 0, roll = 0, yaw = 0, pitch_rate = 0, roll_rate = 0, yaw_rate = 0;
 };
 
 using JointVec = std::array<double, kHumanJoints>;
@@ -72,6 +75,7 @@ double min_jerk(double s) {
 
 constexpr double kPostureBlendS = 0.3;  // the standing posture of a new support is reached in this
 constexpr double kCoContractionAfterS = 1.0;
+constexpr double kAnkleVelocityGainS = 0.3;
 
 }  // namespace
 
@@ -86,6 +90,8 @@ struct Simulator::Impl {
   std::array<int, 2> human_foot{};
   int pelvis = -1;
   std::array<double, kHumanJoints> q_ref{};
+  std::array<double, kHumanJoints> q_ref_prev{};
+  std::array<double, kHumanJoints> qd_ref{};  // rate of the references: damping acts on the error
   std::array<double, kHumanJoints> activation{};
   std::array<double, kHumanJoints> posture_integral{};
   Delay<JointVec> q_delay, qd_delay;
@@ -93,6 +99,7 @@ struct Simulator::Impl {
   std::array<double, kExoJoints> motor_torque{};
   std::array<double, kExoJoints> command{};
   std::vector<Push> pushes;
+  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> ankle_limits;
   std::mt19937_64 rng;
   std::normal_distribution<double> normal{0.0, 1.0};
   Eigen::Vector3d imu_local{-0.08, 0.0, 0.15};  // the IMU in the back module
@@ -122,6 +129,7 @@ struct Simulator::Impl {
   JointVec q_blend_from{}, q_blend_to{};
   double blend_t0 = -1.0;
   std::array<double, 2> load{};                      // last tick's foot loads
+  std::array<Eigen::Vector3d, 2> held_ankle{};       // ankles at the last touchdown, world
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // support centre at t = 0
   long tick = 0;
 
@@ -130,6 +138,7 @@ struct Simulator::Impl {
   }
   void stepping_reflex(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
   void stand_posture(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
+  void leg_to(int leg, const Eigen::Vector3d& ankle_world);
   void swing_target(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
   [[nodiscard]] int choose_leg(const Eigen::Vector2d& dcm) const;
 
@@ -139,6 +148,13 @@ struct Simulator::Impl {
         qd_delay(reflex_samples, JointVec{}),
         cns_delay(cns_samples, BalanceState{}),
         rng(p.seed) {}
+  ~Impl() {
+    for (auto& c : ankle_limits) world.bullet().removeMultiBodyConstraint(c.get());
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+  Impl(Impl&&) = delete;
+  Impl& operator=(Impl&&) = delete;
 };
 
 // The virtual human's stepping reflex, once per control tick, on the CNS-delayed DCM. Standing:
@@ -182,7 +198,7 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
     }
     case StepPhase::kSwing: {
       const double s = (t - phase_t0) / hp.swing_duration_s;
-      if (s < 0.7) swing_target(hp, dcm, t);
+      if (s < 0.9) swing_target(hp, dcm, t);
       // ankle path: minimum jerk to the target, a clearance bump, ending 1 cm below the start so
       // that the foot is pressed onto the ground
       const Eigen::Vector3d a1(step_target.x() - 0.25 * foot_length, step_target.y(),
@@ -190,21 +206,8 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
       Eigen::Vector3d target = ankle0 + (a1 - ankle0) * min_jerk(s);
       const double sc = std::clamp(s, 0.0, 1.0);
       target.z() += hp.swing_clearance_m * 16.0 * sc * sc * (1.0 - sc) * (1.0 - sc);
-      const Eigen::Isometry3d pelvis_pose = human->link_pose(pelvis);
-      const double sd = swing == 0 ? 1.0 : -1.0;
-      const Eigen::Vector3d hip = pelvis_pose * Eigen::Vector3d(0, sd * anthro.hip_half_width, 0);
-      const Eigen::Matrix3d r = pelvis_pose.linear();
-      HumanLegAngles q;
-      (void)human_leg_ik(anthro, swing == 0 ? 1 : -1, r.transpose() * (target - hip),
-                         std::atan2(r(0, 2), r(2, 2)), std::atan2(-r(1, 2), r(2, 2)), q);
-      const int b = swing * 6;
-      q_ref[b + 0] = q.abd_add;
-      q_ref[b + 1] = q.flex_ext;
-      q_ref[b + 2] = 0.0;
-      q_ref[b + 3] = q.knee;
-      q_ref[b + 4] = q.ankle_pd;
-      q_ref[b + 5] = q.ankle_ie;
-      const bool landed = s > 0.5 && load[swing] > 0.2 * weight;
+      leg_to(swing, target);
+      const bool landed = s > 0.75 && load[swing] > 0.2 * weight;
       if (landed || s > 1.5) {
         ++steps_taken;
         last_touchdown = t;
@@ -239,12 +242,31 @@ int Simulator::Impl::choose_leg(const Eigen::Vector2d& dcm) const {
   }
 }
 
+// The joint references that put one ankle at a world point with a level sole, for the current
+// pelvis pose (the human knows where its pelvis is: vestibular and proprioceptive sense).
+void Simulator::Impl::leg_to(int leg, const Eigen::Vector3d& ankle_world) {
+  const Eigen::Isometry3d pelvis_pose = human->link_pose(pelvis);
+  const double sd = leg == 0 ? 1.0 : -1.0;
+  const Eigen::Vector3d hip = pelvis_pose * Eigen::Vector3d(0, sd * anthro.hip_half_width, 0);
+  const Eigen::Matrix3d r = pelvis_pose.linear();
+  HumanLegAngles q;
+  (void)human_leg_ik(anthro, leg == 0 ? 1 : -1, r.transpose() * (ankle_world - hip),
+                     std::atan2(r(0, 2), r(2, 2)), std::atan2(-r(1, 2), r(2, 2)), q);
+  const int b = leg * 6;
+  q_ref[b + 0] = q.abd_add;
+  q_ref[b + 1] = q.flex_ext;
+  q_ref[b + 2] = 0.0;
+  q_ref[b + 3] = q.knee;
+  q_ref[b + 4] = q.ankle_pd;
+  q_ref[b + 5] = q.ankle_ie;
+}
+
 void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d& dcm, double t) {
   const int stance = 1 - swing;
   const Eigen::Vector2d cs = foot_centre(stance);
   // the CoP under the stance foot goes to the edge the DCM is beyond
   // sagittally; laterally the foot rolls, so the prediction takes the centre (conservative)
-  const Eigen::Vector2d half(0.5 * foot_length - 0.02, 0.0);
+  const Eigen::Vector2d half(0.5 * foot_length - 0.02, 0.5 * anthro.foot_width - 0.01);
   const Eigen::Vector2d cop = cs + (dcm - cs).cwiseMax(-half).cwiseMin(half);
   // the DCM is CNS-delayed: extrapolate over the delay and the rest of the swing (eq. 4 of the
   // LIPM), then place the foot beyond it by the margin (Hof)
@@ -277,11 +299,41 @@ void Simulator::Impl::stand_posture(const HumanParams& hp, const Eigen::Vector2d
   const Eigen::Vector2d lo(std::min(c0.x(), c1.x()) - hl, std::min(c0.y(), c1.y()) - hw);
   const Eigen::Vector2d hi(std::max(c0.x(), c1.x()) + hl, std::max(c0.y(), c1.y()) + hw);
   const Eigen::Vector2d com_target = dcm.cwiseMax(lo).cwiseMin(hi);
-  // the legs hold the posture they landed in (co-contracted, see kCoContractionAfterS): joint
-  // references computed for a pelvis over the capture point dragged the unloaded trailing foot
+  // the ankles where they are, over the ground (a heel lifted at touchdown would leave one
+  // hovering)
+  for (int f = 0; f < 2; ++f) {
+    held_ankle[f] = human->link_pose(human_foot[f]).translation();
+    held_ankle[f].z() = anthro.ankle_height - 0.005;
+  }
+  // the pelvis stays where it is, upright, lowered so that both feet are within reach with the
+  // knees bent at least 10 degrees (after a long step the trailing foot would otherwise hang in the
+  // air); the legs' references by inverse kinematics, co-contracted (see kCoContractionAfterS)
+  const Eigen::Vector3d p0 = human->link_pose(pelvis).translation();
+  const double l1 = anthro.thigh_length, l2 = anthro.shank_length;
+  const double reach = std::sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * std::cos(10.0 * M_PI / 180.0));
+  double z = p0.z();
+  for (int f = 0; f < 2; ++f) {
+    const double sd = f == 0 ? 1.0 : -1.0;
+    const Eigen::Vector2d hip = p0.head<2>() + Eigen::Vector2d(0.0, sd * anthro.hip_half_width);
+    const double r = (held_ankle[f].head<2>() - hip).norm();
+    z = std::min(
+        z, held_ankle[f].z() + std::sqrt(std::max(reach * reach - r * r, 0.5 * reach * reach)));
+  }
   q_blend_from = q_ref;
-  for (int i = 0; i < kHumanJoints; ++i)
-    q_blend_to[i] = human->bullet().getJointPos(human_joint[i]);
+  q_blend_to = q_ref;
+  for (int f = 0; f < 2; ++f) {
+    const double sd = f == 0 ? 1.0 : -1.0;
+    const Eigen::Vector3d hip(p0.x(), p0.y() + sd * anthro.hip_half_width, z);
+    HumanLegAngles q;
+    (void)human_leg_ik(anthro, f == 0 ? 1 : -1, held_ankle[f] - hip, 0.0, 0.0, q);
+    const int b = f * 6;
+    q_blend_to[b + 0] = q.abd_add;
+    q_blend_to[b + 1] = q.flex_ext;
+    q_blend_to[b + 2] = 0.0;
+    q_blend_to[b + 3] = q.knee;
+    q_blend_to[b + 4] = q.ankle_pd;
+    q_blend_to[b + 5] = q.ankle_ie;
+  }
   blend_t0 = t;
   balance_ref = com_target;
 }
@@ -302,6 +354,21 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
                                         human_options);
   for (int i = 0; i < kHumanJoints; ++i) m.human_joint[i] = m.human->joint(kHumanJointNames[i]);
   m.human_foot = {m.human->link("left_foot"), m.human->link("right_foot")};
+  // the ankles' ranges of motion as Bullet joint-limit constraints (implicit): the foot is too
+  // light about these axes for an explicit limit spring-damper at 0.5 ms (it blew up in falls)
+  for (int leg = 0; leg < 2; ++leg) {
+    for (int g : {4, 5}) {
+      const MuscleJoint& j = params.human.joints[g];
+      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(
+          &m.human->bullet(), m.human_joint[leg * 6 + g], j.q_min_rad, j.q_max_rad);
+      m.world.bullet().addMultiBodyConstraint(c.get());
+      m.ankle_limits.push_back(std::move(c));
+    }
+  }
+  // a shoe resists turning on the floor: torsional friction up to 0.03 m x the normal force (a
+  // 700 N stance load holds ~20 Nm); without it a foot rolled onto one edge spins freely
+  for (const int f : m.human_foot)
+    m.human->bullet().getLink(f).m_collider->setSpinningFriction(0.03);
   m.pelvis = m.human->link("pelvis");
 
   // standing posture: hips and knees slightly flexed, the legs leaning forward about flat feet,
@@ -396,6 +463,10 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
   time_s_ = 0.0;
   m.tick = 0;
   m.settling = false;
+  for (int f = 0; f < 2; ++f) {
+    m.held_ankle[f] = m.human->link_pose(m.human_foot[f]).translation();
+    m.held_ankle[f].z() = a.ankle_height - 0.005;
+  }
   m.exo_work = 0.0;
   const double foot_centre = 0.25 * a.foot_length;
   m.origin = Eigen::Vector2d::Zero();
@@ -441,13 +512,16 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
                                              m.total_mass
                                        : human.com_velocity();
     b.dcm = com.head<2>() + vcom.head<2>() / m.omega;
+    b.com_velocity = vcom.head<2>();
     const Eigen::Matrix3d r = human.link_pose(m.pelvis).linear();
     b.pitch = std::atan2(r(0, 2), r(2, 2));
     b.roll = std::atan2(-r(1, 2), r(2, 2));
+    b.yaw = std::atan2(r(1, 0), r(0, 0));
     Eigen::Vector3d w, v;
     human.link_velocity(m.pelvis, w, v);
     b.pitch_rate = w.y();
     b.roll_rate = w.x();
+    b.yaw_rate = w.z();
     m.cns_delay.push(b);
   }
   const JointVec& qdel = m.q_delay.delayed();
@@ -465,6 +539,17 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
     blending = b < 1.0;
     if (!blending) m.blend_t0 = -1.0;
   }
+  // a foot that the body rolls off (after a step, or leaning on the other leg) keeps its place on
+  // the ground: its leg follows the pelvis instead of being carried along with it
+  if (m.phase == StepPhase::kStand && !m.settling) {
+    for (int f = 0; f < 2; ++f) {
+      if (m.load[f] < 0.1 * m.total_mass * 9.81) {
+        m.leg_to(f, m.held_ankle[f]);
+      } else {
+        m.held_ankle[f].head<2>() = human.link_pose(m.human_foot[f]).translation().head<2>();
+      }
+    }
+  }
   JointVec u{};
   {
     // trunk upright through the stance hips (SIMBICON's torso torque), ankle strategy on the DCM
@@ -472,6 +557,10 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
         -body * (hp.trunk_kp_nm_per_rad * cns.pitch + hp.trunk_kd_nm_s_per_rad * cns.pitch_rate);
     const double roll_torque =
         body * (hp.trunk_kp_nm_per_rad * cns.roll + hp.trunk_kd_nm_s_per_rad * cns.roll_rate);
+    // the pelvis keeps its heading through the stance hips' rotators (without it the pelvis and
+    // the stance foot turn under the swing leg's reaction)
+    const double yaw_torque =
+        0.1 * body * (hp.trunk_kp_nm_per_rad * cns.yaw + hp.trunk_kd_nm_s_per_rad * cns.yaw_rate);
     const double weight = m.total_mass * 9.81;
     for (int leg = 0; leg < 2; ++leg) {
       if (swinging && leg == m.swing) continue;  // the swing leg follows its path only
@@ -480,13 +569,23 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       const double share =
           swinging ? 1.0 : (total_load > 0.2 * weight ? m.load[leg] / total_load : 0.5);
       // in single support the ankle strategy works about the stance foot
-      const Eigen::Vector2d e = cns.dcm - (swinging ? m.foot_centre(leg) : m.balance_ref);
+      // DCM error plus extra damping on the CoM velocity (the body on its ankle springs is
+      // otherwise underdamped and the rebound of a push exceeds the push)
+      const Eigen::Vector2d e = cns.dcm - (swinging ? m.foot_centre(leg) : m.balance_ref) +
+                                kAnkleVelocityGainS / hp.ankle_dcm_gain * cns.com_velocity;
       const double side = leg == 0 ? 1.0 : -1.0;
       u[leg * 6 + 1] = share * pitch_torque;
       u[leg * 6 + 0] = share * side * roll_torque;
+      u[leg * 6 + 2] = share * side * yaw_torque;
       u[leg * 6 + 4] = -share * weight * hp.ankle_dcm_gain * e.x();
       u[leg * 6 + 5] = side * share * weight * hp.ankle_dcm_gain * e.y();
     }
+  }
+  for (int i = 0; i < kHumanJoints; ++i) {
+    // clamped: a reference that jumps (a new posture) is not a velocity to follow
+    m.qd_ref[i] =
+        m.tick > 0 ? std::clamp((m.q_ref[i] - m.q_ref_prev[i]) / dt_ctrl, -3.0, 3.0) : 0.0;
+    m.q_ref_prev[i] = m.q_ref[i];
   }
   const bool adapting = m.phase == StepPhase::kStand && !blending;
   for (int i = 0; i < kHumanJoints; ++i) {
@@ -520,17 +619,18 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       const double k = hp.strength_scale * body;
       // both legs co-contract during a step: stiffer, with the damping ratio kept
       const int group = i % 6;  // hip abd/add, flex/ext and knee; the ankles stay compliant
-      const bool stiff = stepping_now && (group == 0 || group == 1 || group == 3);
+      const bool stiff = stepping_now && group <= 3;
       const double ks = stiff ? hp.swing_stiffness_scale : 1.0;
       const double bs = stiff ? std::sqrt(hp.swing_stiffness_scale) : 1.0;
       // the muscle torque (intrinsic + active) is bounded by the joint's strength
       double tau = std::clamp(-k * ks * j.k_intrinsic * (qi - m.q_ref[i]) -
-                                  k * bs * j.b_intrinsic * vi + m.activation[i],
+                                  k * bs * j.b_intrinsic * (vi - m.qd_ref[i]) + m.activation[i],
                               -strength, strength);
-      if (qi > j.q_max_rad)
+      const bool implicit_limit = i % 6 >= 4;  // the ankles: constraints, see the constructor
+      if (qi > j.q_max_rad && !implicit_limit)
         tau -=
             hp.limit_stiffness_nm_per_rad * (qi - j.q_max_rad) + hp.limit_damping_nm_s_per_rad * vi;
-      if (qi < j.q_min_rad)
+      if (qi < j.q_min_rad && !implicit_limit)
         tau -=
             hp.limit_stiffness_nm_per_rad * (qi - j.q_min_rad) + hp.limit_damping_nm_s_per_rad * vi;
       human.bullet().addJointTorque(link, tau);
@@ -645,6 +745,11 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   truth.exo_torque_nm = m.exo_torque_sum;
   truth.push_force_n = m.push_force;
   truth.pelvis_height_m = human.link_pose(m.pelvis).translation().z();
+  {
+    const Eigen::Matrix3d r = human.link_pose(m.pelvis).linear();
+    truth.pelvis_rpy_rad = Eigen::Vector3d(
+        std::atan2(-r(1, 2), r(2, 2)), std::atan2(r(0, 2), r(2, 2)), std::atan2(r(1, 0), r(0, 0)));
+  }
   truth.foot_contact = {m.foot_force[0] > 20.0, m.foot_force[1] > 20.0};
   truth.diverged = truth.diverged || !truth.com_m.allFinite() ||
                    !truth.com_velocity_mps.allFinite() || truth.pelvis_height_m > 3.0 ||

@@ -17,6 +17,8 @@ World::World(const WorldParams& params)
     ground_ = std::make_unique<btCollisionObject>();
     ground_->setCollisionShape(ground_shape_.get());
     ground_->setFriction(params.ground_friction);
+    // torsional friction: Bullet multiplies the two bodies' coefficients, the feet set theirs
+    ground_->setSpinningFriction(1.0);
     ground_->setRestitution(0.0);
     world_->addCollisionObject(ground_.get(), kGroupGround, kGroupHuman | kGroupExo);
   }

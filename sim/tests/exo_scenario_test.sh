@@ -76,7 +76,7 @@ PY
 # 1c. the stepping reflex: beyond the ankle strategy the virtual human steps forward by itself, alone
 # and wearing the exo in zero-torque, the swing lasting about its set 0.35 s and landing near its
 # own Hof target; with the reflex off, a larger push makes it fall (that scenario's criteria)
-for name in forward_push_350n_human_steps; do
+for name in forward_push_350n_human_steps forward_push_500n_exo_zero_torque_human_steps; do
   python3 - "$tmp/$name" <<'PY' || fail "stepping reflex in $name"
 import json, os, sys
 s = json.load(open(os.path.join(sys.argv[1], "summary.json")))

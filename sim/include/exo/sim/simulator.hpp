@@ -67,7 +67,7 @@ struct HumanParams {
   /// without a standing sag
   double posture_integral_per_s = 0.1;
   double limit_stiffness_nm_per_rad = 300.0;
-  double limit_damping_nm_s_per_rad = 10.0;
+  double limit_damping_nm_s_per_rad = 2.0;
   // balance layer
   double ankle_dcm_gain = 0.3;         ///< desired CoP shift per DCM error (dimensionless)
   double trunk_kp_nm_per_rad = 300.0;  ///< trunk upright PD through the stance hips
@@ -202,6 +202,7 @@ struct Truth {
   std::array<double, kExoJoints> exo_qdot_radps{};
   Eigen::Vector3d push_force_n = Eigen::Vector3d::Zero();
   double pelvis_height_m = 0.0;
+  Eigen::Vector3d pelvis_rpy_rad = Eigen::Vector3d::Zero();  ///< roll (x), pitch (y), yaw (z)
   std::array<bool, 2> foot_contact{};
   /// foot centres (CoP targets), horizontal, relative to the support centre at t = 0 (the frame
   /// of the controller's plans: x forward, y left)
