@@ -68,11 +68,14 @@ cuffs:
   foot:  {k_translation_n_per_m: 15000, d_translation_n_s_per_m: 100, k_rotation_nm_per_rad: 50, d_rotation_nm_s_per_rad: 1}
 
 actuators:
-  # hip/knee flex/ext: BP4-class motor, 108:1 gearbox and 2.6:1 cable (paper); hip abd/add: ball
+  # hip/knee flex/ext: BP4 motor, 42GPT 108:1 gearbox and 2.6:1 cable (paper); hip abd/add: ball
   # screw. Limits and friction at the joint are assumptions; torque per amp as in controller.yaml.
-  hip_abd_add:  {max_torque_nm: 40, max_speed_rad_s: 4.0, current_lag_s: 0.001, coulomb_nm: 0.8, viscous_nm_s_per_rad: 0.3, torque_per_amp_nm_per_a: 3.0,  torque_sensor_noise_nm: 0.05}
-  hip_flex_ext: {max_torque_nm: 60, max_speed_rad_s: 6.0, current_lag_s: 0.001, coulomb_nm: 0.5, viscous_nm_s_per_rad: 0.2, torque_per_amp_nm_per_a: 5.05, torque_sensor_noise_nm: 0.05}
-  knee_flex_ext: {max_torque_nm: 60, max_speed_rad_s: 6.0, current_lag_s: 0.001, coulomb_nm: 0.5, viscous_nm_s_per_rad: 0.2, torque_per_amp_nm_per_a: 5.05, torque_sensor_noise_nm: 0.05}
+  # Reflected inertia = rotor inertia x ratio^2, assuming a ~40 g cm^2 rotor (a 32 mm BP4-class
+  # brushless motor; the gearbox's own inertia neglected): flex/ext 4e-6 x (108 x 2.6)^2 = 0.32;
+  # abd/add through a 2 mm-lead ball screw on a 5 cm lever (157 motor turns per joint turn) 0.10.
+  hip_abd_add:  {max_torque_nm: 40, max_speed_rad_s: 4.0, current_lag_s: 0.001, coulomb_nm: 0.8, viscous_nm_s_per_rad: 0.3, torque_per_amp_nm_per_a: 3.0,  torque_sensor_noise_nm: 0.05, reflected_inertia_kg_m2: 0.10}
+  hip_flex_ext: {max_torque_nm: 60, max_speed_rad_s: 6.0, current_lag_s: 0.001, coulomb_nm: 0.5, viscous_nm_s_per_rad: 0.2, torque_per_amp_nm_per_a: 5.05, torque_sensor_noise_nm: 0.05, reflected_inertia_kg_m2: 0.32}
+  knee_flex_ext: {max_torque_nm: 60, max_speed_rad_s: 6.0, current_lag_s: 0.001, coulomb_nm: 0.5, viscous_nm_s_per_rad: 0.2, torque_per_amp_nm_per_a: 5.05, torque_sensor_noise_nm: 0.05, reflected_inertia_kg_m2: 0.32}
 
 sensors:
   accel_noise_mps2: 0.05        # MPU6050-class

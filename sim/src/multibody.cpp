@@ -224,6 +224,16 @@ Eigen::Vector3d MultiBody::link_com(int link) const {
   return to_eigen(body_->getLink(link).m_cachedWorldTransform.getOrigin());
 }
 
+void MultiBody::add_armature(int link, double inertia_kg_m2) {
+  if (link < 0 || link >= body_->getNumLinks() || !(inertia_kg_m2 >= 0.0)) {
+    throw ModelError("add_armature: link " + std::to_string(link) + ", inertia " +
+                     std::to_string(inertia_kg_m2) + ": expected a joint and a value >= 0");
+  }
+  btMultibodyLink& l = body_->getLink(link);
+  const btVector3 axis = l.getAxisTop(0);  // the joint axis in the link (COM) frame, unit
+  l.m_inertiaLocal += inertia_kg_m2 * axis * axis;
+}
+
 double MultiBody::link_mass(int link) const {
   return link < 0 ? body_->getBaseMass() : body_->getLink(link).m_mass;
 }

@@ -48,6 +48,7 @@ ActuatorParams read_actuator(Section s) {
   a.viscous_nm_s_per_rad = s.number("viscous_nm_s_per_rad", 0.0, 100.0);
   a.torque_per_amp_nm_per_a = s.number("torque_per_amp_nm_per_a", 0.0, kInf, true);
   a.torque_sensor_noise_nm = s.number("torque_sensor_noise_nm", 0.0, 100.0);
+  a.reflected_inertia_kg_m2 = s.number("reflected_inertia_kg_m2", 0.0, 10.0);
   s.done();
   return a;
 }

@@ -412,6 +412,10 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
         m.exo_passive.push_back(m.exo->joint(std::string("exo_") + side + "_" + j));
       }
     }
+    // the motors' reflected inertia on the actuated joints (armature: exact for the joint's own
+    // dynamics, see MultiBody::add_armature)
+    for (int i = 0; i < kExoJoints; ++i)
+      m.exo->add_armature(m.exo_joint[i], params.actuators[i % 3].reflected_inertia_kg_m2);
     m.exo->set_root_pose(pelvis_pose);
     for (int leg = 0; leg < 2; ++leg) {
       m.exo->bullet().setJointPos(m.exo_joint[leg * 3 + 1], hip);

@@ -154,6 +154,47 @@ TEST(Physics, PendulumMatchesRk4PeriodAndEnergy) {
   RecordProperty("period_s", std::to_string(period));
 }
 
+// A rotor's reflected inertia on the joint: the torque-to-acceleration ratio and the small-swing
+// period both see I_pivot + J_armature.
+TEST(Physics, ArmatureAddsReflectedInertiaAtTheJoint) {
+  const Rod rod{2.0, 0.8};
+  const double i_pivot = rod.m * rod.l * rod.l / 3.0;
+  const double armature = 0.2;
+  World world(WorldParams{kG, 1.0, 10, false});
+  MultiBody body(world, double_pendulum_urdf(rod, Rod{0, 0}), "pendulum", BuildOptions{true});
+  const int j = body.joint("shoulder");
+  body.add_armature(j, armature);
+  // from rest, hanging: the first step's acceleration is tau / (I + J)
+  const double tau = 3.0;
+  body.bullet().addJointTorque(j, tau);
+  world.step(kDt);
+  body.update_kinematics();
+  EXPECT_NEAR(body.bullet().getJointVel(j) / kDt, tau / (i_pivot + armature),
+              1e-3 * tau / (i_pivot + armature));
+  // small swing: T = 2 pi sqrt((I + J) / (m g l / 2))
+  body.bullet().setJointVel(j, 0.0);
+  body.set_joint_position(j, 0.02);
+  double last_q = 0.02, t_first = -1, t_last = -1;
+  int crossings = 0;
+  for (int k = 1; k <= 20000; ++k) {
+    world.step(kDt);
+    body.update_kinematics();
+    const double q = body.bullet().getJointPos(j);
+    if (last_q > 0 && q <= 0) {
+      const double t = (k - 1 + last_q / (last_q - q)) * kDt;
+      if (t_first < 0) t_first = t;
+      t_last = t;
+      ++crossings;
+    }
+    last_q = q;
+  }
+  ASSERT_GE(crossings, 3);
+  const double period = (t_last - t_first) / (crossings - 1);
+  const double expected = 2.0 * M_PI * std::sqrt((i_pivot + armature) / (rod.m * kG * rod.l / 2));
+  EXPECT_NEAR(period, expected, 2e-3 * expected);
+  EXPECT_THROW(body.add_armature(j, -1.0), ModelError);
+}
+
 TEST(Physics, DoublePendulumMatchesRk4) {
   World world(WorldParams{kG, 1.0, 10, false});
   const Rod a{2.0, 0.6}, b{1.0, 0.5};

@@ -64,6 +64,12 @@ class MultiBody {
   void apply_wrench(int link, const Eigen::Vector3d& world_point, const Eigen::Vector3d& force,
                     const Eigen::Vector3d& torque);
 
+  /// Adds a rotor's reflected inertia (armature, J_rotor x ratio^2) to a revolute joint: the
+  /// joint's child link gains this inertia about the joint axis. Exact for the joint's own
+  /// dynamics when the parent does not rotate about that axis; otherwise it also resists the
+  /// parent's rotation, which for an exo hung on a 12 kg back module is small.
+  void add_armature(int link, double inertia_kg_m2);
+
   [[nodiscard]] double link_mass(int link) const;
   /// Offset of the COM from the link frame, in the link frame.
   [[nodiscard]] const Eigen::Vector3d& com_offset(int link) const { return com_offset_[link + 1]; }

@@ -120,6 +120,7 @@ struct ActuatorParams {
   double viscous_nm_s_per_rad = 0.2;
   double torque_per_amp_nm_per_a = 5.05;
   double torque_sensor_noise_nm = 0.05;
+  double reflected_inertia_kg_m2 = 0.0;  ///< rotor inertia x (motor turns per joint turn)^2
 };
 
 struct SensorParams {
