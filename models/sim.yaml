@@ -79,6 +79,7 @@ actuators:
 
 sensors:
   accel_noise_mps2: 0.05        # MPU6050-class
+  accel_bias_mps2: [0.02, -0.03, 0.05]  # body frame; MPU6050 zero-g offsets are tens of mg
   gyro_noise_radps: 0.005
   gyro_bias_radps: [0.005, -0.004, 0.002]
   encoder_counts_per_rev: 1048576

@@ -3,8 +3,11 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+
 #include <cmath>
 #include <functional>
+#include <tuple>
 
 namespace exo::sim {
 namespace {
@@ -92,6 +95,7 @@ MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::stri
   auto body =
       std::make_unique<btMultiBody>(n_links, base_mass, base_inertia, options.fixed_base, false);
 
+  std::vector<std::tuple<int, double, double>> limited;  // link, lower, upper
   for (int i = 1; i <= n_links; ++i) {
     const auto& l = order[i];
     const urdf::JointConstSharedPtr j = l->parent_joint;
@@ -115,6 +119,10 @@ MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::stri
         body->setupRevolute(i - 1, mass, inertia, parent, rot_parent_to_this, axis.normalized(),
                             pivot_offset, com_offset, true);
         joints_[j->name] = i - 1;
+        if (options.joint_limits && j->type == urdf::Joint::REVOLUTE && j->limits &&
+            j->limits->lower < j->limits->upper) {
+          limited.emplace_back(i - 1, j->limits->lower, j->limits->upper);
+        }
         joint_names_.push_back(j->name);
         joint_links_.push_back(i - 1);
         break;
@@ -136,6 +144,9 @@ MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::stri
   body->setHasSelfCollision(false);
   body->setCanSleep(false);
   body_ = world.own(std::move(body));
+  for (const auto& [link, lower, upper] : limited) {
+    world.own(std::make_unique<btMultiBodyJointLimitConstraint>(body_, link, lower, upper));
+  }
   world.bullet().addMultiBody(body_);
 
   // collision shapes, relative to the COM frame of each link
@@ -159,7 +170,8 @@ MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::stri
     col->setCollisionShape(shape);
     col->setFriction(options.friction);
     col->setRestitution(0.0);
-    world.bullet().addCollisionObject(col, options.collision_group, kGroupGround);
+    world.bullet().addCollisionObject(col, options.collision_group,
+                                      options.collides ? kGroupGround : 0);
     if (i == 0) {
       body_->setBaseCollider(col);
     } else {

@@ -127,6 +127,8 @@ void load_sim_params(const std::string& path, SimParams& p) {
   {
     Section s = root.section("sensors");
     p.sensors.accel_noise_mps2 = s.number("accel_noise_mps2", 0.0, 100.0);
+    const std::vector<double> ab = s.numbers("accel_bias_mps2", 3, -10.0, 10.0);
+    p.sensors.accel_bias_mps2 = Eigen::Vector3d(ab[0], ab[1], ab[2]);
     p.sensors.gyro_noise_radps = s.number("gyro_noise_radps", 0.0, 10.0);
     const std::vector<double> b = s.numbers("gyro_bias_radps", 3, -1.0, 1.0);
     p.sensors.gyro_bias_radps = Eigen::Vector3d(b[0], b[1], b[2]);

@@ -99,7 +99,6 @@ struct Simulator::Impl {
   std::array<double, kExoJoints> motor_torque{};
   std::array<double, kExoJoints> command{};
   std::vector<Push> pushes;
-  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> ankle_limits;
   std::mt19937_64 rng;
   std::normal_distribution<double> normal{0.0, 1.0};
   Eigen::Vector3d imu_local{-0.08, 0.0, 0.15};  // the IMU in the back module
@@ -148,13 +147,6 @@ struct Simulator::Impl {
         qd_delay(reflex_samples, JointVec{}),
         cns_delay(cns_samples, BalanceState{}),
         rng(p.seed) {}
-  ~Impl() {
-    for (auto& c : ankle_limits) world.bullet().removeMultiBodyConstraint(c.get());
-  }
-  Impl(const Impl&) = delete;
-  Impl& operator=(const Impl&) = delete;
-  Impl(Impl&&) = delete;
-  Impl& operator=(Impl&&) = delete;
 };
 
 // The virtual human's stepping reflex, once per control tick, on the CNS-delayed DCM. Standing:
@@ -359,10 +351,8 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
   for (int leg = 0; leg < 2; ++leg) {
     for (int g : {4, 5}) {
       const MuscleJoint& j = params.human.joints[g];
-      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(
-          &m.human->bullet(), m.human_joint[leg * 6 + g], j.q_min_rad, j.q_max_rad);
-      m.world.bullet().addMultiBodyConstraint(c.get());
-      m.ankle_limits.push_back(std::move(c));
+      m.world.own(std::make_unique<btMultiBodyJointLimitConstraint>(
+          &m.human->bullet(), m.human_joint[leg * 6 + g], j.q_min_rad, j.q_max_rad));
     }
   }
   // a shoe resists turning on the floor: torsional friction up to 0.03 m x the normal force (a
@@ -397,14 +387,10 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
   if (params.with_exo) {
     BuildOptions exo_options;
     exo_options.collision_group = kGroupExo;
+    exo_options.joint_limits = true;  // the exo's mechanical end stops (URDF limits)
+    exo_options.collides = false;     // its feet ride on the human's shoes: only those touch ground
     m.exo =
         std::make_unique<MultiBody>(m.world, exo_urdf(params.subject), "exo model", exo_options);
-    // the exo's feet ride on the human's shoes: only the human's feet touch the ground
-    for (int i = -1; i < m.exo->bullet().getNumLinks(); ++i) {
-      btMultiBodyLinkCollider* c =
-          i < 0 ? m.exo->bullet().getBaseCollider() : m.exo->bullet().getLink(i).m_collider;
-      if (c) m.world.bullet().removeCollisionObject(c);
-    }
     for (int i = 0; i < kExoJoints; ++i)
       m.exo_joint[i] = m.exo->joint(std::string("exo_") + kExoJointNames[i]);
     for (const char* side : {"left", "right"}) {
@@ -790,7 +776,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
     const Eigen::Vector3d acc = (v - m.imu_velocity_prev) / dt_ctrl;
     m.imu_velocity_prev = v;
     const Eigen::Matrix3d rt = back.linear().transpose();
-    sensors.accel_mps2 = rt * (acc + Eigen::Vector3d(0, 0, 9.81));
+    sensors.accel_mps2 = rt * (acc + Eigen::Vector3d(0, 0, 9.81)) + sp.accel_bias_mps2;
     sensors.gyro_radps = rt * w + sp.gyro_bias_radps;
     for (int k = 0; k < 3; ++k) {
       sensors.accel_mps2[k] += sp.accel_noise_mps2 * m.normal(m.rng);

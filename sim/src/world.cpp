@@ -25,6 +25,7 @@ World::World(const WorldParams& params)
 }
 
 World::~World() {
+  for (auto& c : constraints_) world_->removeMultiBodyConstraint(c.get());
   for (auto& c : colliders_) world_->removeCollisionObject(c.get());
   for (auto& b : bodies_) world_->removeMultiBody(b.get());
   if (ground_) world_->removeCollisionObject(ground_.get());
@@ -43,6 +44,12 @@ btMultiBodyLinkCollider* World::own(std::unique_ptr<btMultiBodyLinkCollider> col
 btMultiBody* World::own(std::unique_ptr<btMultiBody> body) {
   bodies_.push_back(std::move(body));
   return bodies_.back().get();
+}
+btMultiBodyConstraint* World::own(std::unique_ptr<btMultiBodyConstraint> constraint) {
+  constraint->finalizeMultiDof();
+  world_->addMultiBodyConstraint(constraint.get());
+  constraints_.push_back(std::move(constraint));
+  return constraints_.back().get();
 }
 
 }  // namespace exo::sim

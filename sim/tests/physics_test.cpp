@@ -195,6 +195,44 @@ TEST(Physics, ArmatureAddsReflectedInertiaAtTheJoint) {
   EXPECT_THROW(body.add_armature(j, -1.0), ModelError);
 }
 
+// URDF joint limits, when asked for, are end stops: a pendulum released beyond its upper limit's
+// mirror image stays within the range (to a few milliradians of constraint softness).
+TEST(Physics, JointLimitsFromTheUrdfStopTheJoint) {
+  const Rod rod{2.0, 0.8};
+  std::string urdf = double_pendulum_urdf(rod, Rod{0, 0});
+  const std::string from = "type='continuous'";
+  urdf.replace(urdf.find(from), from.size(), "type='revolute'");
+  const std::string axis = "<axis xyz='0 1 0'/>";
+  urdf.replace(urdf.find(axis), axis.size(),
+               axis + "<limit lower='-0.3' upper='0.3' effort='10' velocity='10'/>");
+  // a collider (touching nothing): Bullet solves a multibody's constraints only through them
+  const std::string end = "</inertial></link><joint";
+  urdf.replace(urdf.find(end, urdf.find("name='upper'")), end.size(),
+               "</inertial><collision><origin xyz='0 0 -0.4'/><geometry><sphere radius='0.05'/>"
+               "</geometry></collision></link><joint");
+  for (const bool limits : {false, true}) {
+    World world(WorldParams{kG, 1.0, 10, false});
+    BuildOptions o{true};
+    o.joint_limits = limits;
+    o.collides = false;
+    MultiBody body(world, urdf, "limited pendulum", o);
+    const int j = body.joint("shoulder");
+    body.set_joint_position(j, -0.28);  // swings through 0 to +0.28 and beyond with a kick
+    body.bullet().setJointVel(j, 1.0);
+    double q_max = -1.0;
+    for (int k = 0; k < 4000; ++k) {
+      world.step(kDt);
+      body.update_kinematics();
+      q_max = std::max(q_max, body.bullet().getJointPos(j));
+    }
+    if (limits) {
+      EXPECT_LT(q_max, 0.3 + 0.01);
+    } else {
+      EXPECT_GT(q_max, 0.35);  // the same swing without the stop goes well past it
+    }
+  }
+}
+
 TEST(Physics, DoublePendulumMatchesRk4) {
   World world(WorldParams{kG, 1.0, 10, false});
   const Rod a{2.0, 0.6}, b{1.0, 0.5};

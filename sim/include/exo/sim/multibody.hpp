@@ -21,6 +21,11 @@ struct BuildOptions {
   bool fixed_base = false;
   int collision_group = kGroupHuman;
   double friction = 1.0;
+  /// enforce the URDF's revolute joint limits with Bullet joint-limit constraints (implicit; Bullet
+  /// solves a multibody's constraints only when its links have colliders in the world)
+  bool joint_limits = false;
+  /// touch the ground; false keeps the colliders in the world with an empty collision mask
+  bool collides = true;
 };
 
 /// A URDF model built as one btMultiBody (Featherstone, revolute and fixed joints). Links are

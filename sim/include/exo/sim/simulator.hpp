@@ -125,6 +125,7 @@ struct ActuatorParams {
 
 struct SensorParams {
   double accel_noise_mps2 = 0.05;
+  Eigen::Vector3d accel_bias_mps2{0.02, -0.03, 0.05};
   double gyro_noise_radps = 0.005;
   Eigen::Vector3d gyro_bias_radps{0.005, -0.004, 0.002};
   double encoder_counts_per_rev = 1048576.0;  ///< 2^20 per joint revolution

@@ -3,6 +3,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -45,6 +46,8 @@ class World {
   btCollisionShape* own(std::unique_ptr<btCollisionShape> shape);
   btMultiBodyLinkCollider* own(std::unique_ptr<btMultiBodyLinkCollider> collider);
   btMultiBody* own(std::unique_ptr<btMultiBody> body);
+  /// Adds the constraint to the world and keeps it until the world goes.
+  btMultiBodyConstraint* own(std::unique_ptr<btMultiBodyConstraint> constraint);
 
  private:
   WorldParams params_;
@@ -58,6 +61,7 @@ class World {
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
   std::vector<std::unique_ptr<btMultiBody>> bodies_;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints_;
 };
 
 inline Eigen::Vector3d to_eigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
