@@ -76,6 +76,7 @@ double min_jerk(double s) {
 constexpr double kPostureBlendS = 0.3;  // the standing posture of a new support is reached in this
 constexpr double kCoContractionAfterS = 1.0;
 constexpr double kAnkleVelocityGainS = 0.3;
+constexpr double kMaxStepWidthM = 0.45;  // feet apart after a side step, at most
 
 }  // namespace
 
@@ -273,6 +274,7 @@ void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d&
   const double sd = swing == 0 ? 1.0 : -1.0;
   Eigen::Vector2d target = xi + hp.step_margin_m * u;
   target.y() = xi.y() + sd * 2.0 * hp.step_margin_m;
+  if (sd * (target.y() - cs.y()) > kMaxStepWidthM) target.y() = cs.y() + sd * kMaxStepWidthM;
   // the feet do not cross: at least 60 % of the hip width between them
   const double min_width = 1.2 * anthro.hip_half_width;
   if (sd * (target.y() - cs.y()) < min_width) target.y() = cs.y() + sd * min_width;
