@@ -76,7 +76,9 @@ double min_jerk(double s) {
 constexpr double kPostureBlendS = 0.3;  // the standing posture of a new support is reached in this
 constexpr double kCoContractionAfterS = 1.0;
 constexpr double kAnkleVelocityGainS = 0.3;
-constexpr double kMaxStepWidthM = 0.45;  // feet apart after a side step, at most
+constexpr double kMaxStepWidthM = 0.45;
+constexpr double kFollowCuffForceN = 20.0;  // a thigh-cuff pull the user takes as the cue to step
+                                            // // feet apart after a side step, at most
 
 }  // namespace
 
@@ -178,10 +180,11 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
       // the leg: towards a lateral fall the leg on that side (a side step); otherwise the foot
       // furthest behind along the fall, then the less loaded one, then the right
       const int leg = choose_leg(dcm);
-      // when that foot is unloaded by someone else (the exo lifting the leg), the step starts at
-      // once: the load receptors cut the reaction short, the user goes along
+      // when the exo leads (that foot unloaded, or its thigh cuff pulling the leg forward), the
+      // step starts at once: load and skin receptors cut the reaction short, the user goes along
       const bool lifted = exo && load[leg] < 0.1 * weight && load[1 - leg] > 0.6 * weight;
-      if (!lifted && t - phase_t0 < hp.step_reaction_delay_s) return;
+      const bool pulled = exo && cuff_sum[1 + 3 * leg].force_n.head<2>().norm() > kFollowCuffForceN;
+      if (!lifted && !pulled && t - phase_t0 < hp.step_reaction_delay_s) return;
       swing = leg;
       ankle0 = human->link_pose(human_foot[swing]).translation();
       phase = StepPhase::kSwing;
