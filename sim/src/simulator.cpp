@@ -221,10 +221,13 @@ int Simulator::Impl::choose_leg(const Eigen::Vector2d& dcm) const {
   const Eigen::Vector2d c0 = foot_centre(0), c1 = foot_centre(1);
   const Eigen::Vector2d rel = dcm - 0.5 * (c0 + c1);
   const bool sideways = std::abs(rel.y()) > std::abs(rel.x());
+  // falling sideways: a side step with the leg on that side while the DCM is still inside that
+  // foot; once it is past the foot, that foot carries the body and cannot be lifted, so the other
+  // leg crosses over in front of it
   if (sideways && rel.y() > 0.0) {
-    return 0;
+    return dcm.y() > c0.y() ? 1 : 0;
   } else if (sideways && rel.y() < 0.0) {
-    return 1;
+    return dcm.y() < c1.y() ? 0 : 1;
   } else {
     const Eigen::Vector2d u =
         rel.norm() > 1e-9 ? Eigen::Vector2d(rel.normalized()) : Eigen::Vector2d::UnitX();
@@ -272,15 +275,23 @@ void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d&
   const Eigen::Vector2d d = xi - cop;
   const Eigen::Vector2d u =
       d.norm() > 1e-9 ? Eigen::Vector2d(d.normalized()) : Eigen::Vector2d::UnitX();
-  // beyond the xCoM along its motion, and to the swing side of it (Hof 2008: the lateral CoP is
-  // placed outside the lateral xCoM by the margin)
+  // beyond the xCoM along its motion, and outside it laterally (Hof 2008: the lateral CoP is
+  // placed outside the lateral xCoM by the margin): to the swing side, or for a crossover step
+  // (the swing foot passing in front of the stance foot) to the side of the fall
   const double sd = swing == 0 ? 1.0 : -1.0;
+  const bool crossover = sd * (xi.y() - cs.y()) < 0.0 && std::abs(u.y()) > std::abs(u.x());
+  const double out = crossover ? -sd : sd;
   Eigen::Vector2d target = xi + hp.step_margin_m * u;
-  target.y() = xi.y() + sd * 2.0 * hp.step_margin_m;
-  if (sd * (target.y() - cs.y()) > kMaxStepWidthM) target.y() = cs.y() + sd * kMaxStepWidthM;
-  // the feet do not cross: at least 60 % of the hip width between them
-  const double min_width = 1.2 * anthro.hip_half_width;
-  if (sd * (target.y() - cs.y()) < min_width) target.y() = cs.y() + sd * min_width;
+  target.y() = xi.y() + out * 2.0 * hp.step_margin_m;
+  if (out * (target.y() - cs.y()) > kMaxStepWidthM) target.y() = cs.y() + out * kMaxStepWidthM;
+  if (crossover) {
+    // in front of the stance foot, clear of it
+    target.x() = std::max(target.x(), cs.x() + 0.6 * foot_length);
+  } else {
+    // the feet do not cross: at least 60 % of the hip width between them
+    const double min_width = 1.2 * anthro.hip_half_width;
+    if (sd * (target.y() - cs.y()) < min_width) target.y() = cs.y() + sd * min_width;
+  }
   const Eigen::Vector2d v = target - cs;
   if (v.norm() > hp.max_step_length_m) target = cs + v * (hp.max_step_length_m / v.norm());
   step_target = target;

@@ -96,6 +96,17 @@ print("%s: stepped %.2f m forward in %.2f s, %.3f m from its target" % (s["scena
 PY
 done
 
+# 1d. a lateral push gives a lateral step of the virtual human's own (here a crossover to the right)
+python3 - "$tmp/lateral_push_300n_right_human_crossover_step" <<'PY' || fail "lateral step"
+import json, os, sys
+s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+own = [x for x in s["steps"] if x["human_target_m"] is not None]
+assert own, s["steps"]
+dy = own[0]["landed_position_m"][1] - own[0]["lifted_from_m"][1]
+assert dy < -0.2, dy  # to the right, the way of the push
+print("lateral push: the %s foot stepped %.2f m to the right" % (own[0]["leg"], -dy))
+PY
+
 # 2. determinism: the same scenario and seed twice give byte-identical logs
 s="$models/scenarios/diagonal_push_200n_exo_assist.yaml"
 "$run" run "$s" --out "$tmp/a" > /dev/null
