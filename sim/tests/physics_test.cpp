@@ -233,6 +233,46 @@ TEST(Physics, JointLimitsFromTheUrdfStopTheJoint) {
   }
 }
 
+// The builder's frames under a rotated and shifted root: every link pose and the CoM move with the
+// root, and a yaw of the base (about gravity) leaves the swing unchanged.
+TEST(Physics, RotatedBaseMovesEveryFrameAndKeepsTheDynamics) {
+  const Rod a{2.0, 0.8}, b{1.0, 0.6};
+  const Eigen::Isometry3d root = Eigen::Translation3d(0.3, -0.2, 0.5) *
+                                 Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX());
+  World w0(WorldParams{kG, 1.0, 10, false});
+  World w1(WorldParams{kG, 1.0, 10, false});
+  MultiBody p0(w0, double_pendulum_urdf(a, b), "straight", BuildOptions{true});
+  MultiBody p1(w1, double_pendulum_urdf(a, b), "rotated", BuildOptions{true});
+  p0.set_root_pose(Eigen::Isometry3d::Identity());
+  p1.set_root_pose(root);
+  for (MultiBody* p : {&p0, &p1}) {
+    p->set_joint_position(p->joint("shoulder"), 0.4);
+    p->set_joint_position(p->joint("elbow"), -0.3);
+  }
+  for (const char* name : {"anchor", "upper", "lower"}) {
+    const int l = p0.link(name);
+    EXPECT_LT((p1.link_pose(l).matrix() - (root * p0.link_pose(l)).matrix()).norm(), 1e-9) << name;
+  }
+  EXPECT_LT((p1.com() - root * p0.com()).norm(), 1e-9);
+  // yaw only (about gravity): the same motion
+  const Eigen::Isometry3d yaw =
+      Eigen::Translation3d(0.3, -0.2, 0.0) * Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ());
+  p1.set_root_pose(yaw);
+  p1.set_joint_position(p1.joint("shoulder"), 0.4);
+  p1.set_joint_position(p1.joint("elbow"), -0.3);
+  for (int k = 0; k < 2000; ++k) {
+    w0.step(kDt);
+    w1.step(kDt);
+    p0.update_kinematics();
+    p1.update_kinematics();
+  }
+  for (const char* j : {"shoulder", "elbow"}) {
+    EXPECT_NEAR(p1.bullet().getJointPos(p1.joint(j)), p0.bullet().getJointPos(p0.joint(j)), 1e-6)
+        << j;
+  }
+}
+
 TEST(Physics, DoublePendulumMatchesRk4) {
   World world(WorldParams{kG, 1.0, 10, false});
   const Rod a{2.0, 0.6}, b{1.0, 0.5};
