@@ -76,6 +76,7 @@ double min_jerk(double s) {
 constexpr double kPostureBlendS = 0.3;  // the standing posture of a new support is reached in this
 constexpr double kCoContractionAfterS = 1.0;
 constexpr double kAnkleVelocityGainS = 0.3;
+constexpr double kHipLateralGain = 0.15;  // N m per N of weight per m of lateral DCM error
 constexpr double kMaxStepWidthM = 0.45;
 constexpr double kFollowCuffForceN = 20.0;  // a thigh-cuff pull the user takes as the cue to step
                                             // // feet apart after a side step, at most
@@ -582,6 +583,9 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       const double side = leg == 0 ? 1.0 : -1.0;
       u[leg * 6 + 1] = share * pitch_torque;
       u[leg * 6 + 0] = share * side * roll_torque;
+      // hip strategy in double support: one leg abducts while the other adducts, which shifts the
+      // pelvis sideways over the feet (the legs move as a parallelogram) and the load with it
+      if (!swinging) u[leg * 6 + 0] += side * share * weight * kHipLateralGain * e.y();
       u[leg * 6 + 2] = share * side * yaw_torque;
       u[leg * 6 + 4] = -share * weight * hp.ankle_dcm_gain * e.x();
       u[leg * 6 + 5] = side * share * weight * hp.ankle_dcm_gain * e.y();

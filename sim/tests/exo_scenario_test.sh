@@ -96,8 +96,8 @@ print("%s: stepped %.2f m forward in %.2f s, %.3f m from its target" % (s["scena
 PY
 done
 
-# 1d. a lateral push gives a lateral step of the virtual human's own (here a crossover to the right)
-python3 - "$tmp/lateral_push_300n_right_human_crossover_step" <<'PY' || fail "lateral step"
+# 1d. a lateral push gives a side step of the virtual human's own, the way of the push
+python3 - "$tmp/lateral_push_375n_right_human_side_step" <<'PY' || fail "lateral step"
 import json, os, sys
 s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
 own = [x for x in s["steps"] if x["human_target_m"] is not None]
