@@ -435,24 +435,20 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
     failures.push_back("max_dcm_excursion_m: " + std::to_string(max_dcm) + " > " +
                        std::to_string(*cr.max_dcm_excursion_m));
   }
+  // counts of steps between their optional bounds
+  const auto count = [&failures](const char* what, int n, const std::optional<int>& lo,
+                                 const std::optional<int>& hi) {
+    if (lo && n < *lo)
+      failures.push_back(std::string(what) + ": " + std::to_string(n) + " < " +
+                         std::to_string(*lo));
+    if (hi && n > *hi)
+      failures.push_back(std::string(what) + ": " + std::to_string(n) + " > " +
+                         std::to_string(*hi));
+  };
   const int n_landed = static_cast<int>(landed.size());
-  if (cr.min_steps && n_landed < *cr.min_steps) {
-    failures.push_back("steps: " + std::to_string(n_landed) + " < " +
-                       std::to_string(*cr.min_steps));
-  }
-  if (cr.max_steps && n_landed > *cr.max_steps) {
-    failures.push_back("steps: " + std::to_string(n_landed) + " > " +
-                       std::to_string(*cr.max_steps));
-  }
   const int n_steps = static_cast<int>(steps.size());
-  if (cr.min_controller_steps && n_steps < *cr.min_controller_steps) {
-    failures.push_back("controller steps: " + std::to_string(n_steps) + " < " +
-                       std::to_string(*cr.min_controller_steps));
-  }
-  if (cr.max_controller_steps && n_steps > *cr.max_controller_steps) {
-    failures.push_back("controller steps: " + std::to_string(n_steps) + " > " +
-                       std::to_string(*cr.max_controller_steps));
-  }
+  count("steps", n_landed, cr.min_steps, cr.max_steps);
+  count("controller steps", n_steps, cr.min_controller_steps, cr.max_controller_steps);
   summary["passed"] = failures.empty();
   summary["failures"] = failures;
   {

@@ -73,6 +73,23 @@ double min_jerk(double s) {
   return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
 }
 
+/// roll (about x), pitch (about y, + = leaning forward) and yaw of a body's orientation
+Eigen::Vector3d tilt(const Eigen::Matrix3d& r) {
+  return {std::atan2(-r(1, 2), r(2, 2)), std::atan2(r(0, 2), r(2, 2)),
+          std::atan2(r(1, 0), r(0, 0))};
+}
+
+/// One leg's joint references (hip rotation held at zero) from its inverse kinematics.
+void set_leg(std::array<double, kHumanJoints>& q, int leg, const HumanLegAngles& a) {
+  const int b = leg * 6;
+  q[b + 0] = a.abd_add;
+  q[b + 1] = a.flex_ext;
+  q[b + 2] = 0.0;
+  q[b + 3] = a.knee;
+  q[b + 4] = a.ankle_pd;
+  q[b + 5] = a.ankle_ie;
+}
+
 constexpr double kPostureBlendS = 0.3;  // the standing posture of a new support is reached in this
 constexpr double kCoContractionAfterS = 1.0;
 constexpr double kAnkleVelocityGainS = 0.3;
@@ -118,7 +135,6 @@ struct Simulator::Impl {
   Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
   JointVec muscle{};
   double exo_work = 0.0;
-  double foot_length = 0.0;
   Anthropometry anthro{};
   // stepping reflex
   bool settling = true;
@@ -137,7 +153,24 @@ struct Simulator::Impl {
   long tick = 0;
 
   [[nodiscard]] Eigen::Vector2d foot_centre(int f) const {
-    return (human->link_pose(human_foot[f]) * Eigen::Vector3d(0.25 * foot_length, 0, 0)).head<2>();
+    return (human->link_pose(human_foot[f]) * Eigen::Vector3d(0.25 * anthro.foot_length, 0, 0))
+        .head<2>();
+  }
+  /// the feet's bounding box (foot centres +- half a foot) shrunk by a margin, world
+  void support_box(double margin, Eigen::Vector2d& lo, Eigen::Vector2d& hi) const {
+    const Eigen::Vector2d c0 = foot_centre(0), c1 = foot_centre(1);
+    const Eigen::Vector2d half(std::max(0.5 * anthro.foot_length - margin, 0.0),
+                               std::max(0.5 * anthro.foot_width - margin, 0.0));
+    lo = c0.cwiseMin(c1) - half;
+    hi = c0.cwiseMax(c1) + half;
+  }
+  /// the ankles where they are, over the ground (a heel lifted at touchdown would leave one
+  /// hovering): where a foot the body rolls off is held
+  void hold_feet() {
+    for (int f = 0; f < 2; ++f) {
+      held_ankle[f] = human->link_pose(human_foot[f]).translation();
+      held_ankle[f].z() = anthro.ankle_height - 0.005;
+    }
   }
   void stepping_reflex(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
   void stand_posture(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
@@ -166,13 +199,9 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
       if (!hp.stepping || settling || steps_taken >= hp.max_steps ||
           t - last_touchdown < kPostureBlendS)
         return;
-      const Eigen::Vector2d c0 = foot_centre(0), c1 = foot_centre(1);
-      const double hl = 0.5 * foot_length - hp.stability_margin_m;
-      const double hw = 0.5 * anthro.foot_width - hp.stability_margin_m;
-      const bool inside =
-          dcm.x() > std::min(c0.x(), c1.x()) - hl && dcm.x() < std::max(c0.x(), c1.x()) + hl &&
-          dcm.y() > std::min(c0.y(), c1.y()) - hw && dcm.y() < std::max(c0.y(), c1.y()) + hw;
-      if (inside) return;
+      Eigen::Vector2d lo, hi;
+      support_box(hp.stability_margin_m, lo, hi);
+      if ((dcm.array() > lo.array()).all() && (dcm.array() < hi.array()).all()) return;
       phase = StepPhase::kReact;
       phase_t0 = t;
       return;
@@ -198,7 +227,7 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
       if (s < 0.9) swing_target(hp, dcm, t);
       // ankle path: minimum jerk to the target, a clearance bump, ending 1 cm below the start so
       // that the foot is pressed onto the ground
-      const Eigen::Vector3d a1(step_target.x() - 0.25 * foot_length, step_target.y(),
+      const Eigen::Vector3d a1(step_target.x() - 0.25 * anthro.foot_length, step_target.y(),
                                ankle0.z() - 0.01);
       Eigen::Vector3d target = ankle0 + (a1 - ankle0) * min_jerk(s);
       const double sc = std::clamp(s, 0.0, 1.0);
@@ -249,16 +278,11 @@ void Simulator::Impl::leg_to(int leg, const Eigen::Vector3d& ankle_world) {
   const double sd = leg == 0 ? 1.0 : -1.0;
   const Eigen::Vector3d hip = pelvis_pose * Eigen::Vector3d(0, sd * anthro.hip_half_width, 0);
   const Eigen::Matrix3d r = pelvis_pose.linear();
+  const Eigen::Vector3d rpy = tilt(r);
   HumanLegAngles q;
-  (void)human_leg_ik(anthro, leg == 0 ? 1 : -1, r.transpose() * (ankle_world - hip),
-                     std::atan2(r(0, 2), r(2, 2)), std::atan2(-r(1, 2), r(2, 2)), q);
-  const int b = leg * 6;
-  q_ref[b + 0] = q.abd_add;
-  q_ref[b + 1] = q.flex_ext;
-  q_ref[b + 2] = 0.0;
-  q_ref[b + 3] = q.knee;
-  q_ref[b + 4] = q.ankle_pd;
-  q_ref[b + 5] = q.ankle_ie;
+  (void)human_leg_ik(anthro, leg == 0 ? 1 : -1, r.transpose() * (ankle_world - hip), rpy.y(),
+                     rpy.x(), q);
+  set_leg(q_ref, leg, q);
 }
 
 void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d& dcm, double t) {
@@ -266,7 +290,7 @@ void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d&
   const Eigen::Vector2d cs = foot_centre(stance);
   // the CoP under the stance foot goes to the edge the DCM is beyond
   // sagittally; laterally the foot rolls, so the prediction takes the centre (conservative)
-  const Eigen::Vector2d half(0.5 * foot_length - 0.02, 0.5 * anthro.foot_width - 0.01);
+  const Eigen::Vector2d half(0.5 * anthro.foot_length - 0.02, 0.5 * anthro.foot_width - 0.01);
   const Eigen::Vector2d cop = cs + (dcm - cs).cwiseMax(-half).cwiseMin(half);
   // the DCM is CNS-delayed: extrapolate over the delay and the rest of the swing (eq. 4 of the
   // LIPM), then place the foot beyond it by the margin (Hof)
@@ -287,7 +311,7 @@ void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d&
   if (out * (target.y() - cs.y()) > kMaxStepWidthM) target.y() = cs.y() + out * kMaxStepWidthM;
   if (crossover) {
     // in front of the stance foot, clear of it
-    target.x() = std::max(target.x(), cs.x() + 0.6 * foot_length);
+    target.x() = std::max(target.x(), cs.x() + 0.6 * anthro.foot_length);
   } else {
     // the feet do not cross: at least 60 % of the hip width between them
     const double min_width = 1.2 * anthro.hip_half_width;
@@ -302,18 +326,10 @@ void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d&
 // inside the feet's bounding box shrunk by the stability margin; the balance layer's CoM reference
 // moves there.
 void Simulator::Impl::stand_posture(const HumanParams& hp, const Eigen::Vector2d& dcm, double t) {
-  const Eigen::Vector2d c0 = foot_centre(0), c1 = foot_centre(1);
-  const double hl = std::max(0.5 * foot_length - hp.stability_margin_m, 0.0);
-  const double hw = std::max(0.5 * anthro.foot_width - hp.stability_margin_m, 0.0);
-  const Eigen::Vector2d lo(std::min(c0.x(), c1.x()) - hl, std::min(c0.y(), c1.y()) - hw);
-  const Eigen::Vector2d hi(std::max(c0.x(), c1.x()) + hl, std::max(c0.y(), c1.y()) + hw);
+  Eigen::Vector2d lo, hi;
+  support_box(hp.stability_margin_m, lo, hi);
   const Eigen::Vector2d com_target = dcm.cwiseMax(lo).cwiseMin(hi);
-  // the ankles where they are, over the ground (a heel lifted at touchdown would leave one
-  // hovering)
-  for (int f = 0; f < 2; ++f) {
-    held_ankle[f] = human->link_pose(human_foot[f]).translation();
-    held_ankle[f].z() = anthro.ankle_height - 0.005;
-  }
+  hold_feet();
   // the pelvis stays where it is, upright, lowered so that both feet are within reach with the
   // knees bent at least 10 degrees (after a long step the trailing foot would otherwise hang in the
   // air); the legs' references by inverse kinematics, co-contracted (see kCoContractionAfterS)
@@ -335,13 +351,7 @@ void Simulator::Impl::stand_posture(const HumanParams& hp, const Eigen::Vector2d
     const Eigen::Vector3d hip(p0.x(), p0.y() + sd * anthro.hip_half_width, z);
     HumanLegAngles q;
     (void)human_leg_ik(anthro, f == 0 ? 1 : -1, held_ankle[f] - hip, 0.0, 0.0, q);
-    const int b = f * 6;
-    q_blend_to[b + 0] = q.abd_add;
-    q_blend_to[b + 1] = q.flex_ext;
-    q_blend_to[b + 2] = 0.0;
-    q_blend_to[b + 3] = q.knee;
-    q_blend_to[b + 4] = q.ankle_pd;
-    q_blend_to[b + 5] = q.ankle_ie;
+    set_leg(q_blend_to, f, q);
   }
   blend_t0 = t;
   balance_ref = com_target;
@@ -354,7 +364,6 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
       static_cast<int>(std::lround(params.human.cns_delay_s / dt_ctrl)));
   Impl& m = *impl_;
   const Anthropometry a = anthropometry(params.subject);
-  m.foot_length = a.foot_length;
   m.anthro = a;
   BuildOptions human_options;
   human_options.collision_group = kGroupHuman;
@@ -470,17 +479,9 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
   time_s_ = 0.0;
   m.tick = 0;
   m.settling = false;
-  for (int f = 0; f < 2; ++f) {
-    m.held_ankle[f] = m.human->link_pose(m.human_foot[f]).translation();
-    m.held_ankle[f].z() = a.ankle_height - 0.005;
-  }
+  m.hold_feet();
   m.exo_work = 0.0;
-  const double foot_centre = 0.25 * a.foot_length;
-  m.origin = Eigen::Vector2d::Zero();
-  for (int f = 0; f < 2; ++f) {
-    m.origin +=
-        0.5 * (m.human->link_pose(m.human_foot[f]) * Eigen::Vector3d(foot_centre, 0, 0)).head<2>();
-  }
+  m.origin = 0.5 * (m.foot_centre(0) + m.foot_centre(1));
 }
 
 Simulator::~Simulator() = default;
@@ -521,9 +522,10 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
     b.dcm = com.head<2>() + vcom.head<2>() / m.omega;
     b.com_velocity = vcom.head<2>();
     const Eigen::Matrix3d r = human.link_pose(m.pelvis).linear();
-    b.pitch = std::atan2(r(0, 2), r(2, 2));
-    b.roll = std::atan2(-r(1, 2), r(2, 2));
-    b.yaw = std::atan2(r(1, 0), r(0, 0));
+    const Eigen::Vector3d rpy = tilt(r);
+    b.roll = rpy.x();
+    b.pitch = rpy.y();
+    b.yaw = rpy.z();
     Eigen::Vector3d w, v;
     human.link_velocity(m.pelvis, w, v);
     b.pitch_rate = w.y();
@@ -755,11 +757,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   truth.exo_torque_nm = m.exo_torque_sum;
   truth.push_force_n = m.push_force;
   truth.pelvis_height_m = human.link_pose(m.pelvis).translation().z();
-  {
-    const Eigen::Matrix3d r = human.link_pose(m.pelvis).linear();
-    truth.pelvis_rpy_rad = Eigen::Vector3d(
-        std::atan2(-r(1, 2), r(2, 2)), std::atan2(r(0, 2), r(2, 2)), std::atan2(r(1, 0), r(0, 0)));
-  }
+  truth.pelvis_rpy_rad = tilt(human.link_pose(m.pelvis).linear());
   truth.foot_contact = {m.foot_force[0] > 20.0, m.foot_force[1] > 20.0};
   truth.diverged = truth.diverged || !truth.com_m.allFinite() ||
                    !truth.com_velocity_mps.allFinite() || truth.pelvis_height_m > 3.0 ||
@@ -767,9 +765,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   truth.fell = truth.fell || truth.diverged ||
                !(truth.pelvis_height_m > params_.fall_height_fraction * stand_pelvis_z_);
   for (int f = 0; f < 2; ++f) {
-    truth.foot_centre_m[f] =
-        (human.link_pose(m.human_foot[f]) * Eigen::Vector3d(0.25 * m.foot_length, 0, 0)).head<2>() -
-        m.origin;
+    truth.foot_centre_m[f] = m.foot_centre(f) - m.origin;
   }
   truth.exo_positive_work_j = m.exo_work;
   truth.human_step_phase = static_cast<int>(m.phase);

@@ -103,6 +103,28 @@ double energy(const State2& s, const Rod& a, const Rod& b) {
   return t + v;
 }
 
+// The period of a swing from its downward zero crossings, sample k at time k dt, linearly
+// interpolated between samples.
+class DownCrossings {
+ public:
+  DownCrossings(double q0, double dt) : last_(q0), dt_(dt) {}
+  void add(int k, double q) {
+    if (last_ > 0 && q <= 0) {
+      const double t = (k - 1 + last_ / (last_ - q)) * dt_;
+      if (n_ == 0) first_ = t;
+      last_t_ = t;
+      ++n_;
+    }
+    last_ = q;
+  }
+  [[nodiscard]] int count() const { return n_; }
+  [[nodiscard]] double period() const { return (last_t_ - first_) / (n_ - 1); }
+
+ private:
+  double last_, dt_, first_ = 0.0, last_t_ = 0.0;
+  int n_ = 0;
+};
+
 TEST(Physics, PendulumMatchesRk4PeriodAndEnergy) {
   World world(WorldParams{kG, 1.0, 10, false});
   const Rod rod{2.0, 0.8};
@@ -111,44 +133,30 @@ TEST(Physics, PendulumMatchesRk4PeriodAndEnergy) {
   const double q0 = 0.6;
   body.set_joint_position(j, q0);
   State2 ref{q0, 0, 0, 0};
-  const Rod none{0.0, 0.0};
   double e_max = 0.0;
   const double e0 = energy(ref, rod, Rod{1e-12, 1e-12});
   // zero crossings going down give the period
-  double last_q = q0, t_cross_first = -1, t_cross_last = -1;
-  int crossings = 0;
+  DownCrossings sim(q0, kDt);
   for (int k = 1; k <= 10000; ++k) {  // 5 s
     world.step(kDt);
     body.update_kinematics();
     const double q = body.bullet().getJointPos(j);
     const double w = body.bullet().getJointVel(j);
-    if (last_q > 0 && q <= 0) {
-      const double t = (k - 1 + last_q / (last_q - q)) * kDt;
-      if (t_cross_first < 0) t_cross_first = t;
-      t_cross_last = t;
-      ++crossings;
-    }
-    last_q = q;
+    sim.add(k, q);
     e_max = std::max(e_max, std::abs(energy(State2{q, 0, w, 0}, rod, Rod{1e-12, 1e-12}) - e0));
   }
-  (void)none;
   // reference period from RK4: time between downward zero crossings
-  double rq = q0, rt_first = -1, rt_last = -1;
   State2 s = ref;
   const double h = 1e-4;
+  DownCrossings rk(q0, h);
   for (int k = 1; k <= 50000; ++k) {
-    const State2 n = rk4(s, rod, Rod{1e-12, 1e-12}, h, 1);
-    if (rq > 0 && n.q1 <= 0) {
-      const double t = (k - 1 + rq / (rq - n.q1)) * h;
-      if (rt_first < 0) rt_first = t;
-      rt_last = t;
-    }
-    rq = n.q1;
-    s = n;
+    s = rk4(s, rod, Rod{1e-12, 1e-12}, h, 1);
+    rk.add(k, s.q1);
   }
-  ASSERT_GE(crossings, 3);
-  const double period = (t_cross_last - t_cross_first) / (crossings - 1);
-  const double ref_period = (rt_last - rt_first) / (crossings - 1);
+  ASSERT_GE(sim.count(), 3);
+  ASSERT_GE(rk.count(), 3);
+  const double period = sim.period();
+  const double ref_period = rk.period();
   EXPECT_NEAR(period, ref_period, 1e-3 * ref_period) << "period within 0.1 %";
   EXPECT_LT(e_max, 1e-3 * std::abs(e0)) << "energy within 0.1 % over 5 s";
   RecordProperty("period_s", std::to_string(period));
@@ -174,22 +182,14 @@ TEST(Physics, ArmatureAddsReflectedInertiaAtTheJoint) {
   // small swing: T = 2 pi sqrt((I + J) / (m g l / 2))
   body.bullet().setJointVel(j, 0.0);
   body.set_joint_position(j, 0.02);
-  double last_q = 0.02, t_first = -1, t_last = -1;
-  int crossings = 0;
+  DownCrossings swing(0.02, kDt);
   for (int k = 1; k <= 20000; ++k) {
     world.step(kDt);
     body.update_kinematics();
-    const double q = body.bullet().getJointPos(j);
-    if (last_q > 0 && q <= 0) {
-      const double t = (k - 1 + last_q / (last_q - q)) * kDt;
-      if (t_first < 0) t_first = t;
-      t_last = t;
-      ++crossings;
-    }
-    last_q = q;
+    swing.add(k, body.bullet().getJointPos(j));
   }
-  ASSERT_GE(crossings, 3);
-  const double period = (t_last - t_first) / (crossings - 1);
+  ASSERT_GE(swing.count(), 3);
+  const double period = swing.period();
   const double expected = 2.0 * M_PI * std::sqrt((i_pivot + armature) / (rod.m * kG * rod.l / 2));
   EXPECT_NEAR(period, expected, 2e-3 * expected);
   EXPECT_THROW(body.add_armature(j, -1.0), ModelError);
