@@ -61,6 +61,7 @@ step:
   preferred_leg: right          # ... and this one when both are equally loaded
   touchdown_min_fraction: 0.5   # foot contact before half the step duration is not a touchdown
   touchdown_force_n: 100.0      # swing-foot load that counts as contact (~15 % body weight)
+  liftoff_force_n: 50.0         # ... after the load has fallen below this once (the foot lifted)
   touchdown_timeout_s: 0.20     # no contact 0.2 s after T: the step ends anyway (reason step_timeout)
   rearm_delay_s: 0.30           # after touchdown, no new recovery step for this long
 

@@ -42,7 +42,7 @@ human:
   stand_knee_deg: 5.0
   stand_lean_deg: 2.0           # legs lean forward about the ankles: CoM a few cm ahead of them
   stepping:
-    # Stepping reflex. Trigger: the CNS-delayed DCM (xCoM) leaves the feet's bounding box shrunk
+    # Stepping reflex. Trigger: the CNS-delayed DCM (xCoM) leaves the feet's support polygon shrunk
     # by stability_margin_m. Placement: Hof's rule (Hof, Gazendam & Sinke 2005, J Biomech 38:1-8;
     # Hof 2008, Hum Mov Sci 27:112-125): the CoP lands beyond the extrapolated CoM by a margin of a
     # few cm. Timing: compensatory steps leave the ground ~200-300 ms after the perturbation and

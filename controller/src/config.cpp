@@ -111,6 +111,7 @@ ControllerConfig parse(Section root) {
         s.choice("preferred_leg", {"left", "right"}) == "left" ? Leg::kLeft : Leg::kRight;
     st.touchdown_min_fraction = s.number("touchdown_min_fraction", 0.0, 1.0);
     st.touchdown_force_n = s.number("touchdown_force_n", 0.0, kInf, true);
+    st.liftoff_force_n = s.number("liftoff_force_n", 0.0, st.touchdown_force_n, true);
     st.touchdown_timeout_s = s.number("touchdown_timeout_s", 0.0, 5.0);
     st.rearm_delay_s = s.number("rearm_delay_s", 0.0, 10.0);
     s.done();

@@ -55,6 +55,8 @@ const char* to_string(Reason reason) noexcept {
       return "step_timeout";
     case Reason::kInvalidSensor:
       return "invalid_sensor";
+    case Reason::kNoLiftOff:
+      return "no_lift_off";
   }
   return "unknown";
 }
@@ -164,8 +166,15 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
       update_step();
       {
         const int sw = static_cast<int>(plan_.swing_leg);
+        // touchdown is the swing foot loaded again after it has lifted. A foot the user has not
+        // taken off the ground by then is a step the user does not take: the exo lets go rather
+        // than drag a loaded leg
+        if (s.foot_force_n[sw] < config_.step.liftoff_force_n) plan_.lifted = true;
         const bool contact = s.foot_force_n[sw] >= config_.step.touchdown_force_n;
-        if (contact && plan_.elapsed_s >= config_.step.touchdown_min_fraction * plan_.duration_s) {
+        const bool late = plan_.elapsed_s >= config_.step.touchdown_min_fraction * plan_.duration_s;
+        if (late && !plan_.lifted) {
+          end_step(Reason::kNoLiftOff, status);
+        } else if (contact && late) {
           end_step(Reason::kTouchdown, status);
         } else if (plan_.elapsed_s >= plan_.duration_s + config_.step.touchdown_timeout_s) {
           end_step(Reason::kStepTimeout, status);

@@ -126,6 +126,22 @@ TEST_F(ControllerTest, ContactEarlyInTheSwingIsNotATouchdown) {
   EXPECT_EQ(status.mode, Mode::kRecoveryStep);
 }
 
+TEST_F(ControllerTest, AFootThatNeverLiftsIsNotATouchdown) {
+  calibrate();
+  body.push({0.5, 0.0});
+  ASSERT_GT(run_until_mode_changes(200), 0);
+  const int sw = static_cast<int>(status.plan.swing_leg);
+  body.frame().foot_force_n[sw] = 300.0;  // the user keeps standing on the foot
+  const int k = run_until_mode_changes(3000);
+  ASSERT_GT(k, 0);
+  EXPECT_EQ(status.mode, Mode::kZeroTorque);
+  EXPECT_EQ(status.reason, Reason::kNoLiftOff) << "not a touchdown: the foot never left";
+  EXPECT_FALSE(status.plan.lifted);
+  // the exo lets go at touchdown_min_fraction of the step instead of dragging the loaded leg
+  EXPECT_NEAR(k * 0.001, config.step.touchdown_min_fraction * status.plan.duration_s, 0.003);
+  for (double t : command.tau_desired_nm) EXPECT_EQ(t, 0.0);
+}
+
 TEST_F(ControllerTest, AStepWithoutContactEndsByTimeout) {
   calibrate();
   body.push({0.4, 0.0});

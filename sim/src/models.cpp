@@ -185,6 +185,34 @@ bool human_leg_ik(const Anthropometry& a, int side, const Eigen::Vector3d& ankle
   return clamped;
 }
 
+bool support_region(const Eigen::Vector2d& c0, const Eigen::Vector2d& c1,
+                    const Eigen::Vector2d& half, const Eigen::Vector2d& p,
+                    Eigen::Vector2d& nearest) {
+  // the sweep parameter whose sole is nearest in the sole-scaled max norm: that norm is convex in
+  // s, so a golden-section search finds it
+  const auto scaled = [&](double s) {
+    const Eigen::Vector2d d = p - (c0 + s * (c1 - c0));
+    return std::max(std::abs(d.x()) / half.x(), std::abs(d.y()) / half.y());
+  };
+  double a = 0.0, b = 1.0;
+  constexpr double kGolden = 0.6180339887498949;
+  for (int k = 0; k < 40; ++k) {
+    const double m1 = b - kGolden * (b - a), m2 = a + kGolden * (b - a);
+    if (scaled(m1) <= scaled(m2)) {
+      b = m2;
+    } else {
+      a = m1;
+    }
+  }
+  double s = 0.5 * (a + b);
+  for (const double end : {0.0, 1.0}) {
+    if (scaled(end) <= scaled(s)) s = end;  // a minimum at an end is found exactly
+  }
+  const Eigen::Vector2d centre = c0 + s * (c1 - c0);
+  nearest = centre + (p - centre).cwiseMax(-half).cwiseMin(half);
+  return scaled(s) <= 1.0 + 1e-9;
+}
+
 Eigen::Vector3d human_leg_fk(const Anthropometry& a, int side, const HumanLegAngles& q) {
   const double sd = side >= 0 ? 1.0 : -1.0;
   const double x =

@@ -126,6 +126,9 @@ struct Simulator::Impl {
   Eigen::Vector3d imu_velocity_prev = Eigen::Vector3d::Zero();
   Eigen::Vector2d balance_ref = Eigen::Vector2d::Zero();
   double total_mass = 0.0;
+  // gravity moment about the stance hip in single support: the trunk between the hips, the swing
+  // leg (human and exo) at the other hip
+  double stance_hip_moment = 0.0;
   double omega = 1.0;
   // per-tick accumulators of the substeps
   std::array<double, 2> foot_force{};
@@ -156,13 +159,13 @@ struct Simulator::Impl {
     return (human->link_pose(human_foot[f]) * Eigen::Vector3d(0.25 * anthro.foot_length, 0, 0))
         .head<2>();
   }
-  /// the feet's bounding box (foot centres +- half a foot) shrunk by a margin, world
-  void support_box(double margin, Eigen::Vector2d& lo, Eigen::Vector2d& hi) const {
+  /// The support polygon of both soles shrunk by a margin (see the free support_region): in a
+  /// staggered or diagonal stance a thin band along the feet, not their bounding box.
+  bool support_region(const Eigen::Vector2d& p, double margin, Eigen::Vector2d& nearest) const {
     const Eigen::Vector2d c0 = foot_centre(0), c1 = foot_centre(1);
-    const Eigen::Vector2d half(std::max(0.5 * anthro.foot_length - margin, 0.0),
-                               std::max(0.5 * anthro.foot_width - margin, 0.0));
-    lo = c0.cwiseMin(c1) - half;
-    hi = c0.cwiseMax(c1) + half;
+    const Eigen::Vector2d half(std::max(0.5 * anthro.foot_length - margin, 1e-3),
+                               std::max(0.5 * anthro.foot_width - margin, 1e-3));
+    return exo::sim::support_region(c0, c1, half, p, nearest);
   }
   /// the ankles where they are, over the ground (a heel lifted at touchdown would leave one
   /// hovering): where a foot the body rolls off is held
@@ -177,6 +180,7 @@ struct Simulator::Impl {
   void leg_to(int leg, const Eigen::Vector3d& ankle_world);
   void swing_target(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
   [[nodiscard]] int choose_leg(const Eigen::Vector2d& dcm) const;
+  [[nodiscard]] int exo_cue(const Eigen::Vector2d& dcm) const;
 
   Impl(const SimParams& p, int reflex_samples, int cns_samples)
       : world(WorldParams{9.81, p.ground_friction, p.solver_iterations, true}),
@@ -187,7 +191,7 @@ struct Simulator::Impl {
 };
 
 // The virtual human's stepping reflex, once per control tick, on the CNS-delayed DCM. Standing:
-// when the DCM leaves the stability region (the bounding box of the feet shrunk by a margin), a
+// when the DCM leaves the stability region (the support polygon of the feet shrunk by a margin), a
 // step is decided; after the reaction delay the swing leg is chosen and lifted, and its ankle
 // follows a minimum-jerk path with a clearance bump to a target re-planned by Hof's rule during the
 // first 70 % of the swing. Touchdown is the swing foot taking load (or the swing running half its
@@ -199,22 +203,24 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
       if (!hp.stepping || settling || steps_taken >= hp.max_steps ||
           t - last_touchdown < kPostureBlendS)
         return;
-      Eigen::Vector2d lo, hi;
-      support_box(hp.stability_margin_m, lo, hi);
-      if ((dcm.array() > lo.array()).all() && (dcm.array() < hi.array()).all()) return;
+      Eigen::Vector2d inside;
+      if (support_region(dcm, hp.stability_margin_m, inside)) return;
       phase = StepPhase::kReact;
       phase_t0 = t;
       return;
     }
     case StepPhase::kReact: {
       // the leg: towards a lateral fall the leg on that side (a side step); otherwise the foot
-      // furthest behind along the fall, then the less loaded one, then the right
-      const int leg = choose_leg(dcm);
-      // when the exo leads (that foot unloaded, or its thigh cuff pulling the leg forward), the
-      // step starts at once: load and skin receptors cut the reaction short, the user goes along
-      const bool lifted = exo && load[leg] < 0.1 * weight && load[1 - leg] > 0.6 * weight;
-      const bool pulled = exo && cuff_sum[1 + 3 * leg].force_n.head<2>().norm() > kFollowCuffForceN;
-      if (!lifted && !pulled && t - phase_t0 < hp.step_reaction_delay_s) return;
+      // furthest behind along the fall, then the less loaded one, then the right. When the exo
+      // leads (a foot unloaded by it, or its thigh cuff pulling the leg along the fall), the user
+      // goes along with that leg at once: load and skin receptors cut the reaction short
+      int leg = choose_leg(dcm);
+      const int cued = exo_cue(dcm);
+      if (cued >= 0) {
+        leg = cued;
+      } else if (t - phase_t0 < hp.step_reaction_delay_s) {
+        return;
+      }
       swing = leg;
       ankle0 = human->link_pose(human_foot[swing]).translation();
       phase = StepPhase::kSwing;
@@ -271,6 +277,28 @@ int Simulator::Impl::choose_leg(const Eigen::Vector2d& dcm) const {
   }
 }
 
+// The leg the exo leads, or -1: a foot it has unloaded while the other carries the body, or a
+// thigh whose cuff pulls it along the fall (in zero-torque the exo's inertia makes the cuffs pull
+// against the fall instead)
+int Simulator::Impl::exo_cue(const Eigen::Vector2d& dcm) const {
+  if (!exo) return -1;
+  const double weight = total_mass * 9.81;
+  const Eigen::Vector2d rel = dcm - 0.5 * (foot_centre(0) + foot_centre(1));
+  const Eigen::Vector2d u =
+      rel.norm() > 1e-9 ? Eigen::Vector2d(rel.normalized()) : Eigen::Vector2d::UnitX();
+  int best = -1;
+  double best_pull = kFollowCuffForceN;
+  for (int leg = 0; leg < 2; ++leg) {
+    if (load[leg] < 0.1 * weight && load[1 - leg] > 0.6 * weight) return leg;
+    const double pull = cuff_sum[1 + 3 * leg].force_n.head<2>().dot(u);
+    if (pull > best_pull) {
+      best = leg;
+      best_pull = pull;
+    }
+  }
+  return best;
+}
+
 // The joint references that put one ankle at a world point with a level sole, for the current
 // pelvis pose (the human knows where its pelvis is: vestibular and proprioceptive sense).
 void Simulator::Impl::leg_to(int leg, const Eigen::Vector3d& ankle_world) {
@@ -323,12 +351,11 @@ void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d&
 }
 
 // After a touchdown: the CoM comes to rest over the DCM at touchdown (the capture point), held
-// inside the feet's bounding box shrunk by the stability margin; the balance layer's CoM reference
-// moves there.
+// inside the feet's support polygon shrunk by the stability margin; the balance layer's CoM
+// reference moves there.
 void Simulator::Impl::stand_posture(const HumanParams& hp, const Eigen::Vector2d& dcm, double t) {
-  Eigen::Vector2d lo, hi;
-  support_box(hp.stability_margin_m, lo, hi);
-  const Eigen::Vector2d com_target = dcm.cwiseMax(lo).cwiseMin(hi);
+  Eigen::Vector2d com_target;
+  (void)support_region(dcm, hp.stability_margin_m, com_target);
   hold_feet();
   // the pelvis stays where it is, upright, lowered so that both feet are within reach with the
   // knees bent at least 10 degrees (after a long step the trailing foot would otherwise hang in the
@@ -409,6 +436,9 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
   pelvis_pose.translation() = Eigen::Vector3d(0, 0, stand_pelvis_z_);
   m.human->set_root_pose(pelvis_pose);
   m.total_mass = m.human->total_mass();
+  const double human_leg = a.thigh_mass + a.shank_mass + a.foot_mass;
+  double trunk_mass = m.total_mass - 2.0 * human_leg;
+  double swing_leg_mass = human_leg;
 
   if (params.with_exo) {
     BuildOptions exo_options;
@@ -436,6 +466,12 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
     }
     m.exo->update_kinematics();
     m.total_mass += m.exo->total_mass();
+    double exo_leg = 0.0;
+    for (const char* l : {"exo_left_hip", "exo_left_thigh", "exo_left_shank", "exo_left_ankle_a",
+                          "exo_left_ankle_b", "exo_left_foot"})
+      exo_leg += m.exo->link_mass(m.exo->link(l));
+    trunk_mass += m.exo->total_mass() - 2.0 * exo_leg;
+    swing_leg_mass += exo_leg;
     // cuffs: both frames coincide at strap-on; the points are mid-segment
     const auto& h = *m.human;
     const auto& e = *m.exo;
@@ -455,6 +491,7 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
     }
     for (int c = 0; c < kCuffs; ++c) m.cuffs[c].exo_local += params.cuffs[c].misalignment_m;
   }
+  m.stance_hip_moment = 9.81 * a.hip_half_width * (trunk_mass + 2.0 * swing_leg_mass);
   const Eigen::Vector3d com = m.exo ? Eigen::Vector3d((m.human->com() * m.human->total_mass() +
                                                        m.exo->com() * m.exo->total_mass()) /
                                                       m.total_mass)
@@ -588,6 +625,10 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       // hip strategy in double support: one leg abducts while the other adducts, which shifts the
       // pelvis sideways over the feet (the legs move as a parallelogram) and the load with it
       if (!swinging) u[leg * 6 + 0] += side * share * weight * kHipLateralGain * e.y();
+      // in single support the stance hip's abductors carry the body hung medially of the hip: a
+      // feedforward of its gravity moment (anticipatory, as the abductors are activated before
+      // foot-off), the roll feedback corrects the rest
+      if (swinging) u[leg * 6 + 0] += m.stance_hip_moment;
       u[leg * 6 + 2] = share * side * yaw_torque;
       u[leg * 6 + 4] = -share * weight * hp.ankle_dcm_gain * e.x();
       u[leg * 6 + 5] = side * share * weight * hp.ankle_dcm_gain * e.y();

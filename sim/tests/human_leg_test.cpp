@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "exo/sim/models.hpp"
 #include "exo/sim/multibody.hpp"
@@ -72,6 +73,68 @@ TEST(HumanLeg, MatchesTheBulletModelAndKeepsTheSoleLevel) {
           << "sole not level for " << s << " " << target.transpose();
     }
   }
+}
+
+// The human's support polygon (its stepping trigger and post-step CoM target): the convex hull of
+// two soles, checked against a brute-force hull membership test.
+TEST(SupportRegion, SideBySideFeetGiveTheirBoundingBox) {
+  const Eigen::Vector2d half(0.1, 0.03), c0(0.0, 0.09), c1(0.0, -0.09);
+  Eigen::Vector2d n;
+  EXPECT_TRUE(support_region(c0, c1, half, {0.09, 0.0}, n));
+  EXPECT_TRUE(support_region(c0, c1, half, {-0.09, 0.11}, n));
+  EXPECT_FALSE(support_region(c0, c1, half, {0.11, 0.0}, n));
+  EXPECT_NEAR(n.x(), 0.1, 1e-9);
+  EXPECT_LE(std::abs(n.y()), 0.03 + 1e-9);  // any point of the front edge near p
+  EXPECT_FALSE(support_region(c0, c1, half, {0.0, -0.13}, n));
+  EXPECT_NEAR(n.y(), -0.12, 1e-6);
+}
+
+TEST(SupportRegion, DiagonalStanceIsABandNotTheBoundingBox) {
+  // after a long diagonal step: left foot behind, right foot 0.35 m ahead and 0.36 m to the right
+  const Eigen::Vector2d half(0.1, 0.03), c0(0.05, 0.05), c1(0.40, -0.31);
+  // the convex hull of the 8 sole corners, by brute force: p is inside when no edge direction
+  // separates it (point-in-convex-hull as "left of every hull edge" of the gift-wrapped corners)
+  std::vector<Eigen::Vector2d> corners;
+  for (const auto& c : {c0, c1})
+    for (double sx : {-1.0, 1.0})
+      for (double sy : {-1.0, 1.0})
+        corners.emplace_back(c + Eigen::Vector2d(sx * half.x(), sy * half.y()));
+  const auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() * b.y() - a.y() * b.x();
+  };
+  const auto in_hull = [&](const Eigen::Vector2d& p) {
+    // inside iff for every pair of corners whose line has all corners on one side, p is on it too
+    for (const auto& a : corners) {
+      for (const auto& b : corners) {
+        if ((b - a).norm() < 1e-12) continue;
+        bool left = true;
+        for (const auto& c : corners) left = left && cross(b - a, c - a) >= -1e-12;
+        if (left && cross(b - a, p - a) < -1e-9) return false;
+      }
+    }
+    return true;
+  };
+  int inside = 0, outside = 0;
+  for (double x = -0.1025; x <= 0.56; x += 0.01) {
+    for (double y = -0.4025; y <= 0.14; y += 0.01) {
+      const Eigen::Vector2d p(x, y);
+      Eigen::Vector2d n;
+      const bool in = support_region(c0, c1, half, p, n);
+      ASSERT_EQ(in, in_hull(p)) << p.transpose();
+      EXPECT_TRUE(in_hull(n)) << "the nearest point lies in the region: " << n.transpose();
+      if (in) {
+        EXPECT_LT((n - p).norm(), 1e-12);
+        ++inside;
+      } else {
+        ++outside;
+      }
+    }
+  }
+  EXPECT_GT(inside, 100);
+  EXPECT_GT(outside, 1000);
+  // the middle of the feet's bounding box, off the band, is outside: the old box test took it in
+  Eigen::Vector2d n;
+  EXPECT_FALSE(support_region(c0, c1, half, {0.05, -0.31}, n));
 }
 
 }  // namespace

@@ -39,6 +39,7 @@ struct StepConfig {
   Leg preferred_leg = Leg::kRight;   ///< ... and when both are equally loaded
   double touchdown_min_fraction = 0.6;  ///< contact before this fraction of T is not a touchdown
   double touchdown_force_n = 100.0;     ///< swing-foot load that counts as contact
+  double liftoff_force_n = 50.0;        ///< swing-foot load below which the foot has lifted
   double touchdown_timeout_s = 0.2;     ///< the step ends this long after T without contact
   double rearm_delay_s = 0.3;           ///< after touchdown, no new step for this long
 };

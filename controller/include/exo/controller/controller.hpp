@@ -45,6 +45,7 @@ enum class Reason : std::uint8_t {
   kTouchdown = 3,
   kStepTimeout = 4,
   kInvalidSensor = 5,
+  kNoLiftOff = 6,  ///< the swing foot still loaded when it should be in the air: the user stays
 };
 
 [[nodiscard]] const char* to_string(Mode mode) noexcept;
@@ -61,6 +62,7 @@ struct StepPlan {
   double remaining_s = 0.0;  ///< T - t
   bool frozen = false;       ///< remaining time below min_remaining_s: no more re-planning
   bool overdue = false;      ///< the step has run past T_max: the plan says touch down now
+  bool lifted = false;       ///< the swing foot has unloaded (below liftoff_force_n) since start
   QpStatus qp_status = QpStatus::kOptimal;
   ActiveSet active{};
   double equality_residual = 0.0;

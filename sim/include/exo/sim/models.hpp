@@ -51,6 +51,14 @@ bool human_leg_ik(const Anthropometry& a, int side, const Eigen::Vector3d& ankle
 [[nodiscard]] Eigen::Vector3d human_leg_fk(const Anthropometry& a, int side,
                                            const HumanLegAngles& q);
 
+/// The support polygon of two soles of one heading, each its centre +- `half` (x: half length,
+/// y: half width, already shrunk by any margin): the segment between the centres swept by the
+/// sole, which is the convex hull of the two soles. `nearest` is the point of the region nearest
+/// to p in the sole-scaled max norm (p itself when inside); returns whether p is inside.
+bool support_region(const Eigen::Vector2d& c0, const Eigen::Vector2d& c1,
+                    const Eigen::Vector2d& half, const Eigen::Vector2d& p,
+                    Eigen::Vector2d& nearest);
+
 /// URDF of an autonomyo-like exoskeleton (paper Sec. III-A) fitted to the subject: a back module
 /// with batteries and electronics; per leg actuated hip abd/add, hip flex/ext and knee flex/ext, a
 /// passive 3-DoF ankle and a foot plate. About 20 kg. Same pelvis frame as the human.
