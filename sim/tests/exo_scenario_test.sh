@@ -107,6 +107,20 @@ assert dy < -0.2, dy  # to the right, the way of the push
 print("lateral push: the %s foot stepped %.2f m to the right" % (own[0]["leg"], -dy))
 PY
 
+# 1e. the impaired user wearing the exo: assistance leads the step (the user follows the leg the
+# controller swings) and starts it earlier than the user does in zero-torque
+python3 - "$tmp/forward_push_400n_impaired_exo_assist_falls" "$tmp/forward_push_400n_impaired_exo_zero_torque_falls" <<'PY' || fail "impaired user, assisted step"
+import json, os, sys
+a = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+z = json.load(open(os.path.join(sys.argv[2], "summary.json")))
+own_a = [x for x in a["steps"] if x["human_target_m"] is not None][0]
+own_z = [x for x in z["steps"] if x["human_target_m"] is not None][0]
+assert own_a["leg"] == a["controller_steps"][0]["leg"], (own_a, a["controller_steps"][0])
+assert own_a["lift_off_time_s"] < own_z["lift_off_time_s"] - 0.1, (own_a, own_z)
+print("impaired user: the assisted step lifts off at %.3f s with the controller's %s leg, %.2f s before the zero-torque one"
+      % (own_a["lift_off_time_s"], own_a["leg"], own_z["lift_off_time_s"] - own_a["lift_off_time_s"]))
+PY
+
 # 2. determinism: the same scenario and seed twice give byte-identical logs
 s="$models/scenarios/diagonal_push_200n_exo_assist.yaml"
 "$run" run "$s" --out "$tmp/a" > /dev/null
