@@ -240,7 +240,6 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   std::array<json, 2> human_target_during{json(nullptr), json(nullptr)};
   bool in_step = false;
   json current_step;
-  double step_min_load = 1e9;
   double last_push_end = 0.0;
   for (const auto& p : sc.pushes) last_push_end = std::max(last_push_end, p.start_s + p.duration_s);
   std::optional<double> recovery_time;
@@ -259,11 +258,8 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
         if (!balance_loss_time) balance_loss_time = truth.time_s;
         current_step =
             json{{"leg", ctl::leg_name(status.plan.swing_leg)}, {"lift_off_time_s", truth.time_s}};
-        step_min_load = 1e9;
       }
       if (in_step) {
-        const int sw = status.plan.swing_leg == ctl::Leg::kLeft ? 0 : 1;
-        step_min_load = std::min(step_min_load, sensors.foot_force_n[sw]);
         current_step["planned_position_m"] = {status.plan.cop_target_m.x(),
                                               status.plan.cop_target_m.y()};
         current_step["planned_duration_s"] = status.plan.duration_s;
@@ -276,7 +272,7 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
         // where the swing foot is (the frame of the plans: origin at the support centre at t = 0)
         current_step["landed_position_m"] = {truth.foot_centre_m[sw].x(),
                                              truth.foot_centre_m[sw].y()};
-        current_step["foot_lifted"] = step_min_load < 20.0;
+        current_step["foot_lifted"] = status.plan.lifted;
         steps.push_back(current_step);
       }
     }
@@ -389,7 +385,7 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
     current_step["touchdown_time_s"] = nullptr;
     current_step["end_reason"] = "run_ended";
     current_step["landed_position_m"] = nullptr;
-    current_step["foot_lifted"] = step_min_load < 20.0;
+    current_step["foot_lifted"] = status.plan.lifted;
     steps.push_back(current_step);
   }
 

@@ -79,6 +79,11 @@ Eigen::Vector3d tilt(const Eigen::Matrix3d& r) {
           std::atan2(r(1, 0), r(0, 0))};
 }
 
+/// The unit vector along v, or +x when v is (nearly) zero.
+Eigen::Vector2d direction_or_x(const Eigen::Vector2d& v) {
+  return v.norm() > 1e-9 ? Eigen::Vector2d(v.normalized()) : Eigen::Vector2d::UnitX();
+}
+
 /// One leg's joint references (hip rotation held at zero) from its inverse kinematics.
 void set_leg(std::array<double, kHumanJoints>& q, int leg, const HumanLegAngles& a) {
   const int b = leg * 6;
@@ -96,7 +101,6 @@ constexpr double kAnkleVelocityGainS = 0.3;
 constexpr double kHipLateralGain = 0.15;  // N m per N of weight per m of lateral DCM error
 constexpr double kMaxStepWidthM = 0.45;
 constexpr double kFollowCuffForceN = 20.0;  // a thigh-cuff pull the user takes as the cue to step
-                                            // // feet apart after a side step, at most
 
 }  // namespace
 
@@ -155,6 +159,19 @@ struct Simulator::Impl {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // support centre at t = 0
   long tick = 0;
 
+  /// CoM and CoM velocity of the person and the exo together (the person alone without one)
+  [[nodiscard]] Eigen::Vector3d system_com() const {
+    return exo ? Eigen::Vector3d(
+                     (human->com() * human->total_mass() + exo->com() * exo->total_mass()) /
+                     total_mass)
+               : human->com();
+  }
+  [[nodiscard]] Eigen::Vector3d system_com_velocity() const {
+    return exo ? Eigen::Vector3d((human->com_velocity() * human->total_mass() +
+                                  exo->com_velocity() * exo->total_mass()) /
+                                 total_mass)
+               : human->com_velocity();
+  }
   [[nodiscard]] Eigen::Vector2d foot_centre(int f) const {
     return (human->link_pose(human_foot[f]) * Eigen::Vector3d(0.25 * anthro.foot_length, 0, 0))
         .head<2>();
@@ -194,8 +211,9 @@ struct Simulator::Impl {
 // when the DCM leaves the stability region (the support polygon of the feet shrunk by a margin), a
 // step is decided; after the reaction delay the swing leg is chosen and lifted, and its ankle
 // follows a minimum-jerk path with a clearance bump to a target re-planned by Hof's rule during the
-// first 70 % of the swing. Touchdown is the swing foot taking load (or the swing running half its
-// duration over); the legs then hold the posture they landed in.
+// first 90 % of the swing. Touchdown is the swing foot taking load after 75 % of the swing (or the
+// swing running half its duration over); the legs then settle over the new support
+// (stand_posture).
 void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector2d& dcm, double t) {
   const double weight = total_mass * 9.81;
   switch (phase) {
@@ -265,8 +283,7 @@ int Simulator::Impl::choose_leg(const Eigen::Vector2d& dcm) const {
   } else if (sideways && rel.y() < 0.0) {
     return dcm.y() < c1.y() ? 0 : 1;
   } else {
-    const Eigen::Vector2d u =
-        rel.norm() > 1e-9 ? Eigen::Vector2d(rel.normalized()) : Eigen::Vector2d::UnitX();
+    const Eigen::Vector2d u = direction_or_x(rel);
     const double behind = u.dot(c0 - c1);  // < 0: the left foot is behind
     if (std::abs(behind) > 0.02) {
       return behind < 0.0 ? 0 : 1;
@@ -284,8 +301,7 @@ int Simulator::Impl::exo_cue(const Eigen::Vector2d& dcm) const {
   if (!exo) return -1;
   const double weight = total_mass * 9.81;
   const Eigen::Vector2d rel = dcm - 0.5 * (foot_centre(0) + foot_centre(1));
-  const Eigen::Vector2d u =
-      rel.norm() > 1e-9 ? Eigen::Vector2d(rel.normalized()) : Eigen::Vector2d::UnitX();
+  const Eigen::Vector2d u = direction_or_x(rel);
   int best = -1;
   double best_pull = kFollowCuffForceN;
   for (int leg = 0; leg < 2; ++leg) {
@@ -326,8 +342,7 @@ void Simulator::Impl::swing_target(const HumanParams& hp, const Eigen::Vector2d&
       hp.cns_delay_s + std::max(0.0, hp.swing_duration_s - std::max(0.0, t - phase_t0));
   const Eigen::Vector2d xi = cop + (dcm - cop) * std::exp(omega * remaining);
   const Eigen::Vector2d d = xi - cop;
-  const Eigen::Vector2d u =
-      d.norm() > 1e-9 ? Eigen::Vector2d(d.normalized()) : Eigen::Vector2d::UnitX();
+  const Eigen::Vector2d u = direction_or_x(d);
   // beyond the xCoM along its motion, and outside it laterally (Hof 2008: the lateral CoP is
   // placed outside the lateral xCoM by the margin): to the swing side, or for a crossover step
   // (the swing foot passing in front of the stance foot) to the side of the fall
@@ -492,10 +507,7 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
     for (int c = 0; c < kCuffs; ++c) m.cuffs[c].exo_local += params.cuffs[c].misalignment_m;
   }
   m.stance_hip_moment = 9.81 * a.hip_half_width * (trunk_mass + 2.0 * swing_leg_mass);
-  const Eigen::Vector3d com = m.exo ? Eigen::Vector3d((m.human->com() * m.human->total_mass() +
-                                                       m.exo->com() * m.exo->total_mass()) /
-                                                      m.total_mass)
-                                    : m.human->com();
+  const Eigen::Vector3d com = m.system_com();
   m.balance_ref = com.head<2>();
   m.omega = std::sqrt(9.81 / com.z());
   JointVec q0{};
@@ -548,14 +560,8 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   m.qd_delay.push(qd);
   {
     BalanceState b;
-    const Eigen::Vector3d com =
-        m.exo
-            ? (human.com() * human.total_mass() + m.exo->com() * m.exo->total_mass()) / m.total_mass
-            : human.com();
-    const Eigen::Vector3d vcom = m.exo ? (human.com_velocity() * human.total_mass() +
-                                          m.exo->com_velocity() * m.exo->total_mass()) /
-                                             m.total_mass
-                                       : human.com_velocity();
+    const Eigen::Vector3d com = m.system_com();
+    const Eigen::Vector3d vcom = m.system_com_velocity();
     b.dcm = com.head<2>() + vcom.head<2>() / m.omega;
     b.com_velocity = vcom.head<2>();
     const Eigen::Matrix3d r = human.link_pose(m.pelvis).linear();
@@ -777,16 +783,8 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
 
   // --- truth
   truth.time_s = time_s_;
-  const Eigen::Vector3d hcom = human.com();
-  const Eigen::Vector3d hvel = human.com_velocity();
-  if (m.exo) {
-    truth.com_m = (hcom * human.total_mass() + m.exo->com() * m.exo->total_mass()) / m.total_mass;
-    truth.com_velocity_mps =
-        (hvel * human.total_mass() + m.exo->com_velocity() * m.exo->total_mass()) / m.total_mass;
-  } else {
-    truth.com_m = hcom;
-    truth.com_velocity_mps = hvel;
-  }
+  truth.com_m = m.system_com();
+  truth.com_velocity_mps = m.system_com_velocity();
   truth.dcm_m = truth.com_m.head<2>() + truth.com_velocity_mps.head<2>() / m.omega;
   const double fz = m.foot_force[0] + m.foot_force[1];
   truth.cop_m = fz > 1.0 ? Eigen::Vector2d((m.foot_moment[0] + m.foot_moment[1]) / fz)

@@ -34,6 +34,15 @@ TEST(SimConfig, ShippedFileMatchesTheSimulatorsDefaults) {
     EXPECT_EQ(loaded.cuffs[c].k_translation_n_per_m, d.cuffs[c].k_translation_n_per_m) << c;
     EXPECT_EQ(loaded.cuffs[c].k_rotation_nm_per_rad, d.cuffs[c].k_rotation_nm_per_rad) << c;
   }
+  EXPECT_EQ(loaded.human.stepping, d.human.stepping);
+  EXPECT_EQ(loaded.human.step_reaction_delay_s, d.human.step_reaction_delay_s);
+  EXPECT_EQ(loaded.human.swing_duration_s, d.human.swing_duration_s);
+  EXPECT_EQ(loaded.human.step_margin_m, d.human.step_margin_m);
+  EXPECT_EQ(loaded.human.stability_margin_m, d.human.stability_margin_m);
+  EXPECT_EQ(loaded.human.swing_clearance_m, d.human.swing_clearance_m);
+  EXPECT_EQ(loaded.human.max_step_length_m, d.human.max_step_length_m);
+  EXPECT_EQ(loaded.human.swing_stiffness_scale, d.human.swing_stiffness_scale);
+  EXPECT_EQ(loaded.human.max_steps, d.human.max_steps);
   EXPECT_EQ(loaded.physics_rate_hz, 2000.0);
   EXPECT_EQ(loaded.actuators[1].torque_per_amp_nm_per_a, 5.05);
 }

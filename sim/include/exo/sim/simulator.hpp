@@ -78,19 +78,19 @@ struct HumanParams {
   /// forward lean of the legs about the ankles: people stand with the CoM a few cm ahead of the
   /// ankles (Winter: 4-6 cm), which keeps the plantarflexors loaded and the CoP mid-foot
   double stand_lean_rad = 0.035;
-  // stepping reflex: when the delayed DCM leaves the stability region (the feet's bounding box
+  // stepping reflex: when the delayed DCM leaves the stability region (the feet's support polygon
   // shrunk by stability_margin_m), after step_reaction_delay_s the human lifts a leg and places
   // the foot so that the CoP lands beyond the extrapolated CoM by step_margin_m (Hof's rule)
   bool stepping = true;
   double step_reaction_delay_s = 0.08;  ///< decision to foot-off, after the CNS delay
   double swing_duration_s = 0.35;
   double step_margin_m = 0.05;
-  double stability_margin_m = 0.05;
+  double stability_margin_m = 0.02;
   double swing_clearance_m = 0.05;
   double max_step_length_m = 0.7;
   /// co-contraction of the swing leg: its intrinsic impedance is this many times the standing one
-  double swing_stiffness_scale = 2.0;
-  int max_steps = 4;  ///< per run
+  double swing_stiffness_scale = 3.0;
+  int max_steps = 1;  ///< per run
 };
 
 struct CuffParams {
