@@ -23,6 +23,12 @@ estimator:
   mahony_ki: 0.1
   accel_gate_g: 0.2             # accelerometer ignored while | |a| - g | > 0.2 g (impacts)
   com_velocity_cutoff_hz: 15.0  # low-pass on the finite-difference CoM velocity
+  # trunk_pendulum: the paper's CoM, a rigid pendulum of length com_height_m over the support tilted
+  # by the back module's roll and pitch. leg_kinematics: the pelvis reached from the loaded ankles
+  # through the legs' encoders and the IMU tilt, so a trunk bending at the hips is not a leaning
+  # body. Measured on forward_push_400n_impaired_exo_assist_falls, 0-0.3 s after the push:
+  # |DCM estimate - true DCM| RMS 0.187 m (trunk_pendulum) vs 0.025 m (leg_kinematics) (README).
+  com_model: trunk_pendulum
 
 balance_loss:
   # paper III "Balance Loss Detection": 95 % sway ellipse of the DCM from quiet standing

@@ -34,4 +34,18 @@ void ComEstimator::update(double roll, double pitch, const Eigen::Vector2d& base
   com_ = com;
 }
 
+void ComEstimator::update_point(const Eigen::Vector2d& com, double dt) noexcept {
+  if (!initialised_) {
+    com_ = com;
+    velocity_.setZero();
+    initialised_ = true;
+    return;
+  }
+  const Eigen::Vector2d raw = (com - com_) / dt;
+  const double rc = 1.0 / (2.0 * M_PI * params_.velocity_cutoff_hz);
+  const double alpha = dt / (rc + dt);
+  velocity_ += alpha * (raw - velocity_);
+  com_ = com;
+}
+
 }  // namespace exo::controller

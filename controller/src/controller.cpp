@@ -88,6 +88,7 @@ void Controller::reset() noexcept {
   support_centre_m_.setZero();
   hold_off_s_ = 0.0;
   step_active_ = false;
+  user_lifted_ = {false, false};
   plan_ = StepPlan{};
   q_des_.fill(0.0);
   qdot_des_.fill(0.0);
@@ -136,12 +137,18 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
     const int sw = static_cast<int>(plan_.swing_leg);
     const int st = 1 - sw;
     ankle_m_[sw] = ankle_m_[st] + (ankle_rel_m_[sw] - ankle_rel_m_[st]).head<2>();
+  } else {
+    track_user_steps(s);
   }
   const Eigen::Vector2d centre_offset(config_.foot_centre_forward_m, 0.0);
 
-  // CoM of the rigid pendulum over the stance foot, or the centre of both feet in double support
-  // (paper III-B), DCM (eq. 2)
-  com_.update(attitude_.roll(), attitude_.pitch(), pendulum_base(), dt_);
+  // CoM (paper III-B: the rigid pendulum over the stance foot, or over the centre of both feet in
+  // double support; or the pelvis through the legs' kinematics), DCM (eq. 2)
+  if (config_.com_model == ComModel::kLegKinematics) {
+    com_.update_point(pelvis_from_feet(s), dt_);
+  } else {
+    com_.update(attitude_.roll(), attitude_.pitch(), pendulum_base(), dt_);
+  }
   dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
   const DetectorState detector = detector_.update(dcm_m_ - support_centre_m_);
 
@@ -263,7 +270,7 @@ void Controller::start_step(const SensorFrame& s, ControllerStatus& status) noex
   qp_.reset();
   step_active_ = true;
   // from now on the body pivots over the stance foot
-  com_.rebase(pendulum_base());
+  if (config_.com_model == ComModel::kTrunkPendulum) com_.rebase(pendulum_base());
   dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
   transition(Mode::kRecoveryStep, Reason::kBalanceLoss, status);
   update_step();
@@ -313,6 +320,39 @@ void Controller::update_step() noexcept {
   swing_target_ankle_m_ = target;
 }
 
+// A foot the user lifts outside a recovery step (its own step, in zero-torque) follows the loaded
+// one through the legs' kinematics, as a swing foot does during a recovery step; when it is loaded
+// again, the support is the new pair of feet.
+void Controller::track_user_steps(const SensorFrame& s) noexcept {
+  for (int l = 0; l < kLegs; ++l) {
+    const int o = 1 - l;
+    if (s.foot_force_n[l] < config_.step.liftoff_force_n &&
+        s.foot_force_n[o] >= config_.step.touchdown_force_n) {
+      ankle_m_[l] = ankle_m_[o] + (ankle_rel_m_[l] - ankle_rel_m_[o]).head<2>();
+      user_lifted_[l] = true;
+    } else if (user_lifted_[l] && s.foot_force_n[l] >= config_.step.touchdown_force_n) {
+      user_lifted_[l] = false;
+      // the pendulum's estimate moves with its base at the next update (ComEstimator::update)
+      support_centre_m_ =
+          0.5 * (ankle_m_[0] + ankle_m_[1]) + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
+    }
+  }
+}
+
+// The pelvis centre (the legs' kinematic origin, paper eq. IK) in the world: from each ankle back
+// up its leg, weighted by the load the foot carries; during a recovery step from the stance ankle.
+Eigen::Vector2d Controller::pelvis_from_feet(const SensorFrame& s) const noexcept {
+  if (step_active_) {
+    const int st = 1 - static_cast<int>(plan_.swing_leg);
+    return ankle_m_[st] - ankle_rel_m_[st].head<2>();
+  }
+  const double f0 = std::max(s.foot_force_n[0], 0.0);
+  const double f1 = std::max(s.foot_force_n[1], 0.0);
+  const double w0 = f0 + f1 > 1.0 ? f0 / (f0 + f1) : 0.5;
+  return w0 * (ankle_m_[0] - ankle_rel_m_[0].head<2>()) +
+         (1.0 - w0) * (ankle_m_[1] - ankle_rel_m_[1].head<2>());
+}
+
 Eigen::Vector2d Controller::pendulum_base() const noexcept {
   if (!step_active_) return support_centre_m_;
   const int st = 1 - static_cast<int>(plan_.swing_leg);
@@ -325,7 +365,7 @@ void Controller::end_step(Reason reason, ControllerStatus& status) noexcept {
   support_centre_m_ =
       0.5 * (ankle_m_[0] + ankle_m_[1]) + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
   hold_off_s_ = config_.step.rearm_delay_s;
-  com_.rebase(pendulum_base());
+  if (config_.com_model == ComModel::kTrunkPendulum) com_.rebase(pendulum_base());
   dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
   transition(Mode::kZeroTorque, reason, status);
 }

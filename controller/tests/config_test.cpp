@@ -52,6 +52,20 @@ TEST(Config, ShippedFileLoadsWithThePapersValues) {
   EXPECT_EQ(c.balance.calibration_samples, 2000);
   EXPECT_FALSE(c.impedance.has_torque_sensor[0]);
   EXPECT_TRUE(c.impedance.has_torque_sensor[1]);
+  EXPECT_EQ(c.com_model, ComModel::kTrunkPendulum);  // the paper's estimate by default
+}
+
+TEST(Config, ComModelIsOneOfTwo) {
+  EXPECT_EQ(parse_controller_config(edit("com_model: trunk_pendulum", "com_model: leg_kinematics"),
+                                    "test.yaml")
+                .com_model,
+            ComModel::kLegKinematics);
+  const std::string e = error_of(edit("com_model: trunk_pendulum", "com_model: imu"));
+  EXPECT_EQ(e,
+            "test.yaml: key 'estimator.com_model': value 'imu': expected one of trunk_pendulum, "
+            "leg_kinematics");
+  EXPECT_EQ(parse_com_model("leg_kinematics"), ComModel::kLegKinematics);
+  EXPECT_THROW((void)parse_com_model("pendulum"), ConfigError);
 }
 
 TEST(Config, UnknownKeyIsRejectedWithItsPath) {

@@ -126,6 +126,72 @@ TEST_F(ControllerTest, ContactEarlyInTheSwingIsNotATouchdown) {
   EXPECT_EQ(status.mode, Mode::kRecoveryStep);
 }
 
+// The trunk bends forward at the hips while the legs stay vertical (the hips flex by as much as
+// the back module pitches): the paper's rigid pendulum reads a leaning body, the legs' kinematics
+// see the pelvis stay over the feet.
+TEST(ControllerComModel, LegKinematicsSeeTheTrunkBendAtTheHipsAsNoLean) {
+  for (const ComModel model : {ComModel::kTrunkPendulum, ComModel::kLegKinematics}) {
+    ControllerConfig config =
+        load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
+    config.com_model = model;
+    config.balance.threshold_scale = 1e9;  // no recovery step: only the estimate is compared
+    Controller c(config);
+    SyntheticBody body(config, 3);
+    JointCommand command;
+    ControllerStatus status;
+    for (int k = 0; k < 3000; ++k) ASSERT_EQ(c.tick(body.step(), command, status), TickResult::kOk);
+    ASSERT_EQ(status.mode, Mode::kZeroTorque);
+    const Eigen::Vector2d before = status.com_m;
+    SensorFrame f = body.frame();
+    const double dt = config.dt_s(), bend = 0.15, ramp_s = 0.3;
+    const LegArray hip0{f.q_rad[1], f.q_rad[4], 0.0};
+    for (int k = 1; k <= 800; ++k) {
+      const double s = std::min(1.0, k * dt / ramp_s);
+      const double pitch = bend * s;
+      f.gyro_radps = Eigen::Vector3d(0.0, k * dt <= ramp_s ? bend / ramp_s : 0.0, 0.0);
+      f.accel_mps2 = tilt_rotation(0.0, pitch).transpose() * Eigen::Vector3d(0, 0, 9.81);
+      f.q_rad[1] = hip0[0] + pitch;
+      f.q_rad[4] = hip0[1] + pitch;
+      f.qdot_radps[1] = f.qdot_radps[4] = f.gyro_radps.y();
+      f.time_s += dt;
+      ++f.sequence;
+      ASSERT_EQ(c.tick(f, command, status), TickResult::kOk);
+    }
+    const double moved = status.com_m.x() - before.x();
+    if (model == ComModel::kTrunkPendulum) {
+      EXPECT_NEAR(moved, config.com_height_m * std::sin(bend), 0.01) << to_string(model);
+    } else {
+      EXPECT_NEAR(moved, 0.0, 0.01) << to_string(model);
+    }
+    EXPECT_NEAR(status.com_velocity_mps.norm(), 0.0, 0.02) << to_string(model);
+  }
+}
+
+// Outside a recovery step (zero-torque, the user stepping by itself) a foot that is lifted follows
+// the loaded one through the legs' kinematics, and the support is the new pair of feet once it is
+// loaded again.
+TEST_F(ControllerTest, AUserStepOutsideARecoveryStepMovesTheFootAndTheSupport) {
+  calibrate();
+  const Eigen::Vector2d right0 = status.foot_centre_m[1];
+  const Eigen::Vector2d support0 = status.support_centre_m;
+  const LegAngles right_leg(body.frame().q_rad[3], body.frame().q_rad[4], body.frame().q_rad[5]);
+  const LegAngles stepped(right_leg[0], right_leg[1] + 0.35, right_leg[2]);
+  const Eigen::Vector3d moved =
+      leg_fk(config.legs, Leg::kRight, stepped) - leg_fk(config.legs, Leg::kRight, right_leg);
+  body.frame().foot_force_n = {660.0, 0.0};
+  for (int k = 1; k <= 300; ++k) {
+    body.frame().q_rad[4] = right_leg[1] + 0.35 * k / 300.0;
+    ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+  }
+  EXPECT_NEAR(status.support_centre_m.x(), support0.x(), 1e-9);  // not before it lands
+  body.frame().foot_force_n = {330.0, 330.0};
+  ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+  ASSERT_GT(moved.x(), 0.1);
+  // the body's small sway tilts the legs' vectors: a few mm
+  EXPECT_NEAR(status.foot_centre_m[1].x() - right0.x(), moved.x(), 0.01);
+  EXPECT_NEAR(status.support_centre_m.x() - support0.x(), 0.5 * moved.x(), 0.01);
+}
+
 TEST_F(ControllerTest, AFootThatNeverLiftsIsNotATouchdown) {
   calibrate();
   body.push({0.5, 0.0});

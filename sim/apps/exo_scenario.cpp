@@ -53,6 +53,7 @@ struct Scenario {
   sim::SimParams sim;
   ExoMode mode = ExoMode::kNone;
   std::string preset;
+  std::optional<std::string> com_model;  ///< overrides the controller's estimator.com_model
   std::vector<sim::Push> pushes;
   Criteria criteria;
 };
@@ -86,6 +87,8 @@ Scenario load_scenario(const std::string& path) {
     sc.mode = mode == "none" ? ExoMode::kNone
                              : (mode == "zero_torque" ? ExoMode::kZeroTorque : ExoMode::kAssist);
     sc.preset = e.choice("preset", {"w1", "w2", "w3"});
+    if (e.has("com_model"))
+      sc.com_model = e.choice("com_model", {"trunk_pendulum", "leg_kinematics"});
     e.done();
   }
   sc.sim.with_exo = sc.mode != ExoMode::kNone;
@@ -175,6 +178,7 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   ctl::ControllerConfig cc = ctl::load_controller_config(ctl::default_controller_config_path());
   cc.step.weights = ctl::find_weight_preset(cc.step, sc.preset);
   cc.step.weight_preset = sc.preset;
+  if (sc.com_model) cc.com_model = ctl::parse_com_model(*sc.com_model);
   if (sc.mode == ExoMode::kZeroTorque) {
     // transparent: the controller still estimates, detects and plans, but renders no stiffness
     cc.impedance.stiffness_nm_per_rad.fill(0.0);
@@ -244,6 +248,16 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   for (const auto& p : sc.pushes) last_push_end = std::max(last_push_end, p.start_s + p.duration_s);
   std::optional<double> recovery_time;
   double still_since = -1.0;
+  // the controller's DCM estimate against the true DCM, from the first push until 1 s after the
+  // last one (or the fall); the two frames differ by a constant (the controller's origin is where
+  // it calibrated), removed as their mean difference while it calibrates
+  double error_from = sc.pushes.empty() ? 0.0 : sc.duration_s;
+  for (const auto& p : sc.pushes) error_from = std::min(error_from, p.start_s);
+  const double error_to =
+      sc.pushes.empty() ? sc.duration_s : std::min(sc.duration_s, last_push_end + 1.0);
+  Eigen::Vector2d estimate_offset = Eigen::Vector2d::Zero();
+  long calibration_ticks = 0, error_ticks = 0;
+  double error_sq = 0.0, error_max = 0.0;
   const auto wall0 = std::chrono::steady_clock::now();
   long k = 0;
   for (; k < ticks; ++k) {
@@ -253,6 +267,17 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
       exo::apps::to_frame(sensors, frame);
       (void)controller->tick(frame, joint_command, status);
       exo::apps::to_command(joint_command, command);
+      const Eigen::Vector2d d = status.dcm_m - truth.dcm_m;
+      if (status.mode == ctl::Mode::kCalibrating) {
+        estimate_offset += d;
+        ++calibration_ticks;
+      } else if (calibration_ticks > 0 && !truth.fell && truth.time_s >= error_from &&
+                 truth.time_s <= error_to) {
+        const double e = (d - estimate_offset / static_cast<double>(calibration_ticks)).norm();
+        error_sq += e * e;
+        error_max = std::max(error_max, e);
+        ++error_ticks;
+      }
       if (status.mode == ctl::Mode::kRecoveryStep && !in_step) {
         in_step = true;
         if (!balance_loss_time) balance_loss_time = truth.time_s;
@@ -416,6 +441,13 @@ int run(const std::string& scenario_path, const std::filesystem::path& out_dir) 
   summary["human_effort_nm_s"] = effort;
   summary["exo_positive_work_j"] = exo_work;
   summary["realtime_factor"] = (static_cast<double>(k) * dt) / wall;
+  summary["controller_com_model"] = controller ? json(ctl::to_string(cc.com_model)) : json(nullptr);
+  summary["controller_dcm_error_m"] =
+      error_ticks > 0 ? json{{"rms", std::sqrt(error_sq / static_cast<double>(error_ticks))},
+                             {"max", error_max},
+                             {"from_s", error_from},
+                             {"to_s", std::min(error_to, fall_time.value_or(error_to))}}
+                      : json(nullptr);
 
   // pass criteria
   json failures = json::array();

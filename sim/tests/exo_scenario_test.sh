@@ -121,6 +121,26 @@ print("impaired user: the assisted step lifts off at %.3f s with the controller'
       % (own_a["lift_off_time_s"], own_a["leg"], own_z["lift_off_time_s"] - own_a["lift_off_time_s"]))
 PY
 
+# 1f. the controller's CoM model: on the same run the estimate through the legs' kinematics tracks
+# the true DCM during and after the push far better than the paper's rigid pendulum tilted with the
+# trunk (the trunk bends at the hips when pushed); both are reported in the summary
+s="$models/scenarios/forward_push_500n_exo_zero_torque_human_steps.yaml"
+grep -q "exo: {mode: zero_torque, preset: w3}" "$s" || fail "1f: $s changed its exo line"
+sed 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, com_model: leg_kinematics}/' "$s" > "$tmp/kinematic.yaml"
+"$run" run "$tmp/kinematic.yaml" --out "$tmp/kinematic" > /dev/null
+python3 - "$tmp/forward_push_500n_exo_zero_torque_human_steps" "$tmp/kinematic" <<'PY' || fail "CoM model comparison"
+import json, os, sys
+p = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+k = json.load(open(os.path.join(sys.argv[2], "summary.json")))
+assert p["controller_com_model"] == "trunk_pendulum" and k["controller_com_model"] == "leg_kinematics"
+ep, ek = p["controller_dcm_error_m"], k["controller_dcm_error_m"]
+assert ep["from_s"] == 3.0 and ek["from_s"] == 3.0, (ep, ek)
+assert ek["rms"] < 0.08 and ek["rms"] < 0.4 * ep["rms"], (ep, ek)
+assert ek["max"] < ep["max"], (ep, ek)
+print("DCM estimate error RMS / max: trunk pendulum %.3f / %.3f m, leg kinematics %.3f / %.3f m"
+      % (ep["rms"], ep["max"], ek["rms"], ek["max"]))
+PY
+
 # 2. determinism: the same scenario and seed twice give byte-identical logs
 s="$models/scenarios/diagonal_push_200n_exo_assist.yaml"
 "$run" run "$s" --out "$tmp/a" > /dev/null
@@ -162,6 +182,8 @@ sed 's/mass_kg: 67.7/mass_kg: -67.7/' "$base" > "$tmp/mass.yaml"
 expect_bad "key 'human.mass_kg': value '-67.7'" "$tmp/mass.yaml"
 sed 's/mode: none/mode: turbo/' "$base" > "$tmp/mode.yaml"
 expect_bad "key 'exo.mode': value 'turbo': expected one of none, zero_torque, assist" "$tmp/mode.yaml"
+sed 's/exo: {mode: none, preset: w3}/exo: {mode: none, preset: w3, com_model: imu}/' "$base" > "$tmp/com.yaml"
+expect_bad "key 'exo.com_model': value 'imu': expected one of trunk_pendulum, leg_kinematics" "$tmp/com.yaml"
 sed 's/^seed: 1/seed: 1\ncolour: red/' "$base" > "$tmp/unknown.yaml"
 expect_bad "key 'colour': unknown key" "$tmp/unknown.yaml"
 expect_bad "cannot open" "$tmp/nonexistent.yaml"

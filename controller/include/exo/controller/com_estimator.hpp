@@ -25,6 +25,10 @@ class ComEstimator {
   void update(double roll_rad, double pitch_rad, const Eigen::Vector2d& base_m,
               double dt_s) noexcept;
 
+  /// One update from a CoM position measured another way (ComModel::kLegKinematics): the same
+  /// low-passed finite-difference velocity, no base.
+  void update_point(const Eigen::Vector2d& com_m, double dt_s) noexcept;
+
   /// Moves the pendulum's base to a new support point at once (velocity kept, CoM moved with it).
   void rebase(const Eigen::Vector2d& base_m) noexcept;
 

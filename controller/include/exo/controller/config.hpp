@@ -1,5 +1,6 @@
 // controller/include/exo/controller/config.hpp
 #pragma once
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -44,6 +45,20 @@ struct StepConfig {
   double rearm_delay_s = 0.3;           ///< after touchdown, no new step for this long
 };
 
+/// Where the CoM estimate comes from (models/controller.yaml estimator.com_model).
+enum class ComModel : std::uint8_t {
+  /// the paper's (III-B): a rigid pendulum of length com_height_m over the support, tilted by the
+  /// back module's roll and pitch, so a trunk that bends at the hips counts as a leaning body
+  kTrunkPendulum,
+  /// the pelvis reached from the supporting ankles through the legs' joint encoders and the IMU
+  /// tilt: the trunk may bend at the hips without moving the estimate
+  kLegKinematics,
+};
+
+[[nodiscard]] const char* to_string(ComModel model) noexcept;
+/// "trunk_pendulum" or "leg_kinematics"; throws ConfigError naming both otherwise.
+[[nodiscard]] ComModel parse_com_model(const std::string& name);
+
 /// The whole controller configuration (models/controller.yaml). Immutable after loading.
 struct ControllerConfig {
   double rate_hz = 1000.0;
@@ -52,6 +67,7 @@ struct ControllerConfig {
   double calibration_s = 2.0;
   AttitudeParams attitude;
   double com_velocity_cutoff_hz = 15.0;
+  ComModel com_model = ComModel::kTrunkPendulum;
   BalanceDetectorParams balance;
   StepConfig step;
   SwingParams swing;

@@ -123,6 +123,8 @@ class Controller {
   void end_step(Reason reason, ControllerStatus& status) noexcept;
   void fill_status(ImpedanceStatus impedance, ControllerStatus& status) const noexcept;
   [[nodiscard]] Eigen::Vector2d pendulum_base() const noexcept;
+  void track_user_steps(const SensorFrame& s) noexcept;
+  [[nodiscard]] Eigen::Vector2d pelvis_from_feet(const SensorFrame& s) const noexcept;
 
   ControllerConfig config_;
   double dt_ = 1e-3;
@@ -153,6 +155,7 @@ class Controller {
 
   double hold_off_s_ = 0.0;
   bool step_active_ = false;
+  std::array<bool, kLegs> user_lifted_{};  ///< a foot lifted outside a recovery step
   StepPlan plan_;
   Eigen::Vector2d swing_target_ankle_m_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d swing_start_ankle_m_ = Eigen::Vector2d::Zero();
