@@ -57,6 +57,15 @@ human:
     max_step_length_m: 0.7
     swing_stiffness_scale: 3.0  # co-contraction during a step
     max_steps: 1                # recovery steps per run: further steps of this model fared worse (README)
+    # A long step is out of the swing leg's reach once the body rolls over the stance toes and the
+    # pelvis rises: the stance knee bends (a lunge) so that the target stays within reach with the
+    # swing knee 15 deg flexed, fully by this fraction of the swing. Without it the healthy
+    # subject's 0.35 s swing landed after 0.50 s with the foot hanging 3 cm above the ground.
+    lunge_fraction: 0.7
+    # After a step the ankle strategy works at this fraction of ankle_dcm_gain: over the long
+    # support of staggered feet the full gain, with the 100 ms CNS delay, rocked the body from one
+    # foot to the other (measured at 400 N: the lead foot unloaded 0.5 s after touchdown).
+    post_step_ankle_gain_scale: 0.6
 
 cuffs:
   # 6-D spring-dampers: soft tissue + strap (HUMAN_MODEL.md: 5-20 kN/m, 10-100 Nm/rad, ~0.6 of

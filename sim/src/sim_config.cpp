@@ -104,6 +104,8 @@ void load_sim_params(const std::string& path, SimParams& p) {
       h.max_step_length_m = st.number("max_step_length_m", 0.05, 1.5);
       h.swing_stiffness_scale = st.number("swing_stiffness_scale", 0.1, 10.0);
       h.max_steps = st.integer("max_steps", 0, 100);
+      h.lunge_fraction = st.number("lunge_fraction", 0.0, 1.0);
+      h.post_step_ankle_gain_scale = st.number("post_step_ankle_gain_scale", 0.0, 2.0);
       st.done();
     }
     s.done();

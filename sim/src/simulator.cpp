@@ -149,6 +149,8 @@ struct Simulator::Impl {
   double phase_t0 = 0.0;
   int swing = -1;
   int steps_taken = 0;
+  double lunge_dk = 0.0;             // the stance knee's extra flexion so far in this swing
+  std::array<double, 6> lunge_q0{};  // the stance leg's references at foot-off
   double last_touchdown = -1e9;
   Eigen::Vector2d step_target = Eigen::Vector2d::Zero();  // swing foot centre, world
   Eigen::Vector3d ankle0 = Eigen::Vector3d::Zero();       // swing ankle at foot-off, world
@@ -184,6 +186,11 @@ struct Simulator::Impl {
                                std::max(0.5 * anthro.foot_width - margin, 1e-3));
     return exo::sim::support_region(c0, c1, half, p, nearest);
   }
+  /// hip-to-ankle distance of a leg with the knee flexed by knee_rad (law of cosines)
+  [[nodiscard]] double leg_reach(double knee_rad) const {
+    const double l1 = anthro.thigh_length, l2 = anthro.shank_length;
+    return std::sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * std::cos(knee_rad));
+  }
   /// the ankles where they are, over the ground (a heel lifted at touchdown would leave one
   /// hovering): where a foot the body rolls off is held
   void hold_feet() {
@@ -196,6 +203,7 @@ struct Simulator::Impl {
   void stand_posture(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
   void leg_to(int leg, const Eigen::Vector3d& ankle_world);
   void swing_target(const HumanParams& hp, const Eigen::Vector2d& dcm, double t);
+  void lunge(const HumanParams& hp, const Eigen::Vector3d& a1, double s);
   [[nodiscard]] int choose_leg(const Eigen::Vector2d& dcm) const;
   [[nodiscard]] int exo_cue(const Eigen::Vector2d& dcm) const;
 
@@ -240,6 +248,8 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
         return;
       }
       swing = leg;
+      lunge_dk = 0.0;
+      for (int k = 0; k < 6; ++k) lunge_q0[k] = q_ref[(1 - leg) * 6 + k];
       ankle0 = human->link_pose(human_foot[swing]).translation();
       phase = StepPhase::kSwing;
       phase_t0 = t;
@@ -257,6 +267,7 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
       const double sc = std::clamp(s, 0.0, 1.0);
       target.z() += hp.swing_clearance_m * 16.0 * sc * sc * (1.0 - sc) * (1.0 - sc);
       leg_to(swing, target);
+      if (hp.lunge_fraction > 0.0) lunge(hp, a1, s);
       const bool landed = s > 0.75 && load[swing] > 0.2 * weight;
       if (landed || s > 1.5) {
         ++steps_taken;
@@ -268,6 +279,34 @@ void Simulator::Impl::stepping_reflex(const HumanParams& hp, const Eigen::Vector
       return;
     }
   }
+}
+
+// A step beyond the swing leg's reach from the current pelvis height (the body rolls over the
+// stance toes and the pelvis rises): the stance knee bends, with the hip and ankle by half as much
+// each so that the shank and thigh keep their lean, until the swing target a1 is within reach with
+// the swing knee 15 degrees flexed; the bend grows over the first lunge_fraction of the swing.
+void Simulator::Impl::lunge(const HumanParams& hp, const Eigen::Vector3d& a1, double s) {
+  // a step beyond the reach of the swing leg from the current pelvis height: the stance knee
+  // bends during the swing and lowers the pelvis (a lunge), fully by lunge_fraction of it
+  const int st = 1 - swing;
+  const Eigen::Isometry3d pp = human->link_pose(pelvis);
+  const Eigen::Vector3d hip_sw =
+      pp * Eigen::Vector3d(0, (swing == 0 ? 1.0 : -1.0) * anthro.hip_half_width, 0);
+  const double l1 = anthro.thigh_length, l2 = anthro.shank_length;
+  const double reach = leg_reach(15.0 * M_PI / 180.0);
+  const double horiz = (a1.head<2>() - hip_sw.head<2>()).norm();
+  const double z_ok =
+      a1.z() + std::sqrt(std::max(reach * reach - horiz * horiz, 0.25 * reach * reach));
+  const double dz = std::max(0.0, hip_sw.z() - z_ok);
+  const double k0 = lunge_q0[3];
+  const double d0 = leg_reach(k0);
+  const double d = std::max(d0 - dz, 0.7 * d0);
+  const double c = std::clamp((d * d - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0);
+  lunge_dk = std::max(lunge_dk, std::max(0.0, std::acos(c) - k0));
+  const double dk = lunge_dk * min_jerk(s / hp.lunge_fraction);
+  q_ref[st * 6 + 1] = lunge_q0[1] + 0.5 * dk;
+  q_ref[st * 6 + 3] = lunge_q0[3] + dk;
+  q_ref[st * 6 + 4] = lunge_q0[4] + 0.5 * dk;
 }
 
 int Simulator::Impl::choose_leg(const Eigen::Vector2d& dcm) const {
@@ -376,8 +415,7 @@ void Simulator::Impl::stand_posture(const HumanParams& hp, const Eigen::Vector2d
   // knees bent at least 10 degrees (after a long step the trailing foot would otherwise hang in the
   // air); the legs' references by inverse kinematics, co-contracted (see kCoContractionAfterS)
   const Eigen::Vector3d p0 = human->link_pose(pelvis).translation();
-  const double l1 = anthro.thigh_length, l2 = anthro.shank_length;
-  const double reach = std::sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * std::cos(10.0 * M_PI / 180.0));
+  const double reach = leg_reach(10.0 * M_PI / 180.0);
   double z = p0.z();
   for (int f = 0; f < 2; ++f) {
     const double sd = f == 0 ? 1.0 : -1.0;
@@ -636,8 +674,9 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       // foot-off), the roll feedback corrects the rest
       if (swinging) u[leg * 6 + 0] += m.stance_hip_moment;
       u[leg * 6 + 2] = share * side * yaw_torque;
-      u[leg * 6 + 4] = -share * weight * hp.ankle_dcm_gain * e.x();
-      u[leg * 6 + 5] = side * share * weight * hp.ankle_dcm_gain * e.y();
+      const double g = !swinging && m.steps_taken > 0 ? hp.post_step_ankle_gain_scale : 1.0;
+      u[leg * 6 + 4] = -g * share * weight * hp.ankle_dcm_gain * e.x();
+      u[leg * 6 + 5] = g * side * share * weight * hp.ankle_dcm_gain * e.y();
     }
   }
   for (int i = 0; i < kHumanJoints; ++i) {

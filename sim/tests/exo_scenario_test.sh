@@ -74,8 +74,9 @@ print("assist: thigh cuff agrees with the hip command on %d of %d ticks; mean sw
 PY
 
 # 1c. the stepping reflex: beyond the ankle strategy the virtual human steps forward by itself, alone
-# and wearing the exo in zero-torque, the swing lasting about its set 0.35 s and landing near its
-# own Hof target; with the reflex off, a larger push makes it fall (that scenario's criteria)
+# and wearing the exo in zero-torque, the swing lasting about its set 0.35 s (touchdown counts from
+# 75 % of it; the stance knee's lunge keeps a long step within reach) and landing near its own Hof
+# target; with the reflex off, a larger push makes it fall (that scenario's criteria)
 for name in forward_push_350n_human_steps forward_push_500n_exo_zero_torque_human_steps; do
   python3 - "$tmp/$name" <<'PY' || fail "stepping reflex in $name"
 import json, os, sys
@@ -85,7 +86,7 @@ length = first["landed_position_m"][0] - first["lifted_from_m"][0]
 swing = first["touchdown_time_s"] - first["lift_off_time_s"]
 assert first["human_target_m"] is not None, first
 assert 0.15 < length < 0.7, length
-assert 0.15 < swing < 0.6, swing
+assert 0.26 < swing < 0.45, swing
 assert 3.1 < first["lift_off_time_s"] < 3.5, first  # push at 3.0 s: CNS delay + reaction
 miss = ((first["landed_position_m"][0] - first["human_target_m"][0]) ** 2 +
         (first["landed_position_m"][1] - first["human_target_m"][1]) ** 2) ** 0.5
@@ -107,18 +108,30 @@ assert dy < -0.2, dy  # to the right, the way of the push
 print("lateral push: the %s foot stepped %.2f m to the right" % (own[0]["leg"], -dy))
 PY
 
-# 1e. the impaired user wearing the exo: assistance leads the step (the user follows the leg the
-# controller swings) and starts it earlier than the user does in zero-torque
-python3 - "$tmp/forward_push_400n_impaired_exo_assist_falls" "$tmp/forward_push_400n_impaired_exo_zero_torque_falls" <<'PY' || fail "impaired user, assisted step"
+# 1e. the impaired user wearing the exo. Mildly impaired (strength 0.8): zero-torque falls and
+# assistance recovers (each scenario's criteria); the mechanism: the user follows the step the
+# controller leads, with the controller's leg, earlier and shorter than its own zero-torque step.
+# More impaired (strength 0.6): the assisted step starts earlier too, but the user falls either way.
+python3 - "$tmp" <<'PY' || fail "impaired user, assisted step"
 import json, os, sys
-a = json.load(open(os.path.join(sys.argv[1], "summary.json")))
-z = json.load(open(os.path.join(sys.argv[2], "summary.json")))
-own_a = [x for x in a["steps"] if x["human_target_m"] is not None][0]
-own_z = [x for x in z["steps"] if x["human_target_m"] is not None][0]
-assert own_a["leg"] == a["controller_steps"][0]["leg"], (own_a, a["controller_steps"][0])
-assert own_a["lift_off_time_s"] < own_z["lift_off_time_s"] - 0.1, (own_a, own_z)
-print("impaired user: the assisted step lifts off at %.3f s with the controller's %s leg, %.2f s before the zero-torque one"
-      % (own_a["lift_off_time_s"], own_a["leg"], own_z["lift_off_time_s"] - own_a["lift_off_time_s"]))
+def summary(name):
+    return json.load(open(os.path.join(sys.argv[1], name, "summary.json")))
+def own(s):
+    return [x for x in s["steps"] if x["human_target_m"] is not None][0]
+a = summary("forward_push_500n_impaired_exo_assist_recovers")
+z = summary("forward_push_500n_impaired_exo_zero_torque_falls")
+assert a["fell"] is False and z["fell"] is True, (a["fell"], z["fell"])
+sa, sz = own(a), own(z)
+assert sa["leg"] == a["controller_steps"][0]["leg"], (sa, a["controller_steps"][0])
+assert sa["lift_off_time_s"] < sz["lift_off_time_s"] - 0.1, (sa, sz)
+step = lambda s: s["landed_position_m"][0] - s["lifted_from_m"][0]
+assert step(sa) < step(sz) - 0.05, (sa, sz)
+print("mildly impaired user, 500 N: assisted step with the controller's %s leg at %.3f s, %.2f m; zero-torque step at %.3f s, %.2f m; assisted recovers, zero-torque falls at %.2f s"
+      % (sa["leg"], sa["lift_off_time_s"], step(sa), sz["lift_off_time_s"], step(sz), z["fall_time_s"]))
+a6 = summary("forward_push_400n_impaired_exo_assist_falls")
+z6 = summary("forward_push_400n_impaired_exo_zero_torque_falls")
+assert own(a6)["leg"] == a6["controller_steps"][0]["leg"]
+assert own(a6)["lift_off_time_s"] < own(z6)["lift_off_time_s"] - 0.1, (own(a6), own(z6))
 PY
 
 # 1f. the controller's CoM model: on the same run the estimate through the legs' kinematics tracks

@@ -43,6 +43,8 @@ TEST(SimConfig, ShippedFileMatchesTheSimulatorsDefaults) {
   EXPECT_EQ(loaded.human.max_step_length_m, d.human.max_step_length_m);
   EXPECT_EQ(loaded.human.swing_stiffness_scale, d.human.swing_stiffness_scale);
   EXPECT_EQ(loaded.human.max_steps, d.human.max_steps);
+  EXPECT_EQ(loaded.human.lunge_fraction, d.human.lunge_fraction);
+  EXPECT_EQ(loaded.human.post_step_ankle_gain_scale, d.human.post_step_ankle_gain_scale);
   EXPECT_EQ(loaded.physics_rate_hz, 2000.0);
   EXPECT_EQ(loaded.actuators[1].torque_per_amp_nm_per_a, 5.05);
 }

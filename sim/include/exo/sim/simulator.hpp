@@ -91,6 +91,13 @@ struct HumanParams {
   /// co-contraction of the swing leg: its intrinsic impedance is this many times the standing one
   double swing_stiffness_scale = 3.0;
   int max_steps = 1;  ///< per run
+  /// a step beyond the swing leg's reach from the current pelvis height: the stance knee bends
+  /// (a lunge) until the target is within reach with the swing knee 15 degrees flexed, fully by
+  /// this fraction of the swing; 0 keeps the stance leg as it was at foot-off
+  double lunge_fraction = 0.7;
+  /// the ankle strategy's gain after a step (the staggered feet give a long support over which the
+  /// same CoP gain, with the CNS delay, rocks the body from one foot to the other)
+  double post_step_ankle_gain_scale = 0.6;
 };
 
 struct CuffParams {
