@@ -52,6 +52,7 @@ endif()
 add_subdirectory(common)
 add_subdirectory(controller)
 add_subdirectory(sim)
+add_subdirectory(dds)
 
 if(EXO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -11,6 +11,7 @@ packages=(
   liburdfdom-dev                             # URDF models
   libgtest-dev libgmock-dev                  # unit tests
   libbenchmark-dev                           # benchmarks
+  libfastrtps-dev libfastcdr-dev fastddsgen  # DDS between the processes (Fast DDS 2.9, fastddsgen 2.3)
   clang-format clang-tidy                    # style and static checks (scripts/lint.sh)
   python3                                    # test helpers (standard library only)
 )

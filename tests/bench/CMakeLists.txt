@@ -15,3 +15,9 @@ if(EXO_BUILD_TESTS)
   add_test(NAME exo_sim_bench_smoke COMMAND exo_sim_bench --benchmark_min_time=0.01
                                                           --benchmark_filter=BM_ClosedLoopHumanAndExo$)
 endif()
+
+add_executable(exo_dds_bench dds_bench.cpp)
+target_link_libraries(exo_dds_bench PRIVATE exo_dds exo_warnings)
+if(EXO_BUILD_TESTS)
+  add_test(NAME exo_dds_bench_smoke COMMAND exo_dds_bench --samples 50 --domain 231)
+endif()

@@ -1,0 +1,163 @@
+// dds/include/exo/dds/participant.hpp
+#pragma once
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <chrono>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+namespace exo::dds {
+
+/// A DDS set-up that cannot go on (bad domain, unreadable QoS file, an entity DDS refuses to
+/// create).
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The topics of ../shared/DESIGN.md.
+inline constexpr const char* kSensorsTopic = "exo/sensors";
+inline constexpr const char* kCommandTopic = "exo/command";
+inline constexpr const char* kStatusTopic = "exo/status";
+inline constexpr const char* kTruthTopic = "sim/truth";
+inline constexpr const char* kPushTopic = "sim/perturbation";
+
+/// The highest domain id whose RTPS ports fit the UDP port range with the default port mapping.
+inline constexpr int kMaxDomain = 232;
+
+/// The DDS domain: requested if >= 0 (a --domain option), else EXO_DDS_DOMAIN, else 0. Two runs on
+/// one host in different domains do not see each other. Throws DdsError naming the bad value.
+[[nodiscard]] int resolve_domain(int requested = -1);
+
+/// The QoS profiles file: EXO_DDS_QOS if set, else the one shipped in dds/qos/.
+[[nodiscard]] std::string default_qos_path();
+
+/// Which QoS profile pair of the XML file a reader or writer takes.
+enum class Timing {
+  kLockstep,  ///< reliable, keep-last 8: nothing lost, in order
+  kRealtime,  ///< best-effort, keep-last 1, 3 ms deadline: the newest sample
+  kEvent,     ///< reliable, transient-local: every push, also to a late reader
+};
+
+/// The transports a participant uses.
+enum class Transport {
+  kDefault,  ///< Fast DDS's built-in ones: shared memory on one host, and UDPv4
+  kUdp,      ///< UDPv4 only
+  kShm,      ///< shared memory only
+};
+
+/// One DomainParticipant with its publisher and subscriber, on a domain, with the project's QoS
+/// profiles loaded. Creates topics on demand (one per name); not copyable.
+class Participant {
+ public:
+  explicit Participant(int domain, const std::string& qos_path = default_qos_path(),
+                       Transport transport = Transport::kDefault);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  [[nodiscard]] int domain() const noexcept { return domain_; }
+
+  /// The topic of this name and type (PubSubType: a fastddsgen type support class).
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic& topic(const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return *it->second;
+    eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    const std::string& type_name = type.get_type_name();
+    if (participant_->find_type(type_name).empty() &&
+        type.register_type(participant_) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      throw DdsError("DDS: cannot register type " + type_name);
+    eprosima::fastdds::dds::Topic* t =
+        participant_->create_topic(name, type_name, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw DdsError("DDS: cannot create topic " + name);
+    topics_.emplace(name, t);
+    return *t;
+  }
+
+  eprosima::fastdds::dds::DataWriter& create_writer(eprosima::fastdds::dds::Topic& topic,
+                                                    Timing timing);
+  eprosima::fastdds::dds::DataReader& create_reader(eprosima::fastdds::dds::Topic& topic,
+                                                    Timing timing);
+
+ private:
+  int domain_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+/// A typed writer of one topic (T: the generated type, PubSubType: its type support).
+template <class T, class PubSubType>
+class Writer {
+ public:
+  Writer(Participant& participant, const std::string& topic, Timing timing)
+      : writer_(&participant.create_writer(participant.topic<PubSubType>(topic), timing)) {}
+
+  /// Publishes one sample; false when DDS refuses it (e.g. a reliable history full for too long).
+  bool write(const T& sample) { return writer_->write(const_cast<T*>(&sample)); }
+  /// Readers currently matched.
+  [[nodiscard]] int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus s;
+    (void)writer_->get_publication_matched_status(s);
+    return s.current_count;
+  }
+
+ private:
+  eprosima::fastdds::dds::DataWriter* writer_;
+};
+
+/// A typed reader of one topic, with a wait on data availability.
+template <class T, class PubSubType>
+class Reader {
+ public:
+  Reader(Participant& participant, const std::string& topic, Timing timing)
+      : reader_(&participant.create_reader(participant.topic<PubSubType>(topic), timing)) {
+    reader_->get_statuscondition().set_enabled_statuses(
+        eprosima::fastdds::dds::StatusMask::data_available());
+    (void)waitset_.attach_condition(reader_->get_statuscondition());
+  }
+
+  /// The next valid sample, if one is waiting (never blocks).
+  bool take(T& sample) {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&sample, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+    }
+    return false;
+  }
+  /// Blocks until data is available or the timeout passes; true when data is available.
+  bool wait(std::chrono::nanoseconds timeout) {
+    if (reader_->get_unread_count() > 0) return true;
+    const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout - s);
+    eprosima::fastdds::dds::ConditionSeq active;
+    (void)waitset_.wait(active,
+                        eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(s.count()),
+                                                       static_cast<std::uint32_t>(ns.count())));
+    return reader_->get_unread_count() > 0;
+  }
+  /// Writers currently matched.
+  [[nodiscard]] int matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus s;
+    (void)reader_->get_subscription_matched_status(s);
+    return s.current_count;
+  }
+
+ private:
+  eprosima::fastdds::dds::DataReader* reader_;
+  eprosima::fastdds::dds::WaitSet waitset_;
+};
+
+}  // namespace exo::dds
