@@ -22,8 +22,14 @@ target_compile_definitions(exo_sim PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
 add_executable(exo_model apps/exo_model.cpp)
 target_link_libraries(exo_model PRIVATE exo_sim exo_warnings)
 
+# the scenario file and the run's logs and summary: shared by exo_scenario and the DDS processes
+add_library(exo_scenario_support STATIC apps/scenario.cpp apps/recorder.cpp)
+target_include_directories(exo_scenario_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+target_link_libraries(exo_scenario_support PUBLIC exo_sim exo_controller exo_common
+                      nlohmann_json::nlohmann_json PRIVATE exo_warnings)
+
 add_executable(exo_scenario apps/exo_scenario.cpp)
-target_link_libraries(exo_scenario PRIVATE exo_sim exo_controller exo_common nlohmann_json::nlohmann_json exo_warnings)
+target_link_libraries(exo_scenario PRIVATE exo_scenario_support exo_warnings)
 
 if(EXO_BUILD_TESTS)
   add_executable(exo_sim_tests

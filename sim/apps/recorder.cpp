@@ -1,0 +1,402 @@
+#include "recorder.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace exo::apps {
+namespace {
+
+using json = nlohmann::json;
+namespace ctl = exo::controller;
+
+class Csv {
+ public:
+  Csv(const std::filesystem::path& path, const std::vector<std::string>& columns) : out_(path) {
+    if (!out_) throw std::runtime_error("cannot write " + path.string());
+    out_ << std::setprecision(9);
+    for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
+    out_ << '\n';
+  }
+  Csv& operator<<(double v) {
+    out_ << (first_ ? "" : ",") << v;
+    first_ = false;
+    return *this;
+  }
+  Csv& text(const std::string& v) {
+    out_ << (first_ ? "" : ",") << v;
+    first_ = false;
+    return *this;
+  }
+  void end() {
+    out_ << '\n';
+    first_ = true;
+  }
+
+ private:
+  std::ofstream out_;
+  bool first_ = true;
+};
+
+std::vector<std::string> names(const std::string& prefix, const char* const* items, int n,
+                               const std::string& suffix) {
+  std::vector<std::string> out;
+  out.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    std::string name = prefix;
+    name += items[i];
+    name += suffix;
+    out.push_back(std::move(name));
+  }
+  return out;
+}
+
+std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+}  // namespace
+
+struct Recorder::Impl {
+  Scenario sc;
+  std::filesystem::path out_dir;
+  std::optional<ctl::ComModel> com_model;
+  bool controller = false;
+  double dt = 0.001;
+  long ticks = 0;
+  bool done = false;
+  bool diverged = false;
+  double last_time_s = 0.0;
+  bool last_lifted = false;
+  std::optional<Csv> truth_csv, human_csv, cuff_csv, exo_csv, ctl_csv;
+  std::optional<double> fall_time, balance_loss_time;
+  Eigen::Vector2d com0 = Eigen::Vector2d::Zero(), dcm0 = Eigen::Vector2d::Zero();
+  double max_drift = 0.0, max_dcm = 0.0, effort = 0.0, exo_work = 0.0;
+  std::array<double, sim::kCuffs> peak_force{}, peak_torque{};
+  json steps = json::array();  // the controller's recovery-step episodes
+  // landed steps: a foot off the ground for at least kMinSwingS, then back on it
+  static constexpr double kMinSwingS = 0.03;
+  json landed = json::array();
+  std::array<double, 2> off_since{-1.0, -1.0};
+  std::array<Eigen::Vector2d, 2> lift_position{};
+  std::array<json, 2> plan_during{json(nullptr), json(nullptr)};
+  std::array<json, 2> human_target_during{json(nullptr), json(nullptr)};
+  bool in_step = false;
+  json current_step;
+  double last_push_end = 0.0;
+  std::optional<double> recovery_time;
+  double still_since = -1.0;
+  // the controller's DCM estimate against the true DCM, from the first push until 1 s after the
+  // last one (or the fall); the two frames differ by a constant (the controller's origin is where
+  // it calibrated), removed as their mean difference while it calibrates
+  double error_from = 0.0, error_to = 0.0;
+  Eigen::Vector2d estimate_offset = Eigen::Vector2d::Zero();
+  long calibration_ticks = 0, error_ticks = 0;
+  double error_sq = 0.0, error_max = 0.0;
+
+  Impl(const Scenario& scenario, const std::filesystem::path& dir,
+       std::optional<ctl::ComModel> model)
+      : sc(scenario),
+        out_dir(dir),
+        com_model(model),
+        controller(model.has_value()),
+        dt(1.0 / scenario.sim.control_rate_hz) {
+    std::filesystem::create_directories(out_dir);
+    for (const auto& p : sc.pushes)
+      last_push_end = std::max(last_push_end, p.start_s + p.duration_s);
+    error_from = sc.pushes.empty() ? 0.0 : sc.duration_s;
+    for (const auto& p : sc.pushes) error_from = std::min(error_from, p.start_s);
+    error_to = sc.pushes.empty() ? sc.duration_s : std::min(sc.duration_s, last_push_end + 1.0);
+    const char* const axes[] = {"x", "y", "z"};
+    truth_csv.emplace(
+        out_dir / "truth.csv",
+        cat(cat(cat(cat({"time_s"}, names("com_", axes, 3, "_m")),
+                    names("com_velocity_", axes, 3, "_mps")),
+                {"dcm_x_m", "dcm_y_m", "cop_x_m", "cop_y_m", "pelvis_height_m", "pelvis_roll_rad",
+                 "pelvis_pitch_rad", "pelvis_yaw_rad"}),
+            cat(names("push_force_", axes, 3, "_n"),
+                {"fell", "left_foot_x_m", "left_foot_y_m", "right_foot_x_m", "right_foot_y_m",
+                 "left_foot_contact", "right_foot_contact", "human_step_phase", "human_swing_leg",
+                 "human_step_target_x_m", "human_step_target_y_m"})));
+    human_csv.emplace(
+        out_dir / "human.csv",
+        cat(cat({"time_s"}, names("q_", sim::kHumanJointNames.data(), sim::kHumanJoints, "_rad")),
+            names("muscle_torque_", sim::kHumanJointNames.data(), sim::kHumanJoints, "_nm")));
+    std::vector<std::string> cuff_cols{"time_s"};
+    for (const char* c : sim::kCuffNames) {
+      for (const char* a : axes) cuff_cols.push_back(std::string(c) + "_force_" + a + "_n");
+      for (const char* a : axes) cuff_cols.push_back(std::string(c) + "_torque_" + a + "_nm");
+    }
+    cuff_csv.emplace(out_dir / "cuffs.csv", cuff_cols);
+    const auto* jn = sim::kExoJointNames.data();
+    exo_csv.emplace(out_dir / "exo.csv", cat(cat(cat(cat({"time_s"}, names("q_", jn, 6, "_rad")),
+                                                     names("q_desired_", jn, 6, "_rad")),
+                                                 names("tau_command_", jn, 6, "_nm")),
+                                             names("tau_applied_", jn, 6, "_nm")));
+    ctl_csv.emplace(out_dir / "controller.csv",
+                    std::vector<std::string>{
+                        "time_s", "mode", "reason", "dcm_x_m", "dcm_y_m", "com_x_m", "com_y_m",
+                        "balance_distance2", "step_active", "swing_leg", "cop_target_x_m",
+                        "cop_target_y_m", "step_duration_s", "step_elapsed_s", "qp_status"});
+  }
+
+  void record(const sim::Truth& truth, const sim::ExoCommand& applied,
+              const ctl::ControllerStatus& status) {
+    if (controller) {
+      const Eigen::Vector2d d = status.dcm_m - truth.dcm_m;
+      if (status.mode == ctl::Mode::kCalibrating) {
+        estimate_offset += d;
+        ++calibration_ticks;
+      } else if (calibration_ticks > 0 && !truth.fell && truth.time_s >= error_from &&
+                 truth.time_s <= error_to) {
+        const double e = (d - estimate_offset / static_cast<double>(calibration_ticks)).norm();
+        error_sq += e * e;
+        error_max = std::max(error_max, e);
+        ++error_ticks;
+      }
+      if (status.mode == ctl::Mode::kRecoveryStep && !in_step) {
+        in_step = true;
+        if (!balance_loss_time) balance_loss_time = truth.time_s;
+        current_step =
+            json{{"leg", ctl::leg_name(status.plan.swing_leg)}, {"lift_off_time_s", truth.time_s}};
+      }
+      if (in_step) {
+        current_step["planned_position_m"] = {status.plan.cop_target_m.x(),
+                                              status.plan.cop_target_m.y()};
+        current_step["planned_duration_s"] = status.plan.duration_s;
+      }
+      if (in_step && status.mode != ctl::Mode::kRecoveryStep) {
+        in_step = false;
+        current_step["touchdown_time_s"] = truth.time_s;
+        current_step["end_reason"] = ctl::to_string(status.reason);
+        const int sw = current_step["leg"] == "left" ? 0 : 1;
+        // where the swing foot is (the frame of the plans: origin at the support centre at t = 0)
+        current_step["landed_position_m"] = {truth.foot_centre_m[sw].x(),
+                                             truth.foot_centre_m[sw].y()};
+        current_step["foot_lifted"] = status.plan.lifted;
+        steps.push_back(current_step);
+      }
+    }
+    for (int f = 0; f < 2; ++f) {
+      if (!truth.foot_contact[f]) {
+        if (off_since[f] < 0.0) {
+          off_since[f] = truth.time_s;
+          lift_position[f] = truth.foot_centre_m[f];
+          plan_during[f] = nullptr;
+          human_target_during[f] = nullptr;
+        }
+        if (controller && status.step_active &&
+            status.plan.swing_leg == (f == 0 ? ctl::Leg::kLeft : ctl::Leg::kRight)) {
+          plan_during[f] = {status.plan.cop_target_m.x(), status.plan.cop_target_m.y()};
+        }
+        if (truth.human_swing_leg == f) {
+          human_target_during[f] = {truth.human_step_target_m.x(), truth.human_step_target_m.y()};
+        }
+      } else if (off_since[f] >= 0.0) {
+        if (truth.time_s - off_since[f] >= kMinSwingS && !truth.fell) {
+          const Eigen::Vector2d p = truth.foot_centre_m[f];
+          landed.push_back(json{{"leg", f == 0 ? "left" : "right"},
+                                {"lift_off_time_s", off_since[f]},
+                                {"touchdown_time_s", truth.time_s},
+                                {"lifted_from_m", {lift_position[f].x(), lift_position[f].y()}},
+                                {"landed_position_m", {p.x(), p.y()}},
+                                {"planned_position_m", plan_during[f]},
+                                {"human_target_m", human_target_during[f]}});
+        }
+        off_since[f] = -1.0;
+      }
+    }
+    if (ticks == 0) {
+      com0 = truth.com_m.head<2>();
+      dcm0 = truth.dcm_m;
+    }
+    if (!truth.fell) {
+      max_drift = std::max(max_drift, (truth.com_m.head<2>() - com0).norm());
+      max_dcm = std::max(max_dcm, (truth.dcm_m - dcm0).norm());
+    }
+    for (int c = 0; c < sim::kCuffs; ++c) {
+      peak_force[c] = std::max(peak_force[c], truth.cuff_on_human[c].force_n.norm());
+      peak_torque[c] = std::max(peak_torque[c], truth.cuff_on_human[c].torque_nm.norm());
+    }
+    for (double t : truth.muscle_torque_nm) effort += std::abs(t) * dt;
+    exo_work = truth.exo_positive_work_j;
+    if (truth.time_s > last_push_end && !sc.pushes.empty() && !recovery_time && !truth.fell) {
+      if (truth.com_velocity_mps.head<2>().norm() < 0.02) {
+        if (still_since < 0) still_since = truth.time_s;
+        if (truth.time_s - still_since >= 0.5) recovery_time = still_since - last_push_end;
+      } else {
+        still_since = -1.0;
+      }
+    }
+    // logs
+    (*truth_csv) << truth.time_s;
+    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.com_m[i];
+    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.com_velocity_mps[i];
+    (*truth_csv) << truth.dcm_m.x() << truth.dcm_m.y() << truth.cop_m.x() << truth.cop_m.y()
+                 << truth.pelvis_height_m << truth.pelvis_rpy_rad.x() << truth.pelvis_rpy_rad.y()
+                 << truth.pelvis_rpy_rad.z();
+    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.push_force_n[i];
+    (*truth_csv) << (truth.fell ? 1.0 : 0.0);
+    for (const auto& c : truth.foot_centre_m) (*truth_csv) << c.x() << c.y();
+    for (bool c : truth.foot_contact) (*truth_csv) << (c ? 1.0 : 0.0);
+    (*truth_csv) << static_cast<double>(truth.human_step_phase)
+                 << static_cast<double>(truth.human_swing_leg) << truth.human_step_target_m.x()
+                 << truth.human_step_target_m.y();
+    (*truth_csv).end();
+    (*human_csv) << truth.time_s;
+    for (double q : truth.human_q_rad) (*human_csv) << q;
+    for (double t : truth.muscle_torque_nm) (*human_csv) << t;
+    (*human_csv).end();
+    (*cuff_csv) << truth.time_s;
+    for (const auto& w : truth.cuff_on_human) {
+      for (int i = 0; i < 3; ++i) (*cuff_csv) << w.force_n[i];
+      for (int i = 0; i < 3; ++i) (*cuff_csv) << w.torque_nm[i];
+    }
+    (*cuff_csv).end();
+    (*exo_csv) << truth.time_s;
+    for (double q : truth.exo_q_rad) (*exo_csv) << q;
+    for (int i = 0; i < 6; ++i) (*exo_csv) << (controller ? status.q_desired_rad[i] : 0.0);
+    for (double t : applied.torque_nm) (*exo_csv) << t;
+    for (double t : truth.exo_torque_nm) (*exo_csv) << t;
+    (*exo_csv).end();
+    if (controller) {
+      (*ctl_csv) << truth.time_s;
+      (*ctl_csv).text(ctl::to_string(status.mode)).text(ctl::to_string(status.reason));
+      (*ctl_csv) << status.dcm_m.x() << status.dcm_m.y() << status.com_m.x() << status.com_m.y()
+                 << status.balance_distance2 << (status.step_active ? 1.0 : 0.0);
+      (*ctl_csv).text(ctl::leg_name(status.plan.swing_leg));
+      (*ctl_csv) << status.plan.cop_target_m.x() << status.plan.cop_target_m.y()
+                 << status.plan.duration_s << status.plan.elapsed_s;
+      (*ctl_csv).text(ctl::to_string(status.plan.qp_status));
+      (*ctl_csv).end();
+    }
+    if (truth.fell && !fall_time) fall_time = truth.time_s;
+    // on the ground: the rest would only be lying there
+    if (fall_time && truth.time_s > *fall_time + 0.5) done = true;
+    diverged = truth.diverged;
+    last_time_s = truth.time_s;
+    last_lifted = status.plan.lifted;
+    ++ticks;
+  }
+
+  RunOutcome finish(double wall) {
+    if (in_step) {  // a step still running when the run stopped
+      current_step["touchdown_time_s"] = nullptr;
+      current_step["end_reason"] = "run_ended";
+      current_step["landed_position_m"] = nullptr;
+      current_step["foot_lifted"] = last_lifted;
+      steps.push_back(current_step);
+    }
+
+    json summary;
+    summary["scenario"] = sc.name;
+    summary["description"] = sc.description;
+    summary["exo_mode"] = to_string(sc.mode);
+    summary["preset"] = sc.preset;
+    summary["seed"] = sc.seed;
+    summary["simulated_s"] = static_cast<double>(ticks) * dt;
+    summary["fell"] = fall_time.has_value();
+    summary["diverged"] = diverged;
+    summary["fall_time_s"] = fall_time ? json(*fall_time) : json(nullptr);
+    summary["steps"] = landed;
+    summary["controller_steps"] = steps;
+    summary["balance_loss_time_s"] = balance_loss_time ? json(*balance_loss_time) : json(nullptr);
+    summary["settle_s"] = sc.sim.settle_s;
+    summary["max_com_drift_m"] = max_drift;
+    summary["max_dcm_excursion_m"] = max_dcm;
+    summary["recovery_time_s"] = recovery_time ? json(*recovery_time) : json(nullptr);
+    json peak = json::object();
+    for (int c = 0; c < sim::kCuffs; ++c) {
+      peak[sim::kCuffNames[c]] = {{"force_n", peak_force[c]}, {"torque_nm", peak_torque[c]}};
+    }
+    summary["peak_interaction"] = sc.mode == ExoMode::kNone ? json::object() : peak;
+    summary["human_effort_nm_s"] = effort;
+    summary["exo_positive_work_j"] = exo_work;
+    summary["realtime_factor"] = (static_cast<double>(ticks) * dt) / wall;
+    summary["controller_com_model"] = com_model ? json(ctl::to_string(*com_model)) : json(nullptr);
+    summary["controller_dcm_error_m"] =
+        error_ticks > 0 ? json{{"rms", std::sqrt(error_sq / static_cast<double>(error_ticks))},
+                               {"max", error_max},
+                               {"from_s", error_from},
+                               {"to_s", std::min(error_to, fall_time.value_or(error_to))}}
+                        : json(nullptr);
+
+    // pass criteria
+    json failures = json::array();
+    const Criteria& cr = sc.criteria;
+    if (cr.fell && *cr.fell != fall_time.has_value()) {
+      failures.push_back(std::string("fell: expected ") + (*cr.fell ? "true" : "false"));
+    }
+    if (cr.max_com_drift_m && max_drift > *cr.max_com_drift_m) {
+      failures.push_back("max_com_drift_m: " + std::to_string(max_drift) + " > " +
+                         std::to_string(*cr.max_com_drift_m));
+    }
+    if (cr.max_dcm_excursion_m && max_dcm > *cr.max_dcm_excursion_m) {
+      failures.push_back("max_dcm_excursion_m: " + std::to_string(max_dcm) + " > " +
+                         std::to_string(*cr.max_dcm_excursion_m));
+    }
+    // counts of steps between their optional bounds
+    const auto count = [&failures](const char* what, int n, const std::optional<int>& lo,
+                                   const std::optional<int>& hi) {
+      if (lo && n < *lo)
+        failures.push_back(std::string(what) + ": " + std::to_string(n) + " < " +
+                           std::to_string(*lo));
+      if (hi && n > *hi)
+        failures.push_back(std::string(what) + ": " + std::to_string(n) + " > " +
+                           std::to_string(*hi));
+    };
+    const int n_landed = static_cast<int>(landed.size());
+    const int n_steps = static_cast<int>(steps.size());
+    count("steps", n_landed, cr.min_steps, cr.max_steps);
+    count("controller steps", n_steps, cr.min_controller_steps, cr.max_controller_steps);
+    summary["passed"] = failures.empty();
+    summary["failures"] = failures;
+    {
+      std::ofstream out(out_dir / "summary.json");
+      out << summary.dump(2) << '\n';
+      if (!out) throw std::runtime_error("cannot write " + (out_dir / "summary.json").string());
+    }
+    if (diverged) {
+      throw std::runtime_error(
+          "the simulation diverged at t = " + std::to_string(last_time_s) +
+          " s (non-finite or runaway state); the logs up to there are in " + out_dir.string() +
+          "; check the damping and stiffness in models/sim.yaml against 2 I / dt");
+    }
+    std::ostringstream report;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%s: %s (%s, fell %s, max CoM drift %.3f m, max DCM excursion %.3f m, %d steps, "
+                  "%d controller steps, %.1fx real time) -> %s\n",
+                  sc.name.c_str(), failures.empty() ? "PASS" : "FAIL",
+                  summary["exo_mode"].get<std::string>().c_str(), fall_time ? "yes" : "no",
+                  max_drift, max_dcm, n_landed, n_steps, (static_cast<double>(ticks) * dt) / wall,
+                  (out_dir / "summary.json").c_str());
+    report << line;
+    for (const auto& f : failures) report << "  failed: " << f.get<std::string>() << '\n';
+    return RunOutcome{failures.empty(), report.str()};
+  }
+};
+
+Recorder::Recorder(const Scenario& scenario, const std::filesystem::path& out_dir,
+                   std::optional<controller::ComModel> com_model)
+    : impl_(std::make_unique<Impl>(scenario, out_dir, com_model)) {}
+
+Recorder::~Recorder() = default;
+
+void Recorder::record(const sim::Truth& truth, const sim::ExoCommand& applied,
+                      const controller::ControllerStatus* status) {
+  static const controller::ControllerStatus no_controller{};
+  impl_->record(truth, applied, status != nullptr ? *status : no_controller);
+}
+
+bool Recorder::done() const noexcept { return impl_->done; }
+
+RunOutcome Recorder::finish(double wall_s) { return impl_->finish(wall_s); }
+
+}  // namespace exo::apps

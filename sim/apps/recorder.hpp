@@ -1,0 +1,50 @@
+// sim/apps/recorder.hpp: the logs and the summary of a run, tick by tick. Takes what the simulator
+// and the controller report each tick, writes the CSV logs and, at the end, summary.json with the
+// scenario's pass criteria. The same recorder serves the in-process loop (exo_scenario) and, over
+// DDS, the recorder process, so one report script reads both.
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "exo/controller/controller.hpp"
+#include "exo/sim/simulator.hpp"
+#include "scenario.hpp"
+
+namespace exo::apps {
+
+struct RunOutcome {
+  bool passed = false;
+  std::string report;  ///< one line per run and one per failed criterion, for the terminal
+};
+
+class Recorder {
+ public:
+  /// Opens the CSV logs in out_dir (created if missing). com_model: the controller's CoM model, or
+  /// nullopt without a controller (mode none). Throws std::runtime_error if a file cannot be
+  /// written.
+  Recorder(const Scenario& scenario, const std::filesystem::path& out_dir,
+           std::optional<controller::ComModel> com_model);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// One control tick: the simulator's truth, the command the actuators were given during the
+  /// tick, and the controller's status after it (nullptr without a controller).
+  void record(const sim::Truth& truth, const sim::ExoCommand& applied,
+              const controller::ControllerStatus* status);
+
+  /// True once the person has been on the ground for 0.5 s: the rest would only be lying there.
+  [[nodiscard]] bool done() const noexcept;
+
+  /// Writes summary.json (wall_s: the run's wall time, for the real-time factor) and checks the
+  /// criteria. Throws std::runtime_error if the simulation diverged (the logs stay).
+  RunOutcome finish(double wall_s);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace exo::apps

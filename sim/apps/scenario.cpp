@@ -1,0 +1,99 @@
+#include "scenario.hpp"
+
+#include "exo/common/yaml_reader.hpp"
+#include "exo/sim/sim_config.hpp"
+
+namespace exo::apps {
+namespace {
+using common::kInf;
+using common::Section;
+}  // namespace
+
+Scenario load_scenario(const std::string& path) {
+  Scenario sc;
+  sim::load_sim_params(sim::default_sim_config_path(), sc.sim);
+  Section root = Section::load(path);
+  sc.name = root.text("name");
+  sc.description = root.text("description");
+  sc.duration_s = root.number("duration_s", 0.0, 600.0, true);
+  sc.seed = static_cast<std::uint64_t>(root.integer("seed", 0, 2147483647));
+  {
+    Section h = root.section("human");
+    sc.sim.subject.height_m = h.number("height_m", 1.0, 2.3);
+    sc.sim.subject.mass_kg = h.number("mass_kg", 25.0, 200.0);
+    sc.sim.human.strength_scale = h.number("strength_scale", 0.0, 2.0, true);
+    sc.sim.human.reflex_delay_s = h.number("reflex_delay_s", 0.0, 0.5);
+    sc.sim.human.cns_delay_s = h.number("cns_delay_s", 0.0, 0.5);
+    // the stepping reflex's knobs default to models/sim.yaml
+    if (h.has("stepping")) sc.sim.human.stepping = h.boolean("stepping");
+    sc.sim.human.step_reaction_delay_s =
+        h.number_or("step_reaction_delay_s", sc.sim.human.step_reaction_delay_s, 0.0, 1.0);
+    sc.sim.human.swing_duration_s =
+        h.number_or("swing_duration_s", sc.sim.human.swing_duration_s, 0.1, 2.0);
+    h.done();
+  }
+  {
+    Section e = root.section("exo");
+    const std::string mode = e.choice("mode", {"none", "zero_torque", "assist"});
+    sc.mode = mode == "none" ? ExoMode::kNone
+                             : (mode == "zero_torque" ? ExoMode::kZeroTorque : ExoMode::kAssist);
+    sc.preset = e.choice("preset", {"w1", "w2", "w3"});
+    if (e.has("com_model"))
+      sc.com_model = e.choice("com_model", {"trunk_pendulum", "leg_kinematics"});
+    e.done();
+  }
+  sc.sim.with_exo = sc.mode != ExoMode::kNone;
+  sc.sim.seed = sc.seed;
+  for (Section p : root.list("pushes")) {
+    sim::Push push;
+    push.start_s = p.number("start_s", 0.0, sc.duration_s);
+    push.duration_s = p.number("duration_s", 0.0, 5.0, true);
+    push.force_n = p.number("force_n", 0.0, 5000.0);
+    push.direction_deg = p.number("direction_deg", -360.0, 360.0);
+    push.height_m = p.number_or("height_m", 0.3, 0.0, 1.0);
+    const std::string profile = p.choice("profile", {"step", "ramp", "half_sine"});
+    push.profile = profile == "step" ? sim::PushProfile::kStep
+                                     : (profile == "ramp" ? sim::PushProfile::kRamp
+                                                          : sim::PushProfile::kHalfSine);
+    p.done();
+    sc.pushes.push_back(push);
+  }
+  {
+    Section c = root.section("criteria");
+    if (c.has("fell")) sc.criteria.fell = c.boolean("fell");
+    if (c.has("max_com_drift_m"))
+      sc.criteria.max_com_drift_m = c.number("max_com_drift_m", 0.0, kInf);
+    if (c.has("max_dcm_excursion_m"))
+      sc.criteria.max_dcm_excursion_m = c.number("max_dcm_excursion_m", 0.0, kInf);
+    if (c.has("min_steps")) sc.criteria.min_steps = c.integer("min_steps", 0, 100);
+    if (c.has("max_steps")) sc.criteria.max_steps = c.integer("max_steps", 0, 100);
+    if (c.has("min_controller_steps"))
+      sc.criteria.min_controller_steps = c.integer("min_controller_steps", 0, 100);
+    if (c.has("max_controller_steps"))
+      sc.criteria.max_controller_steps = c.integer("max_controller_steps", 0, 100);
+    c.done();
+  }
+  root.done();
+  return sc;
+}
+
+controller::ControllerConfig controller_config_for(const Scenario& sc) {
+  controller::ControllerConfig cc =
+      controller::load_controller_config(controller::default_controller_config_path());
+  cc.step.weights = controller::find_weight_preset(cc.step, sc.preset);
+  cc.step.weight_preset = sc.preset;
+  if (sc.com_model) cc.com_model = controller::parse_com_model(*sc.com_model);
+  if (sc.mode == ExoMode::kZeroTorque) {
+    // transparent: the controller still estimates, detects and plans, but renders no stiffness
+    cc.impedance.stiffness_nm_per_rad.fill(0.0);
+    cc.impedance.damping_nm_s_per_rad.fill(0.0);
+  }
+  return cc;
+}
+
+const char* to_string(ExoMode mode) noexcept {
+  return mode == ExoMode::kNone ? "none"
+                                : (mode == ExoMode::kZeroTorque ? "zero_torque" : "assist");
+}
+
+}  // namespace exo::apps
