@@ -28,6 +28,11 @@ target_include_directories(exo_scenario_support PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(exo_scenario_support PUBLIC exo_sim exo_controller exo_common
                       nlohmann_json::nlohmann_json PRIVATE exo_warnings)
 
+# the simulator's truth as a DDS message: with the apps, as sim/ never depends on DDS
+add_library(exo_sim_dds STATIC apps/truth_msg.cpp)
+target_include_directories(exo_sim_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+target_link_libraries(exo_sim_dds PUBLIC exo_sim exo_dds PRIVATE exo_warnings)
+
 add_executable(exo_scenario apps/exo_scenario.cpp)
 target_link_libraries(exo_scenario PRIVATE exo_scenario_support exo_warnings)
 
@@ -40,6 +45,11 @@ if(EXO_BUILD_TESTS)
   target_link_libraries(exo_sim_tests PRIVATE exo_sim GTest::gtest GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_sim_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_sim_tests DISCOVERY_TIMEOUT 60)
+  add_executable(exo_recorder_msg_test tests/recorder_msg_test.cpp)
+  target_link_libraries(exo_recorder_msg_test PRIVATE exo_scenario_support exo_sim_dds GTest::gtest
+                        GTest::gtest_main exo_warnings)
+  target_compile_definitions(exo_recorder_msg_test PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+  gtest_discover_tests(exo_recorder_msg_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   add_test(NAME exo_scenario_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_scenario_test.sh
                                          $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})
   set_tests_properties(exo_scenario_cli PROPERTIES TIMEOUT 600)

@@ -78,9 +78,32 @@ void to_msg(const controller::ControllerStatus& in, const controller::JointComma
   out.step_duration_s(in.plan.duration_s);
   out.step_elapsed_s(in.plan.elapsed_s);
   out.qp_status(static_cast<std::uint8_t>(in.plan.qp_status));
+  out.foot_lifted(in.plan.lifted);
   copy_array(in.q_desired_rad, out.q_desired_rad());
   copy_array(command.tau_desired_nm, out.tau_desired_nm());
   out.tick_compute_us(tick_compute_us);
+}
+
+void from_msg(const msg::ControllerStatus& in, controller::ControllerStatus& out) noexcept {
+  out.mode = static_cast<controller::Mode>(in.mode());
+  out.reason = static_cast<controller::Reason>(in.reason());
+  out.transitions = in.transitions();
+  out.roll_rad = in.roll_rad();
+  out.pitch_rad = in.pitch_rad();
+  out.com_m = Eigen::Vector2d(in.com_m()[0], in.com_m()[1]);
+  out.com_velocity_mps = Eigen::Vector2d(in.com_velocity_mps()[0], in.com_velocity_mps()[1]);
+  out.dcm_m = Eigen::Vector2d(in.dcm_m()[0], in.dcm_m()[1]);
+  out.support_centre_m = Eigen::Vector2d(in.support_centre_m()[0], in.support_centre_m()[1]);
+  out.balance_distance2 = in.balance_distance2();
+  out.balance_threshold = in.balance_threshold();
+  out.step_active = in.step_active();
+  out.plan.swing_leg = static_cast<controller::Leg>(in.swing_leg());
+  out.plan.cop_target_m = Eigen::Vector2d(in.cop_target_m()[0], in.cop_target_m()[1]);
+  out.plan.duration_s = in.step_duration_s();
+  out.plan.elapsed_s = in.step_elapsed_s();
+  out.plan.qp_status = static_cast<controller::QpStatus>(in.qp_status());
+  out.plan.lifted = in.foot_lifted();
+  out.q_desired_rad = in.q_desired_rad();
 }
 
 }  // namespace exo::dds

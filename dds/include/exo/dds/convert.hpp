@@ -27,4 +27,7 @@ void to_msg(const controller::ControllerStatus& in, const controller::JointComma
             const msg::TickHeader& header, double tick_compute_us,
             msg::ControllerStatus& out) noexcept;
 
+/// ... and back: the fields the message carries (the rest of out is left as it was).
+void from_msg(const msg::ControllerStatus& in, controller::ControllerStatus& out) noexcept;
+
 }  // namespace exo::dds

@@ -1,0 +1,87 @@
+#include "truth_msg.hpp"
+
+namespace exo::apps {
+namespace {
+
+template <std::size_t N, class V>
+void put(const V& v, std::array<double, N>& out) noexcept {
+  for (std::size_t i = 0; i < N; ++i) out[i] = v[static_cast<Eigen::Index>(i)];
+}
+
+}  // namespace
+
+void to_msg(const sim::Truth& t, const sim::ExoCommand& applied, const msg::TickHeader& header,
+            msg::SimTruth& out) noexcept {
+  out.header(header);
+  out.header().sim_time_s(t.time_s);
+  put(t.com_m, out.com_m());
+  put(t.com_velocity_mps, out.com_velocity_mps());
+  put(t.dcm_m, out.dcm_m());
+  put(t.cop_m, out.cop_m());
+  out.human_q_rad(t.human_q_rad);
+  out.muscle_torque_nm(t.muscle_torque_nm);
+  for (int c = 0; c < sim::kCuffs; ++c) {
+    for (int i = 0; i < 3; ++i) {
+      out.cuff_force_n()[3 * static_cast<std::size_t>(c) + static_cast<std::size_t>(i)] =
+          t.cuff_on_human[c].force_n[i];
+      out.cuff_torque_nm()[3 * static_cast<std::size_t>(c) + static_cast<std::size_t>(i)] =
+          t.cuff_on_human[c].torque_nm[i];
+    }
+  }
+  out.exo_torque_nm(t.exo_torque_nm);
+  out.exo_q_rad(t.exo_q_rad);
+  out.exo_qdot_radps(t.exo_qdot_radps);
+  out.exo_command_nm(applied.torque_nm);
+  put(t.push_force_n, out.push_force_n());
+  out.pelvis_height_m(t.pelvis_height_m);
+  put(t.pelvis_rpy_rad, out.pelvis_rpy_rad());
+  out.foot_contact({t.foot_contact[0], t.foot_contact[1]});
+  out.foot_centre_x_m({t.foot_centre_m[0].x(), t.foot_centre_m[1].x()});
+  out.foot_centre_y_m({t.foot_centre_m[0].y(), t.foot_centre_m[1].y()});
+  out.exo_positive_work_j(t.exo_positive_work_j);
+  out.human_step_phase(t.human_step_phase);
+  out.human_swing_leg(t.human_swing_leg);
+  put(t.human_step_target_m, out.human_step_target_m());
+  out.fell(t.fell);
+  out.diverged(t.diverged);
+}
+
+void from_msg(const msg::SimTruth& in, sim::Truth& t, sim::ExoCommand& applied) noexcept {
+  t.time_s = in.header().sim_time_s();
+  t.com_m = Eigen::Vector3d(in.com_m()[0], in.com_m()[1], in.com_m()[2]);
+  t.com_velocity_mps =
+      Eigen::Vector3d(in.com_velocity_mps()[0], in.com_velocity_mps()[1], in.com_velocity_mps()[2]);
+  t.dcm_m = Eigen::Vector2d(in.dcm_m()[0], in.dcm_m()[1]);
+  t.cop_m = Eigen::Vector2d(in.cop_m()[0], in.cop_m()[1]);
+  t.human_q_rad = in.human_q_rad();
+  t.muscle_torque_nm = in.muscle_torque_nm();
+  for (int c = 0; c < sim::kCuffs; ++c) {
+    for (int i = 0; i < 3; ++i) {
+      t.cuff_on_human[c].force_n[i] =
+          in.cuff_force_n()[3 * static_cast<std::size_t>(c) + static_cast<std::size_t>(i)];
+      t.cuff_on_human[c].torque_nm[i] =
+          in.cuff_torque_nm()[3 * static_cast<std::size_t>(c) + static_cast<std::size_t>(i)];
+    }
+  }
+  t.exo_torque_nm = in.exo_torque_nm();
+  t.exo_q_rad = in.exo_q_rad();
+  t.exo_qdot_radps = in.exo_qdot_radps();
+  applied.torque_nm = in.exo_command_nm();
+  t.push_force_n =
+      Eigen::Vector3d(in.push_force_n()[0], in.push_force_n()[1], in.push_force_n()[2]);
+  t.pelvis_height_m = in.pelvis_height_m();
+  t.pelvis_rpy_rad =
+      Eigen::Vector3d(in.pelvis_rpy_rad()[0], in.pelvis_rpy_rad()[1], in.pelvis_rpy_rad()[2]);
+  t.foot_contact = {in.foot_contact()[0], in.foot_contact()[1]};
+  for (std::size_t f = 0; f < 2; ++f) {
+    t.foot_centre_m[f] = Eigen::Vector2d(in.foot_centre_x_m()[f], in.foot_centre_y_m()[f]);
+  }
+  t.exo_positive_work_j = in.exo_positive_work_j();
+  t.human_step_phase = in.human_step_phase();
+  t.human_swing_leg = in.human_swing_leg();
+  t.human_step_target_m = Eigen::Vector2d(in.human_step_target_m()[0], in.human_step_target_m()[1]);
+  t.fell = in.fell();
+  t.diverged = in.diverged();
+}
+
+}  // namespace exo::apps
