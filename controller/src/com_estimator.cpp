@@ -27,11 +27,13 @@ void ComEstimator::update(double roll, double pitch, const Eigen::Vector2d& base
   // a moved base shifts the previous estimate with it: no spurious velocity
   const Eigen::Vector2d previous = com_ + (base - base_);
   base_ = base;
-  const Eigen::Vector2d raw = (com - previous) / dt;
-  const double rc = 1.0 / (2.0 * M_PI * params_.velocity_cutoff_hz);
-  const double alpha = dt / (rc + dt);
-  velocity_ += alpha * (raw - velocity_);
+  filter_velocity((com - previous) / dt, dt);
   com_ = com;
+}
+
+void ComEstimator::filter_velocity(const Eigen::Vector2d& raw, double dt) noexcept {
+  const double rc = 1.0 / (2.0 * M_PI * params_.velocity_cutoff_hz);
+  velocity_ += dt / (rc + dt) * (raw - velocity_);
 }
 
 void ComEstimator::update_point(const Eigen::Vector2d& com, double dt) noexcept {
@@ -41,10 +43,7 @@ void ComEstimator::update_point(const Eigen::Vector2d& com, double dt) noexcept 
     initialised_ = true;
     return;
   }
-  const Eigen::Vector2d raw = (com - com_) / dt;
-  const double rc = 1.0 / (2.0 * M_PI * params_.velocity_cutoff_hz);
-  const double alpha = dt / (rc + dt);
-  velocity_ += alpha * (raw - velocity_);
+  filter_velocity((com - com_) / dt, dt);
   com_ = com;
 }
 

@@ -140,8 +140,6 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
   } else {
     track_user_steps(s);
   }
-  const Eigen::Vector2d centre_offset(config_.foot_centre_forward_m, 0.0);
-
   // CoM (paper III-B: the rigid pendulum over the stance foot, or over the centre of both feet in
   // double support; or the pelvis through the legs' kinematics), DCM (eq. 2)
   if (config_.com_model == ComModel::kLegKinematics) {
@@ -157,7 +155,7 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
     case Mode::kCalibrating:
       if (detector != DetectorState::kCalibrating) {
         for (int l = 0; l < kLegs; ++l) ankle_m_[l] = ankle_sum_m_[l] / calibration_count_;
-        support_centre_m_ = 0.5 * (ankle_m_[0] + ankle_m_[1]) + centre_offset;
+        support_centre_m_ = feet_centre();
         transition(Mode::kZeroTorque, Reason::kCalibrationDone, status);
       }
       break;
@@ -270,8 +268,7 @@ void Controller::start_step(const SensorFrame& s, ControllerStatus& status) noex
   qp_.reset();
   step_active_ = true;
   // from now on the body pivots over the stance foot
-  if (config_.com_model == ComModel::kTrunkPendulum) com_.rebase(pendulum_base());
-  dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
+  rebase_com();
   transition(Mode::kRecoveryStep, Reason::kBalanceLoss, status);
   update_step();
 }
@@ -333,8 +330,7 @@ void Controller::track_user_steps(const SensorFrame& s) noexcept {
     } else if (user_lifted_[l] && s.foot_force_n[l] >= config_.step.touchdown_force_n) {
       user_lifted_[l] = false;
       // the pendulum's estimate moves with its base at the next update (ComEstimator::update)
-      support_centre_m_ =
-          0.5 * (ankle_m_[0] + ankle_m_[1]) + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
+      support_centre_m_ = feet_centre();
     }
   }
 }
@@ -353,6 +349,17 @@ Eigen::Vector2d Controller::pelvis_from_feet(const SensorFrame& s) const noexcep
          (1.0 - w0) * (ankle_m_[1] - ankle_rel_m_[1].head<2>());
 }
 
+Eigen::Vector2d Controller::feet_centre() const noexcept {
+  return 0.5 * (ankle_m_[0] + ankle_m_[1]) + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
+}
+
+// The support changed (a step starts or ends): the rigid pendulum moves to its new base, keeping
+// its velocity; the kinematic estimate does not depend on a base.
+void Controller::rebase_com() noexcept {
+  if (config_.com_model == ComModel::kTrunkPendulum) com_.rebase(pendulum_base());
+  dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
+}
+
 Eigen::Vector2d Controller::pendulum_base() const noexcept {
   if (!step_active_) return support_centre_m_;
   const int st = 1 - static_cast<int>(plan_.swing_leg);
@@ -362,11 +369,9 @@ Eigen::Vector2d Controller::pendulum_base() const noexcept {
 void Controller::end_step(Reason reason, ControllerStatus& status) noexcept {
   step_active_ = false;
   // the swing foot is where the kinematics put it; the support is the new pair of feet
-  support_centre_m_ =
-      0.5 * (ankle_m_[0] + ankle_m_[1]) + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
+  support_centre_m_ = feet_centre();
   hold_off_s_ = config_.step.rearm_delay_s;
-  if (config_.com_model == ComModel::kTrunkPendulum) com_.rebase(pendulum_base());
-  dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
+  rebase_com();
   transition(Mode::kZeroTorque, reason, status);
 }
 

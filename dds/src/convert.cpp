@@ -3,21 +3,6 @@
 #include <chrono>
 
 namespace exo::dds {
-namespace {
-
-template <std::size_t N, class A>
-void copy_to(const A& from, std::array<double, N>& to) noexcept {
-  for (std::size_t i = 0; i < N; ++i) to[i] = from[static_cast<Eigen::Index>(i)];
-}
-
-template <std::size_t N>
-void copy_array(const std::array<double, N>& from, std::array<double, N>& to) noexcept {
-  to = from;
-}
-
-void copy_2d(const Eigen::Vector2d& v, std::array<double, 2>& to) noexcept { to = {v.x(), v.y()}; }
-
-}  // namespace
 
 std::uint64_t steady_now_ns() noexcept {
   return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -28,13 +13,13 @@ std::uint64_t steady_now_ns() noexcept {
 void to_msg(const controller::SensorFrame& in, msg::SensorFrame& out) noexcept {
   out.header().tick(in.sequence);
   out.header().sim_time_s(in.time_s);
-  copy_to(in.accel_mps2, out.accel_mps2());
-  copy_to(in.gyro_radps, out.gyro_radps());
-  copy_array(in.q_rad, out.q_rad());
-  copy_array(in.qdot_radps, out.qdot_radps());
-  copy_array(in.tau_sensor_nm, out.tau_sensor_nm());
-  copy_array(in.motor_current_a, out.motor_current_a());
-  copy_array(in.foot_force_n, out.foot_force_n());
+  to_array(in.accel_mps2, out.accel_mps2());
+  to_array(in.gyro_radps, out.gyro_radps());
+  out.q_rad(in.q_rad);
+  out.qdot_radps(in.qdot_radps);
+  out.tau_sensor_nm(in.tau_sensor_nm);
+  out.motor_current_a(in.motor_current_a);
+  out.foot_force_n(in.foot_force_n);
 }
 
 void from_msg(const msg::SensorFrame& in, controller::SensorFrame& out) noexcept {
@@ -53,8 +38,8 @@ void to_msg(const controller::JointCommand& in, const msg::TickHeader& header,
             msg::MotorCommand& out) noexcept {
   out.header(header);
   out.mode().fill(msg::JOINT_TORQUE);
-  copy_array(in.tau_command_nm, out.torque_nm());
-  copy_array(in.current_command_a, out.current_a());
+  out.torque_nm(in.tau_command_nm);
+  out.current_a(in.current_command_a);
 }
 
 void to_msg(const controller::ControllerStatus& in, const controller::JointCommand& command,
@@ -66,21 +51,21 @@ void to_msg(const controller::ControllerStatus& in, const controller::JointComma
   out.transitions(static_cast<std::uint32_t>(in.transitions));
   out.roll_rad(in.roll_rad);
   out.pitch_rad(in.pitch_rad);
-  copy_2d(in.com_m, out.com_m());
-  copy_2d(in.com_velocity_mps, out.com_velocity_mps());
-  copy_2d(in.dcm_m, out.dcm_m());
-  copy_2d(in.support_centre_m, out.support_centre_m());
+  to_array(in.com_m, out.com_m());
+  to_array(in.com_velocity_mps, out.com_velocity_mps());
+  to_array(in.dcm_m, out.dcm_m());
+  to_array(in.support_centre_m, out.support_centre_m());
   out.balance_distance2(in.balance_distance2);
   out.balance_threshold(in.balance_threshold);
   out.step_active(in.step_active);
   out.swing_leg(static_cast<std::uint8_t>(in.plan.swing_leg));
-  copy_2d(in.plan.cop_target_m, out.cop_target_m());
+  to_array(in.plan.cop_target_m, out.cop_target_m());
   out.step_duration_s(in.plan.duration_s);
   out.step_elapsed_s(in.plan.elapsed_s);
   out.qp_status(static_cast<std::uint8_t>(in.plan.qp_status));
   out.foot_lifted(in.plan.lifted);
-  copy_array(in.q_desired_rad, out.q_desired_rad());
-  copy_array(command.tau_desired_nm, out.tau_desired_nm());
+  out.q_desired_rad(in.q_desired_rad);
+  out.tau_desired_nm(command.tau_desired_nm);
   out.tick_compute_us(tick_compute_us);
 }
 

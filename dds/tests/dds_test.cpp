@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
-#include <thread>
 
 #include "exo/dds/convert.hpp"
 #include "exo/dds/participant.hpp"
@@ -167,8 +166,7 @@ TEST(DdsParticipant, EachTransportProfileCarriesSamples) {
     Participant b(test_domain(), default_qos_path(), t);
     SensorWriter writer(a, test_topic(), Timing::kLockstep);
     SensorReader reader(b, test_topic(), Timing::kLockstep);
-    for (int k = 0; k < 500 && (writer.matched() < 1 || reader.matched() < 1); ++k)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_TRUE(wait_matched(std::chrono::seconds(5), writer, reader));
     ASSERT_EQ(reader.matched(), 1);
     msg::SensorFrame m;
     to_msg(sample_frame(9), m);
@@ -190,8 +188,7 @@ TEST(DdsParticipant, LockstepSamplesArriveInOrderAndDomainsDoNotCross) {
   SensorWriter writer(a, test_topic(), Timing::kLockstep);
   SensorReader reader(b, test_topic(), Timing::kLockstep);
   SensorReader stranger(other, test_topic(), Timing::kLockstep);
-  for (int k = 0; k < 500 && (writer.matched() < 1 || reader.matched() < 1); ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(wait_matched(std::chrono::seconds(5), writer, reader));
   ASSERT_EQ(writer.matched(), 1);
   ASSERT_EQ(reader.matched(), 1);
   constexpr std::uint64_t kSamples = 200;

@@ -67,7 +67,6 @@ struct Recorder::Impl {
   Scenario sc;
   std::filesystem::path out_dir;
   std::optional<ctl::ComModel> com_model;
-  bool controller = false;
   double dt = 0.001;
   long ticks = 0;
   bool done = false;
@@ -102,11 +101,7 @@ struct Recorder::Impl {
 
   Impl(const Scenario& scenario, const std::filesystem::path& dir,
        std::optional<ctl::ComModel> model)
-      : sc(scenario),
-        out_dir(dir),
-        com_model(model),
-        controller(model.has_value()),
-        dt(1.0 / scenario.sim.control_rate_hz) {
+      : sc(scenario), out_dir(dir), com_model(model), dt(1.0 / scenario.sim.control_rate_hz) {
     std::filesystem::create_directories(out_dir);
     for (const auto& p : sc.pushes)
       last_push_end = std::max(last_push_end, p.start_s + p.duration_s);
@@ -148,6 +143,7 @@ struct Recorder::Impl {
 
   void record(const sim::Truth& truth, const sim::ExoCommand& applied,
               const ctl::ControllerStatus& status) {
+    const bool controller = com_model.has_value();
     if (controller) {
       const Eigen::Vector2d d = status.dcm_m - truth.dcm_m;
       if (status.mode == ctl::Mode::kCalibrating) {

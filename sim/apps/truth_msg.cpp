@@ -1,23 +1,16 @@
 #include "truth_msg.hpp"
 
+#include "exo/dds/convert.hpp"
+
 namespace exo::apps {
-namespace {
-
-template <std::size_t N, class V>
-void put(const V& v, std::array<double, N>& out) noexcept {
-  for (std::size_t i = 0; i < N; ++i) out[i] = v[static_cast<Eigen::Index>(i)];
-}
-
-}  // namespace
-
 void to_msg(const sim::Truth& t, const sim::ExoCommand& applied, const msg::TickHeader& header,
             msg::SimTruth& out) noexcept {
   out.header(header);
   out.header().sim_time_s(t.time_s);
-  put(t.com_m, out.com_m());
-  put(t.com_velocity_mps, out.com_velocity_mps());
-  put(t.dcm_m, out.dcm_m());
-  put(t.cop_m, out.cop_m());
+  dds::to_array(t.com_m, out.com_m());
+  dds::to_array(t.com_velocity_mps, out.com_velocity_mps());
+  dds::to_array(t.dcm_m, out.dcm_m());
+  dds::to_array(t.cop_m, out.cop_m());
   out.human_q_rad(t.human_q_rad);
   out.muscle_torque_nm(t.muscle_torque_nm);
   for (int c = 0; c < sim::kCuffs; ++c) {
@@ -32,16 +25,16 @@ void to_msg(const sim::Truth& t, const sim::ExoCommand& applied, const msg::Tick
   out.exo_q_rad(t.exo_q_rad);
   out.exo_qdot_radps(t.exo_qdot_radps);
   out.exo_command_nm(applied.torque_nm);
-  put(t.push_force_n, out.push_force_n());
+  dds::to_array(t.push_force_n, out.push_force_n());
   out.pelvis_height_m(t.pelvis_height_m);
-  put(t.pelvis_rpy_rad, out.pelvis_rpy_rad());
+  dds::to_array(t.pelvis_rpy_rad, out.pelvis_rpy_rad());
   out.foot_contact({t.foot_contact[0], t.foot_contact[1]});
   out.foot_centre_x_m({t.foot_centre_m[0].x(), t.foot_centre_m[1].x()});
   out.foot_centre_y_m({t.foot_centre_m[0].y(), t.foot_centre_m[1].y()});
   out.exo_positive_work_j(t.exo_positive_work_j);
   out.human_step_phase(t.human_step_phase);
   out.human_swing_leg(t.human_swing_leg);
-  put(t.human_step_target_m, out.human_step_target_m());
+  dds::to_array(t.human_step_target_m, out.human_step_target_m());
   out.fell(t.fell);
   out.diverged(t.diverged);
 }

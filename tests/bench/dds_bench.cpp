@@ -38,8 +38,9 @@ Result round_trip(int domain, xdds::Transport transport, xdds::Timing timing, in
   CommandReader commands_in(sim, xdds::kCommandTopic, timing);
   SensorReader sensors_in(ctl, xdds::kSensorsTopic, timing);
   CommandWriter commands_out(ctl, xdds::kCommandTopic, timing);
-  for (int k = 0; k < 500 && (sensors_out.matched() < 1 || commands_in.matched() < 1); ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!xdds::wait_matched(std::chrono::seconds(5), sensors_out, commands_in, sensors_in,
+                          commands_out))
+    throw xdds::DdsError("the two participants did not discover each other within 5 s");
 
   std::atomic<bool> stop{false};
   std::thread echo([&] {

@@ -40,6 +40,9 @@ class ComEstimator {
                                                    double length_m) noexcept;
 
  private:
+  /// first-order low-pass of the finite-difference velocity at velocity_cutoff_hz
+  void filter_velocity(const Eigen::Vector2d& raw, double dt) noexcept;
+
   ComEstimatorParams params_;
   Eigen::Vector2d com_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d velocity_ = Eigen::Vector2d::Zero();

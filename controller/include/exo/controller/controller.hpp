@@ -123,6 +123,9 @@ class Controller {
   void end_step(Reason reason, ControllerStatus& status) noexcept;
   void fill_status(ImpedanceStatus impedance, ControllerStatus& status) const noexcept;
   [[nodiscard]] Eigen::Vector2d pendulum_base() const noexcept;
+  /// the centre of both feet's CoP targets
+  [[nodiscard]] Eigen::Vector2d feet_centre() const noexcept;
+  void rebase_com() noexcept;
   void track_user_steps(const SensorFrame& s) noexcept;
   [[nodiscard]] Eigen::Vector2d pelvis_from_feet(const SensorFrame& s) const noexcept;
 

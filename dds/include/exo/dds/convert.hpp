@@ -1,11 +1,18 @@
 // dds/include/exo/dds/convert.hpp
 #pragma once
+#include <array>
 #include <cstdint>
 
 #include "exo/controller/controller.hpp"
 #include "exo_msgs.h"
 
 namespace exo::dds {
+
+/// An Eigen vector's N first components into a message's array.
+template <std::size_t N, class Vector>
+void to_array(const Vector& v, std::array<double, N>& out) noexcept {
+  for (std::size_t i = 0; i < N; ++i) out[i] = v[static_cast<Eigen::Index>(i)];
+}
 
 /// Nanoseconds of the steady clock: the publish_time_ns of a TickHeader.
 [[nodiscard]] std::uint64_t steady_now_ns() noexcept;

@@ -14,6 +14,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace exo::dds {
 
@@ -159,5 +160,17 @@ class Reader {
   eprosima::fastdds::dds::DataReader* reader_;
   eprosima::fastdds::dds::WaitSet waitset_;
 };
+
+/// Polls until every given reader and writer has matched at least one peer (discovery done), or
+/// the timeout passes; true when all have.
+template <class... Endpoints>
+bool wait_matched(std::chrono::milliseconds timeout, const Endpoints&... endpoints) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (((endpoints.matched() < 1) || ...)) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
 
 }  // namespace exo::dds
