@@ -23,14 +23,14 @@ target_include_directories(exo_msgs SYSTEM PUBLIC ${EXO_IDL_OUT})
 target_link_libraries(exo_msgs PUBLIC fastcdr fastrtps)
 target_compile_options(exo_msgs PRIVATE -w)
 
-add_library(exo_dds src/participant.cpp src/convert.cpp)
+add_library(exo_dds src/participant.cpp src/convert.cpp src/loop.cpp)
 add_library(exo::dds ALIAS exo_dds)
 target_include_directories(exo_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(exo_dds PUBLIC exo_msgs exo_controller PRIVATE exo_warnings)
 target_compile_definitions(exo_dds PRIVATE EXO_DDS_QOS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/qos/exohil_qos.xml")
 
 if(EXO_BUILD_TESTS)
-  add_executable(exo_dds_tests tests/dds_test.cpp)
+  add_executable(exo_dds_tests tests/dds_test.cpp tests/loop_test.cpp)
   target_link_libraries(exo_dds_tests PRIVATE exo_dds GTest::gtest GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_dds_tests PRIVATE EXO_DDS_QOS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/qos/exohil_qos.xml")
   # each test process takes its own DDS domain (from its pid), so parallel ctest runs do not cross

@@ -1,33 +1,115 @@
 #!/usr/bin/env bash
-# The main job. Builds exohil, plans the recovery step of the paper's mean subject after a push
-# (once per weight preset of the paper, w1, w2, w3), then runs the push scenarios in the
-# in-process closed loop (zero torque and assist) and writes a report folder.
-# Usage: scripts/run.sh [VX,VY]   (CoM velocity after the push for the planner, m/s; default 0.5,0)
+# The main job: the closed loop as separate processes on DDS on this host (exo_sim, exo_controller,
+# exo_record), in lockstep, and a report folder with the logs, summaries and plots of each run.
+# Usage: scripts/run.sh [SCENARIO.yaml ...]
+#   default: the same 500 N forward push on a mildly impaired user of the paper's mean height and
+#   mass, once with the exoskeleton in zero-torque mode and once with assistance.
+# Environment: EXO_DDS_DOMAIN (default: one from this process's id), EXO_REPORTS (default
+# reports/), EXO_BIN (a folder with the programs already built: no setup, no build). Every process it starts is stopped when it ends, on Ctrl-C, or when one of them fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-velocity=${1:-0.5,0}
 
-scripts/setup.sh
-export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/exohil-ccache}"
-cmake --preset release > /dev/null
-cmake --build --preset release --target exo_plan exo_scenario > /dev/null
-plan=build/release/controller/exo_plan
-
-echo "planned recovery step after a push to a CoM velocity of ${velocity} m/s (models/controller.yaml):"
-printf '%-4s %-6s %-18s %-10s %-12s %s\n' preset leg "cop_T [m]" "T [s]" "length [m]" "DCM offset [m]"
-for preset in w1 w2 w3; do
-  "$plan" --preset "$preset" --push-velocity "$velocity" | python3 -c '
-import json, sys
-q = json.load(sys.stdin)
-print("%-4s %-6s [%6.3f, %6.3f]   %-10.3f %-12.3f [%6.3f, %6.3f]  %s" % (q["preset"], q["swing_leg"],
-      q["cop_T"][0], q["cop_T"][1], q["duration_s"], q["step_length_m"], q["gamma_T"][0], q["gamma_T"][1],
-      ",".join(q["active_bounds"]) or "no bound active"))'
+scenarios=("$@")
+if [ ${#scenarios[@]} -eq 0 ]; then
+  scenarios=(models/scenarios/forward_push_500n_impaired_exo_zero_torque_falls.yaml
+             models/scenarios/forward_push_500n_impaired_exo_assist_recovers.yaml)
+fi
+for s in "${scenarios[@]}"; do
+  [ -f "$s" ] || { echo "run.sh: $s: no such scenario file" >&2; exit 2; }
 done
-echo
-report="reports/$(date +%Y%m%d-%H%M%S)"
+
+if [ -n "${EXO_BIN:-}" ]; then
+  bin=$EXO_BIN  # programs already built (the test of this script)
+else
+  scripts/setup.sh
+  export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/exohil-ccache}"
+  echo "building (release) ..."
+  cmake --preset release > /dev/null
+  cmake --build --preset release -j2 --target exo_sim_app exo_controller_app exo_record exo_push > /dev/null
+  bin=build/release/sim
+fi
+export EXO_DDS_DOMAIN=${EXO_DDS_DOMAIN:-$((10 + $$ % 200))}
+report="${EXO_REPORTS:-reports}/$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$report"
-echo "closed loop in one process (human + exo + controller), report in $report:"
-for scenario in forward_push_200n_exo_zero_torque_detects forward_push_200n_exo_assist; do
-  build/release/sim/exo_scenario run "models/scenarios/$scenario.yaml" --out "$report/$scenario" || true
+
+pids=()
+stop_all() {
+  for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
+  sleep 0.5
+  for p in "${pids[@]}"; do kill -9 "$p" 2> /dev/null || true; done
+  pids=()
+}
+trap 'echo; echo "run.sh: interrupted; the logs so far are in $report" >&2; stop_all; exit 130' INT TERM
+trap 'stop_all' EXIT
+
+alive() { kill -0 "$1" 2> /dev/null; }
+
+# one scenario through the three processes; prints its verdict line
+run_one() {
+  local scenario=$1 name out mode
+  name=$(basename "$scenario" .yaml)
+  out="$report/$name"
+  mkdir -p "$out"
+  mode=$(sed -n 's/^ *mode: *\([a-z_]*\).*/\1/p' "$scenario" | head -1)
+  "$bin/exo_record" --scenario "$scenario" --out "$out" > "$out/verdict.txt" 2> "$out/exo_record.log" &
+  local rec=$!; pids+=("$rec")
+  local ctl=""
+  if [ "$mode" != "none" ]; then
+    "$bin/exo_controller" --hardware dds --scenario "$scenario" 2> "$out/exo_controller.log" &
+    ctl=$!; pids+=("$ctl")
+  fi
+  "$bin/exo_sim" --scenario "$scenario" --wait-recorder --progress 2> "$out/exo_sim.log" &
+  local sim=$!; pids+=("$sim")
+  # progress, and a stop as soon as one process fails
+  while alive "$sim"; do
+    if ! alive "$rec" || { [ -n "$ctl" ] && ! alive "$ctl"; }; then
+      sleep 0.5
+      if alive "$sim"; then
+        echo >&2
+        echo "run.sh: $name: a process stopped early; see $out/*.log" >&2
+        stop_all
+        return 1
+      fi
+    fi
+    [ -t 2 ] && printf '\r  %-48s %s' "$name" "$(tr '\r' '\n' < "$out/exo_sim.log" | grep 'simulated' | tail -1 | sed 's/exo_sim: //')" >&2
+    sleep 0.5
+  done
+  local rc=0
+  wait "$sim" || rc=$?
+  [ -n "$ctl" ] && { wait "$ctl" || true; }
+  wait "$rec" || true
+  pids=()
+  [ -t 2 ] && printf '\r%-80s\r' "" >&2
+  if [ "$rc" -ne 0 ]; then
+    echo "  $name: exo_sim failed (exit $rc): $(tail -1 "$out/exo_sim.log")"
+    return 1
+  fi
+  # the verdict, from the summary
+  python3 - "$out/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+peak = max(v["torque_nm"] for v in s["peak_interaction"].values()) if s["peak_interaction"] else 0.0
+print("  %-48s %-11s %-22s %d steps, peak cuff torque %5.1f Nm, human effort %6.0f Nm s; criteria %s" % (
+    s["scenario"], s["exo_mode"], ("FELL at %.2f s" % s["fall_time_s"]) if s["fell"] else "recovered",
+    len(s["steps"]), peak, s["human_effort_nm_s"], "pass" if s["passed"] else "FAIL"))
+PY
+  return 0
+}
+
+echo "exo_sim + exo_controller + exo_record on DDS domain $EXO_DDS_DOMAIN, lockstep; report in $report"
+runs=()
+failed=0
+for s in "${scenarios[@]}"; do
+  if run_one "$s"; then runs+=("$report/$(basename "$s" .yaml)"); else failed=1; fi
 done
-echo "report: $report (summary.json and CSV logs per run)"
+if [ ${#runs[@]} -gt 0 ]; then
+  if /usr/bin/python3 -c "import matplotlib" 2> /dev/null; then
+    /usr/bin/python3 scripts/plot_report.py "${runs[@]}" || echo "run.sh: the plots failed" >&2
+  else
+    echo "run.sh: no matplotlib for /usr/bin/python3 (scripts/setup.sh installs it): no plots" >&2
+  fi
+fi
+echo "report: $report"
+echo "  per run: summary.json, CSV logs, top_view.png, joint_angles.png, exo_torques.png, interaction.png"
+[ ${#runs[@]} -gt 1 ] && echo "  compare.png: the runs side by side"
+exit $failed

@@ -14,6 +14,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen  # DDS between the processes (Fast DDS 2.9, fastddsgen 2.3)
   clang-format clang-tidy                    # style and static checks (scripts/lint.sh)
   python3                                    # test helpers (standard library only)
+  python3-matplotlib                         # the report plots of scripts/run.sh (run by /usr/bin/python3)
 )
 
 missing=()

@@ -36,6 +36,21 @@ target_link_libraries(exo_sim_dds PUBLIC exo_sim exo_dds PRIVATE exo_warnings)
 add_executable(exo_scenario apps/exo_scenario.cpp)
 target_link_libraries(exo_scenario PRIVATE exo_scenario_support exo_warnings)
 
+# the processes of the loop on DDS
+# (the target exo_sim is the library: the program's target is exo_sim_app, its file exo_sim)
+add_executable(exo_sim_app apps/exo_sim.cpp)
+set_target_properties(exo_sim_app PROPERTIES OUTPUT_NAME exo_sim)
+target_link_libraries(exo_sim_app PRIVATE exo_scenario_support exo_sim_dds exo_warnings)
+add_executable(exo_record apps/exo_record.cpp)
+target_link_libraries(exo_record PRIVATE exo_scenario_support exo_sim_dds exo_warnings)
+add_executable(exo_push apps/exo_push.cpp)
+target_link_libraries(exo_push PRIVATE exo_dds exo_warnings)
+target_include_directories(exo_push PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+# the controller's process: its source lives with the controller, its scenario loading here
+add_executable(exo_controller_app ${CMAKE_SOURCE_DIR}/controller/apps/exo_controller.cpp)
+set_target_properties(exo_controller_app PROPERTIES OUTPUT_NAME exo_controller)
+target_link_libraries(exo_controller_app PRIVATE exo_scenario_support exo_dds exo_warnings)
+
 if(EXO_BUILD_TESTS)
   add_executable(exo_sim_tests
     tests/human_leg_test.cpp
@@ -53,6 +68,14 @@ if(EXO_BUILD_TESTS)
   add_test(NAME exo_scenario_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_scenario_test.sh
                                          $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})
   set_tests_properties(exo_scenario_cli PROPERTIES TIMEOUT 600)
+  # the processes on DDS; serial: the real-time cases measure ticks, and a parallel build or test
+  # would take their CPU
+  add_test(NAME exo_dds_loop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/dds_loop_test.sh
+                                     $<TARGET_FILE_DIR:exo_sim_app> ${EXO_MODELS_DIR})
+  set_tests_properties(exo_dds_loop PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  add_test(NAME run_sh_main_job COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_sh_test.sh
+                                       $<TARGET_FILE_DIR:exo_sim_app> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(run_sh_main_job PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   add_test(NAME exo_model_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_model_test.sh
                                       $<TARGET_FILE:exo_model> ${EXO_MODELS_DIR})
 endif()

@@ -1,9 +1,16 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- exohil's DDS QoS profiles (Fast DDS 2.9 XML). Loaded by exo::dds::Participant; the file can be
-     replaced with EXO_DDS_QOS=path. lockstep: every sample of a tick arrives and in order
-     (reliable, keep-last with room for a few ticks in flight). realtime: the newest sample only
-     (best-effort, keep-last 1) with a deadline of 3 ticks at 1 kHz on the cyclic topics, the
-     watchdog period of the issue. -->
+     replaced with EXO_DDS_QOS=path. lockstep (sensors and commands): best-effort, keep-last with
+     room for a few ticks in flight; the processes make it reliable themselves: exo_sim sends a
+     frame again when its answer is late and exo_controller answers a repeated frame with the
+     command it already computed, so nothing is lost and nothing computed twice. Measured on 2
+     cores: the sim + controller loop ran at 6.8x real time so, 4.4x with DDS's reliable protocol
+     (4.7x without positive acks). realtime: the newest sample only
+     (best-effort, keep-last 1). No deadline QoS: a 3 ms deadline on reader and writer raised the
+     sensor -> command round trip from 30 to 163 us p50 (exo_dds_bench, 2000 samples, UDP and
+     shared memory alike), a sixth of the 1 kHz period; the watchdogs are in the processes instead
+     (3 ticks without a fresh sample, by tick number, which also catches stale and reordered
+     samples that a deadline cannot). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
@@ -17,16 +24,48 @@
       </transport_descriptor>
     </transport_descriptors>
 
-    <!-- default: Fast DDS's built-in transports (shared memory between processes of one host, and
-         UDPv4); _udp and _shm take one transport only (exo_dds_bench compares them) -->
+    <!-- discovery: 10 announcements 50 ms apart at start (Fast DDS: 5, 100 ms apart), then every
+         second (3 s): a process that joins a running loop (exo_push, a restarted controller) is
+         seen within a fraction of a second even when a first announcement is missed; a process
+         that dies (kill -9) is dropped after 5 s without news (20 s).
+         exohil_participant, the one the processes use: UDPv4 only. Fast DDS's shared-memory
+         transport was as fast here (exo_dds_bench) but does not survive a peer killed with
+         kill -9 well: a recorder aborted in the test that kills the controller (a known
+         weakness of Fast DDS's SHM segments after a crash). For the same reason every reader and
+         writer has data sharing off (Fast DDS 2.9 turns it on by itself between processes of one
+         host): a killed controller left a data-sharing mutex locked and the recorder aborted
+         ("Interprocess mutex timeout when locking. Possible deadlock: owner died"). _udp and
+         _shm: one transport each, for exo_dds_bench. -->
     <participant profile_name="exohil_participant">
       <rtps>
         <name>exohil</name>
+        <userTransports><transport_id>exohil_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
     <participant profile_name="exohil_participant_udp">
       <rtps>
         <name>exohil</name>
+        <builtin>
+          <discovery_config>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+          </discovery_config>
+        </builtin>
         <userTransports><transport_id>exohil_udp</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
@@ -34,6 +73,16 @@
     <participant profile_name="exohil_participant_shm">
       <rtps>
         <name>exohil</name>
+        <builtin>
+          <discovery_config>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+          </discovery_config>
+        </builtin>
         <userTransports><transport_id>exohil_shm</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
@@ -44,9 +93,10 @@
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_writer>
     <data_reader profile_name="lockstep_reader">
@@ -54,8 +104,9 @@
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
 
@@ -66,8 +117,8 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <deadline><period><sec>0</sec><nanosec>3000000</nanosec></period></deadline>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_writer>
     <data_reader profile_name="realtime_reader">
@@ -77,7 +128,67 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <deadline><period><sec>0</sec><nanosec>3000000</nanosec></period></deadline>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- what the recorder and the monitor log (sim/truth, exo/status, */timing). In lockstep
+         nothing may be lost: keep-all, and a writer whose readers lag blocks (up to 5 s) rather
+         than drop. In real time the loop never waits for a logger: keep the last 512 (0.5 s),
+         still reliable, so a reader that keeps up gets every sample. Heartbeats every 20 ms: a
+         reader that matched a little after the writer (discovery is not symmetric) has the first
+         samples sent again while the writer still holds them. -->
+    <data_writer profile_name="record_lockstep_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <allocated_samples>2048</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>5</sec><nanosec>0</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_writer profile_name="record_realtime_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <allocated_samples>512</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_reader profile_name="record_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>16384</max_samples>
+          <allocated_samples>1024</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
 
@@ -89,6 +200,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_writer>
     <data_reader profile_name="event_reader">
@@ -98,6 +210,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
   </profiles>

@@ -38,6 +38,10 @@ const char* profile(Timing timing, bool writer) {
       return writer ? "realtime_writer" : "realtime_reader";
     case Timing::kEvent:
       return writer ? "event_writer" : "event_reader";
+    case Timing::kRecordLockstep:
+      return writer ? "record_lockstep_writer" : "record_reader";
+    case Timing::kRecordRealtime:
+      return writer ? "record_realtime_writer" : "record_reader";
   }
   return "";
 }

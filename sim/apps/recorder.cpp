@@ -37,6 +37,7 @@ class Csv {
     out_ << '\n';
     first_ = true;
   }
+  void flush() { out_.flush(); }
 
  private:
   std::ofstream out_;
@@ -74,6 +75,7 @@ struct Recorder::Impl {
   double last_time_s = 0.0;
   bool last_lifted = false;
   std::optional<Csv> truth_csv, human_csv, cuff_csv, exo_csv, ctl_csv;
+  RunEnd end;
   std::optional<double> fall_time, balance_loss_time;
   Eigen::Vector2d com0 = Eigen::Vector2d::Zero(), dcm0 = Eigen::Vector2d::Zero();
   double max_drift = 0.0, max_dcm = 0.0, effort = 0.0, exo_work = 0.0;
@@ -272,13 +274,17 @@ struct Recorder::Impl {
       (*ctl_csv).text(ctl::to_string(status.plan.qp_status));
       (*ctl_csv).end();
     }
-    if (truth.fell && !fall_time) fall_time = truth.time_s;
-    // on the ground: the rest would only be lying there
-    if (fall_time && truth.time_s > *fall_time + 0.5) done = true;
+    done = end.update(truth);
+    fall_time = end.fall_time_s();
     diverged = truth.diverged;
     last_time_s = truth.time_s;
     last_lifted = status.plan.lifted;
     ++ticks;
+    // on disk every simulated second: a process that dies keeps its logs up to there
+    if (ticks % 1000 == 0) {
+      for (auto* c : {&truth_csv, &human_csv, &cuff_csv, &exo_csv, &ctl_csv})
+        if (c->has_value()) (*c)->flush();
+    }
   }
 
   RunOutcome finish(double wall) {
@@ -389,6 +395,13 @@ void Recorder::record(const sim::Truth& truth, const sim::ExoCommand& applied,
                       const controller::ControllerStatus* status) {
   static const controller::ControllerStatus no_controller{};
   impl_->record(truth, applied, status != nullptr ? *status : no_controller);
+}
+
+bool RunEnd::update(const sim::Truth& truth) noexcept {
+  if (truth.fell && !fall_time_) fall_time_ = truth.time_s;
+  // on the ground: the rest would only be lying there
+  if (fall_time_ && truth.time_s > *fall_time_ + 0.5) done_ = true;
+  return done_;
 }
 
 bool Recorder::done() const noexcept { return impl_->done; }

@@ -19,6 +19,20 @@ struct RunOutcome {
   std::string report;  ///< one line per run and one per failed criterion, for the terminal
 };
 
+/// When a run has nothing more to show: the person has been on the ground for 0.5 s. The loop
+/// (in one process or the simulator over DDS) and the recorder stop on the same tick.
+class RunEnd {
+ public:
+  /// One tick's truth; true from the tick on which the run is over.
+  bool update(const sim::Truth& truth) noexcept;
+  [[nodiscard]] bool done() const noexcept { return done_; }
+  [[nodiscard]] std::optional<double> fall_time_s() const noexcept { return fall_time_; }
+
+ private:
+  std::optional<double> fall_time_;
+  bool done_ = false;
+};
+
 class Recorder {
  public:
   /// Opens the CSV logs in out_dir (created if missing). com_model: the controller's CoM model, or

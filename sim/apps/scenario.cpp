@@ -77,18 +77,24 @@ Scenario load_scenario(const std::string& path) {
   return sc;
 }
 
-controller::ControllerConfig controller_config_for(const Scenario& sc) {
-  controller::ControllerConfig cc =
-      controller::load_controller_config(controller::default_controller_config_path());
-  cc.step.weights = controller::find_weight_preset(cc.step, sc.preset);
-  cc.step.weight_preset = sc.preset;
-  if (sc.com_model) cc.com_model = controller::parse_com_model(*sc.com_model);
-  if (sc.mode == ExoMode::kZeroTorque) {
+controller::ControllerConfig controller_config(const std::string& path, ExoMode mode,
+                                               const std::string& preset,
+                                               const std::optional<std::string>& com_model) {
+  controller::ControllerConfig cc = controller::load_controller_config(path);
+  cc.step.weights = controller::find_weight_preset(cc.step, preset);
+  cc.step.weight_preset = preset;
+  if (com_model) cc.com_model = controller::parse_com_model(*com_model);
+  if (mode == ExoMode::kZeroTorque) {
     // transparent: the controller still estimates, detects and plans, but renders no stiffness
     cc.impedance.stiffness_nm_per_rad.fill(0.0);
     cc.impedance.damping_nm_s_per_rad.fill(0.0);
   }
   return cc;
+}
+
+controller::ControllerConfig controller_config_for(const Scenario& sc) {
+  return controller_config(controller::default_controller_config_path(), sc.mode, sc.preset,
+                           sc.com_model);
 }
 
 const char* to_string(ExoMode mode) noexcept {

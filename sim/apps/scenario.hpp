@@ -43,6 +43,12 @@ struct Scenario {
 /// with the scenario's weight preset and CoM model; in zero-torque mode without stiffness.
 [[nodiscard]] controller::ControllerConfig controller_config_for(const Scenario& sc);
 
+/// The controller configuration of a file with a weight preset, an optional CoM model and the
+/// mode (zero torque: no stiffness).
+[[nodiscard]] controller::ControllerConfig controller_config(
+    const std::string& path, ExoMode mode, const std::string& preset,
+    const std::optional<std::string>& com_model);
+
 /// "none", "zero_torque" or "assist".
 [[nodiscard]] const char* to_string(ExoMode mode) noexcept;
 

@@ -1,6 +1,9 @@
 #include "truth_msg.hpp"
 
+#include <cmath>
+
 #include "exo/dds/convert.hpp"
+#include "hardware_bridge.hpp"
 
 namespace exo::apps {
 void to_msg(const sim::Truth& t, const sim::ExoCommand& applied, const msg::TickHeader& header,
@@ -75,6 +78,30 @@ void from_msg(const msg::SimTruth& in, sim::Truth& t, sim::ExoCommand& applied) 
   t.human_step_target_m = Eigen::Vector2d(in.human_step_target_m()[0], in.human_step_target_m()[1]);
   t.fell = in.fell();
   t.diverged = in.diverged();
+}
+
+void to_msg(const sim::ExoSensors& sensors, msg::SensorFrame& out) noexcept {
+  controller::SensorFrame frame;
+  to_frame(sensors, frame);
+  dds::to_msg(frame, out);
+  out.header().publish_time_ns(dds::steady_now_ns());
+  for (std::size_t leg = 0; leg < 2; ++leg) {
+    out.foot_cop_x_m()[leg] = sensors.foot_cop_m[leg].x();
+    out.foot_cop_y_m()[leg] = sensors.foot_cop_m[leg].y();
+  }
+}
+
+bool from_msg(const msg::MotorCommand& in, sim::ExoCommand& out) noexcept {
+  for (std::size_t i = 0; i < sim::kExoJoints; ++i) {
+    const bool ok = (in.mode()[i] == msg::JOINT_TORQUE && std::isfinite(in.torque_nm()[i])) ||
+                    in.mode()[i] == msg::JOINT_OFF;
+    if (!ok) {
+      out.torque_nm.fill(0.0);
+      return false;
+    }
+    out.torque_nm[i] = in.mode()[i] == msg::JOINT_TORQUE ? in.torque_nm()[i] : 0.0;
+  }
+  return true;
 }
 
 }  // namespace exo::apps

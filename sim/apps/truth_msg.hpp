@@ -11,4 +11,13 @@ void to_msg(const sim::Truth& truth, const sim::ExoCommand& applied, const msg::
             msg::SimTruth& out) noexcept;
 void from_msg(const msg::SimTruth& in, sim::Truth& truth, sim::ExoCommand& applied) noexcept;
 
+/// The exoskeleton's sensor readings as the exo/sensors message (header.tick = sensors.tick), the
+/// feet's CoP included: what the controller's in-process frame holds, bit for bit.
+void to_msg(const sim::ExoSensors& sensors, msg::SensorFrame& out) noexcept;
+
+/// An exo/command message as the actuators' setpoints: torque per joint, 0 for a joint off. False,
+/// with every setpoint 0, when the message is malformed (a non-finite setpoint, an unknown mode, or
+/// current mode, which the simulated actuators do not take).
+[[nodiscard]] bool from_msg(const msg::MotorCommand& in, sim::ExoCommand& out) noexcept;
+
 }  // namespace exo::apps

@@ -443,6 +443,7 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
       params, static_cast<int>(std::lround(params.human.reflex_delay_s / dt_ctrl)),
       static_cast<int>(std::lround(params.human.cns_delay_s / dt_ctrl)));
   Impl& m = *impl_;
+  m.pushes.reserve(kMaxPushes);  // a push sent to a running simulator allocates nothing
   const Anthropometry a = anthropometry(params.subject);
   m.anthro = a;
   BuildOptions human_options;
@@ -573,7 +574,11 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
 
 Simulator::~Simulator() = default;
 
-void Simulator::add_push(const Push& push) { impl_->pushes.push_back(push); }
+bool Simulator::add_push(const Push& push) {
+  if (impl_->pushes.size() >= kMaxPushes) return false;
+  impl_->pushes.push_back(push);
+  return true;
+}
 
 double Simulator::total_mass_kg() const { return impl_->total_mass; }
 

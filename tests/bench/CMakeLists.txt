@@ -21,3 +21,10 @@ target_link_libraries(exo_dds_bench PRIVATE exo_dds exo_warnings)
 if(EXO_BUILD_TESTS)
   add_test(NAME exo_dds_bench_smoke COMMAND exo_dds_bench --samples 50 --domain 231)
 endif()
+
+# the loop over DDS against the in-process loop: tests/bench/loop_bench.sh BIN_DIR MODELS_DIR
+if(EXO_BUILD_TESTS)
+  add_test(NAME exo_loop_bench_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loop_bench.sh
+                                             $<TARGET_FILE_DIR:exo_sim_app> ${EXO_MODELS_DIR} 1 1)
+  set_tests_properties(exo_loop_bench_smoke PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -31,6 +31,8 @@ inline constexpr const char* kCommandTopic = "exo/command";
 inline constexpr const char* kStatusTopic = "exo/status";
 inline constexpr const char* kTruthTopic = "sim/truth";
 inline constexpr const char* kPushTopic = "sim/perturbation";
+inline constexpr const char* kSimTimingTopic = "sim/timing";
+inline constexpr const char* kControllerTimingTopic = "exo/timing";
 
 /// The highest domain id whose RTPS ports fit the UDP port range with the default port mapping.
 inline constexpr int kMaxDomain = 232;
@@ -44,14 +46,20 @@ inline constexpr int kMaxDomain = 232;
 
 /// Which QoS profile pair of the XML file a reader or writer takes.
 enum class Timing {
-  kLockstep,  ///< reliable, keep-last 8: nothing lost, in order
-  kRealtime,  ///< best-effort, keep-last 1, 3 ms deadline: the newest sample
+  /// best-effort, keep-last 8: the lockstep processes resend a frame whose answer is late (cheaper
+  /// on these machines than DDS's reliable protocol; see the QoS file)
+  kLockstep,
+  kRealtime,  ///< best-effort, keep-last 1: the newest sample (the watchdogs are in the processes)
   kEvent,     ///< reliable, transient-local: every push, also to a late reader
+  /// logged topics (truth, status, timing): a writer keeps every sample and blocks when a reader
+  /// lags; readers (both record kinds) keep every sample
+  kRecordLockstep,
+  kRecordRealtime,  ///< logged topics in real time: the writer keeps the last 512, never blocks
 };
 
 /// The transports a participant uses.
 enum class Transport {
-  kDefault,  ///< Fast DDS's built-in ones: shared memory on one host, and UDPv4
+  kDefault,  ///< the processes' own: UDPv4 (see the QoS file: shared memory and kill -9)
   kUdp,      ///< UDPv4 only
   kShm,      ///< shared memory only
 };
@@ -107,6 +115,15 @@ class Writer {
 
   /// Publishes one sample; false when DDS refuses it (e.g. a reliable history full for too long).
   bool write(const T& sample) { return writer_->write(const_cast<T*>(&sample)); }
+  /// Blocks until every matched reliable reader has acknowledged every sample written, or the
+  /// timeout passes; true when all have (call before leaving, so nothing in flight is lost).
+  bool wait_acknowledged(std::chrono::milliseconds timeout) {
+    const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout - s);
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<std::int32_t>(s.count()), static_cast<std::uint32_t>(ns.count()))) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   /// Readers currently matched.
   [[nodiscard]] int matched() const {
     eprosima::fastdds::dds::PublicationMatchedStatus s;
@@ -132,6 +149,14 @@ class Reader {
   /// The next valid sample, if one is waiting (never blocks).
   bool take(T& sample) {
     eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&sample, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+    }
+    return false;
+  }
+  /// The next valid sample and which writer sent it (info.publication_handle), if one is waiting.
+  bool take(T& sample, eprosima::fastdds::dds::SampleInfo& info) {
     while (reader_->take_next_sample(&sample, &info) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) return true;

@@ -235,7 +235,11 @@ class Simulator {
   explicit Simulator(const SimParams& params);
   ~Simulator();
 
-  void add_push(const Push& push);
+  /// Pushes one run can hold (room reserved at construction, so adding one allocates nothing).
+  static constexpr std::size_t kMaxPushes = 256;
+  /// Adds a push (start_s on the simulation clock); false, and nothing added, once kMaxPushes are
+  /// held.
+  bool add_push(const Push& push);
 
   /// One control tick (1 / control_rate_hz): applies the command through the actuators for
   /// every physics substep, then reads the sensors and the truth.

@@ -1,0 +1,91 @@
+// dds/include/exo/dds/loop.hpp: what a 1 kHz loop between processes needs besides the messages:
+// pacing on the wall clock with absolute-time sleeps and its period / jitter / overrun figures,
+// and a gate on the tick numbers of the samples it takes (fresh, stale or out of order, lost).
+#pragma once
+#include <time.h>
+
+#include <cstdint>
+#include <string>
+
+namespace exo::dds {
+
+/// Paces a loop at a fixed rate with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME): each tick
+/// starts at t0 + k / rate, so a late tick does not shift the ones after it. Allocates nothing.
+class Pacer {
+ public:
+  explicit Pacer(double rate_hz) noexcept;
+
+  /// Sleeps until the start of the next tick (returns at once when it is already past) and
+  /// measures the period since the previous one. After a stall of more than max_lag ticks the
+  /// schedule restarts from now (the lost ticks are counted as overruns), rather than running a
+  /// burst of ticks back to back.
+  void wait_next() noexcept;
+  /// Marks the end of this tick's work: its compute time, and an overrun if it ran past the
+  /// start of the next tick.
+  void work_done() noexcept;
+
+  [[nodiscard]] std::uint64_t ticks() const noexcept { return ticks_; }
+  [[nodiscard]] double period_us() const noexcept { return period_us_; }
+  [[nodiscard]] double jitter_us() const noexcept { return jitter_us_; }
+  [[nodiscard]] double compute_us() const noexcept { return compute_us_; }
+  [[nodiscard]] std::uint64_t overruns() const noexcept { return overruns_; }
+  [[nodiscard]] double nominal_period_us() const noexcept {
+    return static_cast<double>(period_ns_) * 1e-3;
+  }
+
+  static constexpr int kMaxLagTicks = 50;
+
+ private:
+  std::int64_t period_ns_;
+  std::int64_t next_ns_ = 0;  // start of the next tick
+  std::int64_t last_wake_ns_ = 0;
+  std::int64_t wake_ns_ = 0;
+  std::uint64_t ticks_ = 0;
+  double period_us_ = 0.0;
+  double jitter_us_ = 0.0;
+  double compute_us_ = 0.0;
+  std::uint64_t overruns_ = 0;
+};
+
+/// Runs the calling thread, and the threads it starts afterwards (DDS's among them), under
+/// SCHED_FIFO at this priority (1-99), with every page of the process locked in memory. Call before
+/// creating the DDS participant. Returns an empty string, or why it failed (no permission: run as
+/// root or with CAP_SYS_NICE, or raise the rtprio limit).
+[[nodiscard]] std::string set_realtime_priority(int priority);
+
+/// Monotonic nanoseconds (CLOCK_MONOTONIC, the clock Pacer sleeps on).
+[[nodiscard]] std::int64_t monotonic_ns() noexcept;
+
+/// What a sample's tick number says about it.
+enum class Admission : std::uint8_t {
+  kFresh,    ///< newer than every sample used so far: use it
+  kStale,    ///< not newer than one already used (late, duplicated or reordered): drop it
+  kInvalid,  ///< tick 0, or beyond the limit given: drop it
+};
+
+/// Admits the samples of one stream by their tick numbers, so nothing is applied out of order,
+/// and counts what it drops and the ticks it never saw (gaps). Allocates nothing.
+class SequenceGate {
+ public:
+  /// tick: the sample's; newest_allowed: the highest tick it may carry (a command cannot answer a
+  /// sensor frame not yet sent).
+  Admission admit(std::uint64_t tick, std::uint64_t newest_allowed = UINT64_MAX) noexcept;
+  /// A new stream (a restarted peer numbers from 1 again): forget the last tick, keep the counts.
+  void restart() noexcept { last_ = 0; }
+
+  [[nodiscard]] std::uint64_t last() const noexcept { return last_; }
+  [[nodiscard]] std::uint64_t fresh() const noexcept { return fresh_; }
+  [[nodiscard]] std::uint64_t stale() const noexcept { return stale_; }
+  [[nodiscard]] std::uint64_t invalid() const noexcept { return invalid_; }
+  /// ticks skipped between two fresh samples
+  [[nodiscard]] std::uint64_t lost() const noexcept { return lost_; }
+
+ private:
+  std::uint64_t last_ = 0;
+  std::uint64_t fresh_ = 0;
+  std::uint64_t stale_ = 0;
+  std::uint64_t invalid_ = 0;
+  std::uint64_t lost_ = 0;
+};
+
+}  // namespace exo::dds

@@ -1,0 +1,234 @@
+// exo_record: the logs and the summary of a run on DDS, the same files exo_scenario writes (one
+// report script reads both). Takes sim/truth and exo/status, pairs them by tick and records them
+// with exo::apps::Recorder; the loop timing of both processes (sim/timing, exo/timing) goes to
+// timing_sim.csv and timing_controller.csv. Ends when the simulator leaves (or on Ctrl-C), and
+// still writes the summary when the run failed.
+// Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no
+// simulator came.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "cli.hpp"
+#include "exo/dds/convert.hpp"
+#include "exo/dds/participant.hpp"
+#include "exo_msgsPubSubTypes.h"
+#include "recorder.hpp"
+#include "scenario.hpp"
+#include "truth_msg.hpp"
+
+namespace {
+
+namespace ctl = exo::controller;
+namespace sim = exo::sim;
+namespace msg = exo::msg;
+namespace xdds = exo::dds;
+using exo::apps::ExoMode;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int /*signal*/) { g_stop = true; }
+
+constexpr const char* kUsage =
+    "usage: exo_record --scenario FILE --out DIR [--domain D] [--realtime] [--wait-s S]\n"
+    "  Records a run on DDS into DIR: the CSV logs and summary.json of exo_scenario, and the\n"
+    "  loop timing of both processes (timing_sim.csv, timing_controller.csv). Ends when the\n"
+    "  simulator leaves, or on Ctrl-C.\n"
+    "  --realtime   the run is in real time: a truth sample whose status has not come within\n"
+    "               20 ticks is logged with the newest status before it\n"
+    "  --wait-s S   how long to wait for a simulator (default 60)\n"
+    "Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no\n"
+    "simulator came.\n";
+
+/// One process's loop timing, a line per sample.
+class TimingLog {
+ public:
+  explicit TimingLog(const std::filesystem::path& path) : path_(path) {}
+  void write(const msg::LoopTiming& t) {
+    if (!out_.is_open()) {
+      out_.open(path_);
+      out_ << "tick,sim_time_s,period_us,jitter_us,compute_us,overruns,input_tick,inputs_missed,"
+              "inputs_lost,inputs_stale,inputs_invalid,watchdog_active,watchdog_trips\n";
+    }
+    char line[320];
+    std::snprintf(
+        line, sizeof line, "%llu,%.6f,%.2f,%.2f,%.2f,%llu,%llu,%llu,%llu,%llu,%llu,%d,%llu\n",
+        static_cast<unsigned long long>(t.header().tick()), t.header().sim_time_s(), t.period_us(),
+        t.jitter_us(), t.compute_us(), static_cast<unsigned long long>(t.overruns()),
+        static_cast<unsigned long long>(t.input_tick()),
+        static_cast<unsigned long long>(t.inputs_missed()),
+        static_cast<unsigned long long>(t.inputs_lost()),
+        static_cast<unsigned long long>(t.inputs_stale()),
+        static_cast<unsigned long long>(t.inputs_invalid()), t.watchdog_active() ? 1 : 0,
+        static_cast<unsigned long long>(t.watchdog_trips()));
+    out_ << line;
+  }
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream out_;
+};
+
+int run(const std::string& scenario_path, const std::filesystem::path& out, int domain,
+        bool realtime, double wait_s) {
+  const exo::apps::Scenario sc = exo::apps::load_scenario(scenario_path);
+  const bool controlled = sc.mode != ExoMode::kNone;
+  const ctl::ControllerConfig cc = exo::apps::controller_config_for(sc);
+  exo::apps::Recorder recorder(sc, out, controlled ? std::optional(cc.com_model) : std::nullopt);
+  TimingLog sim_timing(out / "timing_sim.csv");
+  TimingLog ctl_timing(out / "timing_controller.csv");
+
+  xdds::Participant participant(domain);
+  xdds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(participant, xdds::kTruthTopic,
+                                                                    xdds::Timing::kRecordLockstep);
+  xdds::Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> status_reader(
+      participant, xdds::kStatusTopic, xdds::Timing::kRecordLockstep);
+  xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> sim_timing_reader(
+      participant, xdds::kSimTimingTopic, xdds::Timing::kRecordLockstep);
+  xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> ctl_timing_reader(
+      participant, xdds::kControllerTimingTopic, xdds::Timing::kRecordLockstep);
+  std::fprintf(stderr, "exo_record: %s on DDS domain %d into %s\n", sc.name.c_str(), domain,
+               out.c_str());
+
+  std::deque<msg::SimTruth> truths;
+  std::deque<msg::ControllerStatus> statuses;
+  std::optional<msg::ControllerStatus> last_status;  // the newest one used
+  msg::SimTruth t_msg;
+  msg::ControllerStatus s_msg;
+  msg::LoopTiming timing_msg;
+  sim::Truth truth;
+  sim::ExoCommand applied;
+  ctl::ControllerStatus status;
+  std::uint64_t recorded = 0;
+  std::uint64_t without_status = 0;
+  constexpr std::uint64_t kRealtimeLagTicks = 20;
+
+  // records the truth samples whose status is here (or, in real time or at the end, overdue)
+  auto pair = [&](bool flush) {
+    while (!truths.empty()) {
+      const msg::SimTruth& tm = truths.front();
+      const std::uint64_t k = tm.header().tick();
+      if (controlled) {
+        while (!statuses.empty() && statuses.front().header().tick() < k) {
+          last_status = statuses.front();
+          statuses.pop_front();
+        }
+        const bool exact = !statuses.empty() && statuses.front().header().tick() == k;
+        const bool overdue =
+            flush || (realtime && truths.back().header().tick() - k > kRealtimeLagTicks);
+        if (!exact && !overdue) return;
+        if (exact) {
+          last_status = statuses.front();
+          statuses.pop_front();
+        } else {
+          ++without_status;
+        }
+        status = ctl::ControllerStatus{};
+        if (last_status) xdds::from_msg(*last_status, status);
+      }
+      exo::apps::from_msg(tm, truth, applied);
+      recorder.record(truth, applied, controlled ? &status : nullptr);
+      ++recorded;
+      truths.pop_front();
+    }
+  };
+
+  const auto started = std::chrono::steady_clock::now();
+  std::optional<std::chrono::steady_clock::time_point> first, sim_left;
+  while (!g_stop) {
+    // polled, not woken per sample: in lockstep the recorder must cost the loop as little CPU as
+    // it can (both readers keep every sample until taken)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (truth_reader.take(t_msg)) truths.push_back(t_msg);
+    while (status_reader.take(s_msg)) statuses.push_back(s_msg);
+    while (sim_timing_reader.take(timing_msg)) sim_timing.write(timing_msg);
+    while (ctl_timing_reader.take(timing_msg)) ctl_timing.write(timing_msg);
+    if (!first && !truths.empty()) first = std::chrono::steady_clock::now();
+    pair(false);
+    const auto now = std::chrono::steady_clock::now();
+    if (!first && truth_reader.matched() == 0 &&
+        now - started > std::chrono::duration<double>(wait_s)) {
+      std::fprintf(stderr, "exo_record: no simulator on DDS domain %d after %.0f s\n", domain,
+                   wait_s);
+      return 3;
+    }
+    if (first && truth_reader.matched() == 0) {
+      // the simulator has left: its samples are all here; the controller's last status follows
+      if (!sim_left) sim_left = now;
+      if (status_reader.matched() == 0 || !controlled || now - *sim_left > std::chrono::seconds(5))
+        break;
+    }
+    if (isatty(2) && recorded % 1000 == 0 && recorded > 0)
+      std::fprintf(stderr, "\rexo_record: %.0f s recorded", truth.time_s);
+  }
+  while (status_reader.take(s_msg)) statuses.push_back(s_msg);
+  while (truth_reader.take(t_msg)) truths.push_back(t_msg);
+  while (sim_timing_reader.take(timing_msg)) sim_timing.write(timing_msg);
+  while (ctl_timing_reader.take(timing_msg)) ctl_timing.write(timing_msg);
+  pair(true);
+  if (isatty(2)) std::fprintf(stderr, "\r");
+  if (recorded == 0) {
+    std::fprintf(stderr, "exo_record: nothing recorded\n");
+    return 3;
+  }
+  if (without_status > 0)
+    std::fprintf(stderr, "exo_record: %llu of %llu ticks logged with an earlier status\n",
+                 static_cast<unsigned long long>(without_status),
+                 static_cast<unsigned long long>(recorded));
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - first.value_or(started))
+          .count();
+  const exo::apps::RunOutcome outcome = recorder.finish(wall);
+  std::fputs(outcome.report.c_str(), stdout);
+  return outcome.passed ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  std::string scenario;
+  std::string out;
+  int domain = 0;
+  bool realtime = false;
+  double wait_s = 60.0;
+  try {
+    const exo::apps::Args a(argc, argv, {"--realtime"},
+                            {"--scenario", "--out", "--domain", "--wait-s"});
+    if (!a.get("--scenario") || !a.get("--out"))
+      throw exo::apps::UsageError("--scenario FILE and --out DIR are required");
+    scenario = *a.get("--scenario");
+    out = *a.get("--out");
+    domain = xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+    realtime = a.flag("--realtime");
+    wait_s = a.number("--wait-s", 60.0, 0.0, 3600.0);
+  } catch (const exo::apps::UsageError& e) {
+    std::cerr << "exo_record: " << e.what() << "\n" << kUsage;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "exo_record: " << e.what() << '\n';
+    return 2;
+  }
+  (void)std::signal(SIGINT, on_signal);
+  (void)std::signal(SIGTERM, on_signal);
+  try {
+    return run(scenario, out, domain, realtime, wait_s);
+  } catch (const exo::common::ConfigError& e) {
+    std::cerr << "exo_record: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "exo_record: " << e.what() << '\n';
+    return 3;
+  }
+}

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The main job, scripts/run.sh, on programs already built: both default runs go through the three
+# DDS processes, each gets its summary, logs and the four plots, the report has the comparison,
+# the verdict lines say who fell; a missing scenario file exits 2; Ctrl-C stops every process.
+# Usage: run_sh_test.sh BIN_DIR SOURCE_DIR
+set -euo pipefail
+bin=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+export EXO_BIN=$bin EXO_REPORTS=$tmp/reports EXO_DDS_DOMAIN=$((120 + ($$ + 45) % 90))
+"$src/scripts/run.sh" > "$tmp/out.txt" 2> "$tmp/err.txt" || { cat "$tmp/out.txt" "$tmp/err.txt"; fail "run.sh exit $?"; }
+cat "$tmp/out.txt"
+report=$(sed -n 's/^report: //p' "$tmp/out.txt")
+[ -d "$report" ] || fail "no report folder printed"
+grep -q "forward_push_500n_impaired_exo_zero_torque_falls *zero_torque *FELL at" "$tmp/out.txt" || fail "zero-torque verdict"
+grep -q "forward_push_500n_impaired_exo_assist_recovers *assist *recovered" "$tmp/out.txt" || fail "assist verdict"
+for run in forward_push_500n_impaired_exo_zero_torque_falls forward_push_500n_impaired_exo_assist_recovers; do
+  for f in summary.json truth.csv exo.csv cuffs.csv controller.csv; do [ -s "$report/$run/$f" ] || fail "$run/$f missing"; done
+  for f in top_view joint_angles exo_torques interaction; do
+    [ "$(stat -c %s "$report/$run/$f.png")" -gt 20000 ] || fail "$run/$f.png missing or empty"
+  done
+done
+[ "$(stat -c %s "$report/compare.png")" -gt 20000 ] || fail "compare.png"
+rc=0; "$src/scripts/run.sh" "$tmp/nope.yaml" > /dev/null 2> "$tmp/err2.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "nope.yaml: no such scenario file" "$tmp/err2.txt" || fail "missing scenario: exit $rc"
+# Ctrl-C (SIGINT to the script) mid-run: every process it started is gone
+# (through timeout: a background job of a script would ignore SIGINT)
+rc=0
+timeout -s INT --preserve-status 3 "$src/scripts/run.sh" "$src/models/scenarios/quiet_standing_exo_zero_torque.yaml" > /dev/null 2> "$tmp/err3.txt" || rc=$?
+[ "$rc" -eq 130 ] || fail "Ctrl-C: exit $rc, expected 130"
+grep -q "interrupted; the logs so far are in" "$tmp/err3.txt" || fail "Ctrl-C: no message"
+sleep 1
+if pgrep -f "exo_(sim|controller|record) .*quiet_standing_exo_zero_torque" > /dev/null; then fail "Ctrl-C left processes running"; fi
+echo "run.sh: ok"
