@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 scenarios=("$@")
 if [ ${#scenarios[@]} -eq 0 ]; then
   scenarios=(models/scenarios/forward_push_500n_impaired_exo_zero_torque_falls.yaml
-             models/scenarios/forward_push_500n_impaired_exo_assist_recovers.yaml)
+             models/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml)
 fi
 for s in "${scenarios[@]}"; do
   [ -f "$s" ] || { echo "run.sh: $s: no such scenario file" >&2; exit 2; }
@@ -71,7 +71,7 @@ run_one() {
         return 1
       fi
     fi
-    [ -t 2 ] && printf '\r  %-48s %s' "$name" "$(tr '\r' '\n' < "$out/exo_sim.log" | grep 'simulated' | tail -1 | sed 's/exo_sim: //')" >&2
+    [ -t 2 ] && printf '\r  %-50s %s' "$name" "$(tr '\r' '\n' < "$out/exo_sim.log" | grep 'simulated' | tail -1 | sed 's/exo_sim: //')" >&2
     sleep 0.5
   done
   local rc=0
@@ -89,7 +89,7 @@ run_one() {
 import json, sys
 s = json.load(open(sys.argv[1]))
 peak = max(v["torque_nm"] for v in s["peak_interaction"].values()) if s["peak_interaction"] else 0.0
-print("  %-48s %-11s %-22s %d steps, peak cuff torque %5.1f Nm, human effort %6.0f Nm s; criteria %s" % (
+print("  %-50s %-11s %-16s %d steps, peak cuff torque %5.1f Nm, human effort %6.0f Nm s; criteria %s" % (
     s["scenario"], s["exo_mode"], ("FELL at %.2f s" % s["fall_time_s"]) if s["fell"] else "recovered",
     len(s["steps"]), peak, s["human_effort_nm_s"], "pass" if s["passed"] else "FAIL"))
 PY

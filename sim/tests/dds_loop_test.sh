@@ -30,7 +30,7 @@ next_domain() { domain=$((domain + 1)); [ "$domain" -le 232 ] || domain=120; exp
 # the real-time loop runs under SCHED_FIFO where this machine allows it (as root), else normally
 rt=()
 if chrt -f 1 true 2>/dev/null; then rt=(--rt-priority 20); fi
-assist=$models/scenarios/forward_push_500n_impaired_exo_assist_recovers.yaml
+assist=$models/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml
 alone=$models/scenarios/forward_push_350n_impaired_mild_human_falls.yaml
 standing=$models/scenarios/quiet_standing_exo_zero_torque.yaml
 logs=(truth.csv human.csv cuffs.csv exo.csv controller.csv)
@@ -55,7 +55,8 @@ for k in ("wall_s", "realtime_factor"):
 assert a == b, [k for k in a if a[k] != b.get(k)]
 assert len(a["controller_steps"]) >= 1
 PY
-grep -q "7000 applied, 0 missed" "$d/sim.err" || fail "lockstep: not every command applied"
+n=$(($(wc -l < "$d/dds/truth.csv") - 1))
+grep -q "$n ticks, .* $n applied, 0 missed" "$d/sim.err" || fail "lockstep: not every command applied"
 echo "ok 1: lockstep over DDS = in-process, byte for byte ($(wc -l < "$d/dds/truth.csv") lines of truth)"
 
 # 2. without a controller (mode none): the simulator and the recorder alone
@@ -118,10 +119,11 @@ start_rt() {
 
 # 6. kill -9 of the controller: zero torque within 3 ticks of the last fresh command, reported
 next_domain
-d=$tmp/kill; ctl_args=""; start_rt "$d" "$assist"
-sleep 2.5; kill -9 "$ctl"
+#    (killed 3.5 s after the start: calibrated for 2 s and commanding torque)
+d=$tmp/kill; ctl_args=""; sim_s=5; start_rt "$d" "$assist"
+sleep 3.5; kill -9 "$ctl"
 wait "$sim" || fail "kill: exo_sim exit $?"
-wait "$rec" || true
+wait "$rec" || true; sim_s=4
 grep -q "no fresh command for 3 ticks" "$d/sim.err" || fail "kill: the simulator did not report it"
 python3 - "$d/dds" <<'PY' || fail "kill: zero torque not applied within 3 ticks"
 import csv, sys
@@ -129,8 +131,8 @@ d = sys.argv[1]
 timing = list(csv.DictReader(open(d + "/timing_sim.csv")))
 exo = {round(float(r["time_s"]) * 1000): r for r in csv.DictReader(open(d + "/exo.csv"))}
 # the last tick on which a fresh command came
-last = max(int(r["tick"]) for r, prev in zip(timing[1:], timing) if r["input_tick"] != prev["input_tick"] and r["tick"] != "0" and int(r["tick"]) < 3999)
-after = [r for r in timing if int(r["tick"]) > last and int(r["tick"]) <= 4000 and r["period_us"] != "0.00"]
+last = max(int(r["tick"]) for r, prev in zip(timing[1:], timing) if r["input_tick"] != prev["input_tick"] and r["period_us"] != "0.00")
+after = [r for r in timing if int(r["tick"]) > last and r["period_us"] != "0.00"]
 on = next(int(r["tick"]) for r in after if r["watchdog_active"] == "1")
 ticks = [int(r["tick"]) for r in timing]
 assert on - last <= 3, (last, on, [r for r in timing if last - 2 <= int(r["tick"]) <= on + 1],
@@ -138,8 +140,8 @@ assert on - last <= 3, (last, on, [r for r in timing if last - 2 <= int(r["tick"
 cols = [c for c in next(iter(exo.values())) if c.startswith("tau_command_")]
 # the command applied during tick k is the one logged with tick k (its truth)
 zero_from = on  # the watchdog zeroes the command before the tick is stepped
-assert all(float(exo[k][c]) == 0.0 for k in exo if k >= zero_from for c in cols)
-assert any(abs(float(exo[k][c])) > 0.0 for k in exo if k <= last for c in cols)
+assert all(float(exo[k][c]) == 0.0 for k in exo if k >= zero_from for c in cols), "torque after the watchdog"
+assert any(abs(float(exo[k][c])) > 0.0 for k in exo if k <= last for c in cols), "no torque before the kill"
 print("last fresh command at tick %d, watchdog on at tick %d, zero torque from tick %d" % (last, on, zero_from))
 PY
 echo "ok 6: kill -9 of the controller -> zero torque within 3 ticks"

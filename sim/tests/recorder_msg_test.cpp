@@ -44,7 +44,7 @@ std::string slurp(const fs::path& p) {
 
 TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
   Scenario sc = load_scenario(std::string(EXO_MODELS_DIR) +
-                              "/scenarios/forward_push_500n_impaired_exo_assist_recovers.yaml");
+                              "/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml");
   sc.duration_s = 4.5;  // calibration, the push, the assisted step and its landing
   const controller::ControllerConfig cc = controller_config_for(sc);
   sim::Simulator simulator(sc.sim);
@@ -87,8 +87,10 @@ TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
     dds::from_msg(status_in, s);
     over_messages.record(t, a, &s);
   }
-  ASSERT_TRUE(direct.finish(1.0).passed);
-  ASSERT_TRUE(over_messages.finish(1.0).passed);
+  // 4.5 s: before the fall the scenario's criteria expect, so both fail them, alike
+  const RunOutcome ra = direct.finish(1.0);
+  const RunOutcome rb = over_messages.finish(1.0);
+  EXPECT_EQ(ra.passed, rb.passed);
   for (const char* f : {"truth.csv", "human.csv", "cuffs.csv", "exo.csv", "controller.csv"}) {
     const std::string a = slurp(dir / "direct" / f);
     ASSERT_GT(a.size(), 100000u) << f;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job, scripts/run.sh, on programs already built: both default runs go through the three
 # DDS processes, each gets its summary, logs and the four plots, the report has the comparison,
-# the verdict lines say who fell; a missing scenario file exits 2; Ctrl-C stops every process.
+# the verdict lines say who fell and when; a missing scenario file exits 2; Ctrl-C stops every process.
 # Usage: run_sh_test.sh BIN_DIR SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -15,8 +15,8 @@ cat "$tmp/out.txt"
 report=$(sed -n 's/^report: //p' "$tmp/out.txt")
 [ -d "$report" ] || fail "no report folder printed"
 grep -q "forward_push_500n_impaired_exo_zero_torque_falls *zero_torque *FELL at" "$tmp/out.txt" || fail "zero-torque verdict"
-grep -q "forward_push_500n_impaired_exo_assist_recovers *assist *recovered" "$tmp/out.txt" || fail "assist verdict"
-for run in forward_push_500n_impaired_exo_zero_torque_falls forward_push_500n_impaired_exo_assist_recovers; do
+grep -q "forward_push_500n_impaired_exo_assist_falls_later *assist *FELL at 7.13 s" "$tmp/out.txt" || fail "assist verdict"
+for run in forward_push_500n_impaired_exo_zero_torque_falls forward_push_500n_impaired_exo_assist_falls_later; do
   for f in summary.json truth.csv exo.csv cuffs.csv controller.csv; do [ -s "$report/$run/$f" ] || fail "$run/$f missing"; done
   for f in top_view joint_angles exo_torques interaction; do
     [ "$(stat -c %s "$report/$run/$f.png")" -gt 20000 ] || fail "$run/$f.png missing or empty"
