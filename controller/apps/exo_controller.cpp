@@ -51,6 +51,8 @@ constexpr const char* kUsage =
     "  --wait-s S             lockstep: how long to wait for the simulator (default 60)\n"
     "  --rt-priority P        real time: run the loop under SCHED_FIFO at priority P, memory\n"
     "                         locked (needs root or CAP_SYS_NICE)\n"
+    "  --dds-deadline         real time: a 3 ms DDS deadline QoS on sensors and commands too\n"
+    "                         (give it to exo_sim as well); its misses are reported\n"
     "  --exit-with-sim        real time: stop when the simulator leaves (default: wait for\n"
     "                         the next one)\n"
     "  test tool, for the sequence checks of exo_sim (real time):\n"
@@ -70,11 +72,12 @@ struct Options {
   double drop_share = 0.0;
   double delay_share = 0.0;
   std::uint64_t seed = 1;
+  bool dds_deadline = false;
 };
 
 Options parse(int argc, char** argv) {
   const exo::apps::Args a(
-      argc, argv, {"--lockstep", "--realtime", "--exit-with-sim"},
+      argc, argv, {"--lockstep", "--realtime", "--exit-with-sim", "--dds-deadline"},
       {"--hardware", "--scenario", "--config", "--preset", "--mode", "--domain", "--wait-s",
        "--rt-priority", "--test-drop-share", "--test-delay-share", "--test-seed"});
   const std::string hw = a.choice("--hardware", "", {"dds", "can", "mixed"});
@@ -92,6 +95,9 @@ Options parse(int argc, char** argv) {
   o.domain = xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
   o.wait_s = a.number("--wait-s", 60.0, 0.0, 3600.0);
   o.exit_with_sim = a.flag("--exit-with-sim") || !o.realtime;
+  o.dds_deadline = a.flag("--dds-deadline");
+  if (o.dds_deadline && !o.realtime)
+    throw exo::apps::UsageError("--dds-deadline is for --realtime");
   o.drop_share = a.number("--test-drop-share", 0.0, 0.0, 1.0);
   o.delay_share = a.number("--test-delay-share", 0.0, 0.0, 1.0);
   if (o.drop_share + o.delay_share > 1.0)
@@ -156,16 +162,20 @@ class CommandFaults {
   std::uint64_t delayed_ = 0;
 };
 
+// the QoS of sensors and commands
+xdds::Timing cyclic(const Options& o) {
+  if (!o.realtime) return xdds::Timing::kLockstep;
+  return o.dds_deadline ? xdds::Timing::kRealtimeDeadline : xdds::Timing::kRealtime;
+}
+
 class ControllerProcess {
  public:
   explicit ControllerProcess(const Options& o)
       : o_(o),
         controller_(o.config),
         participant_(o.domain),
-        sensors_(participant_, xdds::kSensorsTopic,
-                 o.realtime ? xdds::Timing::kRealtime : xdds::Timing::kLockstep),
-        commands_(participant_, xdds::kCommandTopic,
-                  o.realtime ? xdds::Timing::kRealtime : xdds::Timing::kLockstep),
+        sensors_(participant_, xdds::kSensorsTopic, cyclic(o)),
+        commands_(participant_, xdds::kCommandTopic, cyclic(o)),
         status_(participant_, xdds::kStatusTopic,
                 o.realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
         timing_(participant_, xdds::kControllerTimingTopic,
@@ -194,6 +204,9 @@ class ControllerProcess {
                    static_cast<unsigned long long>(faults_.dropped()),
                    static_cast<unsigned long long>(faults_.delayed()));
     std::fprintf(stderr, "\n");
+    if (o_.dds_deadline)
+      std::fprintf(stderr, "exo_controller: DDS deadline (3 ms) missed %d times on exo/sensors\n",
+                   sensors_.deadline_missed());
     return rc;
   }
 

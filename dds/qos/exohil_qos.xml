@@ -132,12 +132,41 @@
       </qos>
     </data_reader>
 
+    <!-- real time with DDS's own deadline check as well (the dds-deadline option of exo_sim and
+         exo_controller, given to both: a reader asking for a deadline does not match a writer that
+         offers none): 3 ms, the watchdogs' 3 ticks; each process reports the deadline misses of
+         its reader at the end. Costs 150-170 us of each round trip (exo_dds_bench). -->
+    <data_writer profile_name="realtime_deadline_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>3000000</nanosec></period></deadline>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="realtime_deadline_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>3000000</nanosec></period></deadline>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
     <!-- what the recorder and the monitor log (sim/truth, exo/status, */timing). In lockstep
          nothing may be lost: keep-all, and a writer whose readers lag blocks (up to 5 s) rather
          than drop. In real time the loop never waits for a logger: keep the last 512 (0.5 s),
          still reliable, so a reader that keeps up gets every sample. Heartbeats every 20 ms: a
          reader that matched a little after the writer (discovery is not symmetric) has the first
          samples sent again while the writer still holds them. -->
+
     <data_writer profile_name="record_lockstep_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>

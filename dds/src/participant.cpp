@@ -36,6 +36,8 @@ const char* profile(Timing timing, bool writer) {
       return writer ? "lockstep_writer" : "lockstep_reader";
     case Timing::kRealtime:
       return writer ? "realtime_writer" : "realtime_reader";
+    case Timing::kRealtimeDeadline:
+      return writer ? "realtime_deadline_writer" : "realtime_deadline_reader";
     case Timing::kEvent:
       return writer ? "event_writer" : "event_reader";
     case Timing::kRecordLockstep:

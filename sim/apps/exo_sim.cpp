@@ -57,6 +57,8 @@ constexpr const char* kUsage =
     "  --rt-priority P        real time: run the loop under SCHED_FIFO at priority P, memory\n"
     "                         locked (needs root or CAP_SYS_NICE)\n"
     "  --progress             print the simulated time every second (default: when a terminal)\n"
+    "  --dds-deadline         real time: a 3 ms DDS deadline QoS on sensors and commands too\n"
+    "                         (give it to exo_controller as well); its misses are reported\n"
     "Exit 0 when the run ended, 2 on bad input, 3 when a peer failed.\n";
 
 struct Options {
@@ -71,14 +73,15 @@ struct Options {
   bool wait_recorder = false;
   bool wait_controller = false;
   bool progress = false;
+  bool dds_deadline = false;
 };
 
 Options parse(int argc, char** argv) {
-  const exo::apps::Args a(
-      argc, argv,
-      {"--lockstep", "--realtime", "--wait-recorder", "--wait-controller", "--progress"},
-      {"--scenario", "--domain", "--duration-s", "--command-timeout-ms", "--max-missed", "--wait-s",
-       "--rt-priority"});
+  const exo::apps::Args a(argc, argv,
+                          {"--lockstep", "--realtime", "--wait-recorder", "--wait-controller",
+                           "--progress", "--dds-deadline"},
+                          {"--scenario", "--domain", "--duration-s", "--command-timeout-ms",
+                           "--max-missed", "--wait-s", "--rt-priority"});
   Options o;
   o.rt_priority = a.integer("--rt-priority", 0, 0, 99);
   if (!a.get("--scenario")) throw exo::apps::UsageError("--scenario FILE is required");
@@ -94,6 +97,9 @@ Options parse(int argc, char** argv) {
   o.wait_recorder = a.flag("--wait-recorder");
   o.wait_controller = a.flag("--wait-controller");
   o.progress = a.flag("--progress") || isatty(2) != 0;
+  o.dds_deadline = a.flag("--dds-deadline");
+  if (o.dds_deadline && !o.realtime)
+    throw exo::apps::UsageError("--dds-deadline is for --realtime");
   if (o.duration_s && *o.duration_s == 0.0 && !o.realtime)
     throw exo::apps::UsageError("--duration-s 0 (until Ctrl-C) is for --realtime only");
   return o;
@@ -101,16 +107,14 @@ Options parse(int argc, char** argv) {
 
 /// The processes of one loop on DDS, seen from the simulator.
 struct Link {
-  explicit Link(int domain, bool realtime)
+  Link(int domain, bool realtime, xdds::Timing cyclic)
       : participant(domain),
-        sensors(participant, xdds::kSensorsTopic,
-                realtime ? xdds::Timing::kRealtime : xdds::Timing::kLockstep),
+        sensors(participant, xdds::kSensorsTopic, cyclic),
         truth(participant, xdds::kTruthTopic,
               realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
         timing(participant, xdds::kSimTimingTopic,
                realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
-        commands(participant, xdds::kCommandTopic,
-                 realtime ? xdds::Timing::kRealtime : xdds::Timing::kLockstep),
+        commands(participant, xdds::kCommandTopic, cyclic),
         pushes(participant, xdds::kPushTopic, xdds::Timing::kEvent) {}
 
   xdds::Participant participant;
@@ -135,7 +139,13 @@ bool wait_for(double seconds, Cond cond) {
 class SimProcess {
  public:
   SimProcess(const Options& o, const exo::apps::Scenario& sc)
-      : o_(o), sc_(sc), simulator_(sc.sim), link_(o.domain, o.realtime) {
+      : o_(o),
+        sc_(sc),
+        simulator_(sc.sim),
+        link_(o.domain, o.realtime,
+              !o.realtime      ? xdds::Timing::kLockstep
+              : o.dds_deadline ? xdds::Timing::kRealtimeDeadline
+                               : xdds::Timing::kRealtime) {
     for (const auto& p : sc.pushes) (void)simulator_.add_push(p);
     dt_ = 1.0 / sc.sim.control_rate_hz;
     const double duration = o.duration_s.value_or(sc.duration_s);
@@ -185,6 +195,9 @@ class SimProcess {
         static_cast<unsigned long long>(missed_), static_cast<unsigned long long>(gate_.stale()),
         static_cast<unsigned long long>(gate_.lost()), static_cast<unsigned long long>(invalid),
         static_cast<unsigned long long>(resent_), static_cast<unsigned long long>(watchdog_trips_));
+    if (o_.dds_deadline)
+      std::fprintf(stderr, "exo_sim: DDS deadline (3 ms) missed %d times on exo/command\n",
+                   link_.commands.deadline_missed());
     return rc;
   }
 

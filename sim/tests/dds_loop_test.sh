@@ -114,17 +114,19 @@ start_rt() {
   mkdir -p "$dir"
   "$bin/exo_record" --scenario "$scenario" --out "$dir/dds" --realtime > /dev/null 2> "$dir/rec.err" & rec=$!; pids+=($rec)
   "$bin/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim "${rt[@]}" ${ctl_args:-} 2> "$dir/ctl.err" & ctl=$!; pids+=($ctl)
-  "$bin/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "${sim_s:-4}" "${rt[@]}" 2> "$dir/sim.err" & sim=$!; pids+=($sim)
+  "$bin/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "${sim_s:-4}" "${rt[@]}" ${sim_args:-} 2> "$dir/sim.err" & sim=$!; pids+=($sim)
 }
 
 # 6. kill -9 of the controller: zero torque within 3 ticks of the last fresh command, reported
 next_domain
-#    (killed 3.5 s after the start: calibrated for 2 s and commanding torque)
-d=$tmp/kill; ctl_args=""; sim_s=5; start_rt "$d" "$assist"
+#    (killed 3.5 s after the start: calibrated for 2 s and commanding torque); with the DDS
+#    deadline QoS on both sides, which sees it too
+d=$tmp/kill; ctl_args="--dds-deadline"; sim_args="--dds-deadline"; sim_s=5; start_rt "$d" "$assist"
 sleep 3.5; kill -9 "$ctl"
 wait "$sim" || fail "kill: exo_sim exit $?"
-wait "$rec" || true; sim_s=4
+wait "$rec" || true; sim_s=4; ctl_args=""; sim_args=""
 grep -q "no fresh command for 3 ticks" "$d/sim.err" || fail "kill: the simulator did not report it"
+grep -q "DDS deadline (3 ms) missed [1-9][0-9]* times on exo/command" "$d/sim.err" || fail "kill: no DDS deadline miss reported"
 python3 - "$d/dds" <<'PY' || fail "kill: zero torque not applied within 3 ticks"
 import csv, sys
 d = sys.argv[1]
@@ -144,7 +146,7 @@ assert all(float(exo[k][c]) == 0.0 for k in exo if k >= zero_from for c in cols)
 assert any(abs(float(exo[k][c])) > 0.0 for k in exo if k <= last for c in cols), "no torque before the kill"
 print("last fresh command at tick %d, watchdog on at tick %d, zero torque from tick %d" % (last, on, zero_from))
 PY
-echo "ok 6: kill -9 of the controller -> zero torque within 3 ticks"
+echo "ok 6: kill -9 of the controller -> zero torque within 3 ticks; DDS deadline $(grep -o "missed [0-9]* times on exo/command" "$d/sim.err")"
 
 # 7. the controller starts first and waits for the simulator
 next_domain
@@ -244,6 +246,7 @@ expect2 "EXO_DDS_DOMAIN: value 'x'" env EXO_DDS_DOMAIN=x "$bin/exo_sim" --scenar
 expect2 "--scenario FILE is required" "$bin/exo_sim"
 expect2 "unknown option '--speed'" "$bin/exo_sim" --scenario "$assist" --speed 2
 expect2 "the CAN back-ends are not built yet" "$bin/exo_controller" --hardware can
+expect2 "--dds-deadline is for --realtime" "$bin/exo_sim" --scenario "$assist" --dds-deadline
 expect2 "exo.mode is none" "$bin/exo_controller" --hardware dds --scenario "$alone"
 expect2 "--force-n '9000'" "$bin/exo_push" --force-n 9000
 expect2 "nope.yaml" "$bin/exo_record" --scenario "$tmp/nope.yaml" --out "$tmp/x"

@@ -112,8 +112,10 @@ int main(int argc, char** argv) {
                 "max us", "lost");
     const std::pair<const char*, xdds::Transport> transports[] = {{"udp", xdds::Transport::kUdp},
                                                                   {"shm", xdds::Transport::kShm}};
-    const std::pair<const char*, xdds::Timing> timings[] = {{"lockstep", xdds::Timing::kLockstep},
-                                                            {"realtime", xdds::Timing::kRealtime}};
+    const std::pair<const char*, xdds::Timing> timings[] = {
+        {"lockstep", xdds::Timing::kLockstep},
+        {"realtime", xdds::Timing::kRealtime},
+        {"rt+deadline", xdds::Timing::kRealtimeDeadline}};
     for (const auto& [tn, t] : transports) {
       for (const auto& [qn, q] : timings) {
         const Result r = round_trip(domain, t, q, samples);

@@ -50,7 +50,8 @@ enum class Timing {
   /// on these machines than DDS's reliable protocol; see the QoS file)
   kLockstep,
   kRealtime,  ///< best-effort, keep-last 1: the newest sample (the watchdogs are in the processes)
-  kEvent,     ///< reliable, transient-local: every push, also to a late reader
+  kRealtimeDeadline,  ///< kRealtime with a 3 ms DDS deadline on writer and reader
+  kEvent,             ///< reliable, transient-local: every push, also to a late reader
   /// logged topics (truth, status, timing): a writer keeps every sample and blocks when a reader
   /// lags; readers (both record kinds) keep every sample
   kRecordLockstep,
@@ -173,6 +174,12 @@ class Reader {
                         eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(s.count()),
                                                        static_cast<std::uint32_t>(ns.count())));
     return reader_->get_unread_count() > 0;
+  }
+  /// Times the reader's DDS deadline passed without a sample (0 without a deadline QoS).
+  [[nodiscard]] int deadline_missed() const {
+    eprosima::fastdds::dds::RequestedDeadlineMissedStatus s;
+    (void)reader_->get_requested_deadline_missed_status(s);
+    return s.total_count;
   }
   /// Writers currently matched.
   [[nodiscard]] int matched() const {
