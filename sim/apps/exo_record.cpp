@@ -43,7 +43,8 @@ constexpr const char* kUsage =
     "  loop timing of both processes (timing_sim.csv, timing_controller.csv). Ends when the\n"
     "  simulator leaves, or on Ctrl-C.\n"
     "  --realtime   the run is in real time: a truth sample whose status has not come within\n"
-    "               20 ticks is logged with the newest status before it\n"
+    "               20 ticks is logged with the newest status before it (also chosen by itself\n"
+    "               once the simulator's timing shows it pacing on the wall clock)\n"
     "  --wait-s S   how long to wait for a simulator (default 60)\n"
     "Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no\n"
     "simulator came.\n";
@@ -149,7 +150,15 @@ int run(const std::string& scenario_path, const std::filesystem::path& out, int 
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     while (truth_reader.take(t_msg)) truths.push_back(t_msg);
     while (status_reader.take(s_msg)) statuses.push_back(s_msg);
-    while (sim_timing_reader.take(timing_msg)) sim_timing.write(timing_msg);
+    while (sim_timing_reader.take(timing_msg)) {
+      // a simulator pacing on the wall clock (lockstep publishes its timing once, at the end)
+      if (!realtime && timing_msg.period_us() > 0.0) {
+        realtime = true;
+        std::fprintf(stderr,
+                     "exo_record: the simulator runs in real time: pairing as --realtime\n");
+      }
+      sim_timing.write(timing_msg);
+    }
     while (ctl_timing_reader.take(timing_msg)) ctl_timing.write(timing_msg);
     if (!first && !truths.empty()) first = std::chrono::steady_clock::now();
     pair(false);

@@ -216,13 +216,15 @@ echo "ok 9: dropped and reordered commands counted, never applied out of order"
 # 10. a push sent with exo_push reaches the running simulator
 next_domain
 d=$tmp/push; mkdir -p "$d"
-"$bin/exo_record" --scenario "$alone" --out "$d/dds" --realtime > /dev/null 2> "$d/rec.err" & rec=$!; pids+=($rec)
+# (exo_record without --realtime: it tells from the simulator's timing)
+"$bin/exo_record" --scenario "$alone" --out "$d/dds" > /dev/null 2> "$d/rec.err" & rec=$!; pids+=($rec)
 "$bin/exo_sim" --scenario "$alone" --realtime --wait-recorder --duration-s 5 "${rt[@]}" 2> "$d/sim.err" & sim=$!; pids+=($sim)
 sleep 1.5
 "$bin/exo_push" --force-n 77 --direction-deg 90 --duration-s 0.2 --profile step > "$d/push.out" || fail "exo_push exit $?"
 wait "$sim" || fail "push: exo_sim exit $?"
 wait "$rec" || true
 grep -q "push sent: 77 N at 90 deg" "$d/push.out" || fail "push: exo_push output"
+grep -q "the simulator runs in real time: pairing as --realtime" "$d/rec.err" || fail "push: exo_record did not tell real time"
 python3 - "$d/dds" <<'PY' || fail "push: no 77 N to the left in the truth"
 import csv, sys
 rows = [r for r in csv.DictReader(open(sys.argv[1] + "/truth.csv")) if abs(float(r["push_force_y_n"]) - 77.0) < 1e-6]
