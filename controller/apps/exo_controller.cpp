@@ -33,8 +33,7 @@ namespace msg = exo::msg;
 namespace xdds = exo::dds;
 using exo::apps::ExoMode;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int /*signal*/) { g_stop = true; }
+using exo::apps::g_stop;
 
 constexpr const char* kUsage =
     "usage: exo_controller --hardware dds [--scenario FILE | --config FILE] [options]\n"
@@ -311,13 +310,13 @@ class ControllerProcess {
         answer(ramp_);
       } else if (sim_seen) {
         ++missed_;
-        if (++since_fresh >= kWatchdogTicks) {
+        if (++since_fresh >= xdds::kWatchdogTicks) {
           if (!watchdog_) {
             ++watchdog_trips_;
             std::fprintf(stderr,
                          "exo_controller: no fresh sensor frame for %d ticks after tick %llu: "
                          "every joint off\n",
-                         kWatchdogTicks, static_cast<unsigned long long>(gate_.last()));
+                         xdds::kWatchdogTicks, static_cast<unsigned long long>(gate_.last()));
           }
           watchdog_ = true;
           switch_off();
@@ -348,22 +347,11 @@ class ControllerProcess {
   }
 
   void publish_timing(const xdds::Pacer& pacer) {
-    timing_msg_.header(header_);
-    timing_msg_.period_us(pacer.period_us());
-    timing_msg_.jitter_us(pacer.jitter_us());
-    timing_msg_.compute_us(pacer.compute_us());
-    timing_msg_.overruns(pacer.overruns());
-    timing_msg_.input_tick(gate_.last());
-    timing_msg_.inputs_missed(missed_);
-    timing_msg_.inputs_lost(gate_.lost());
-    timing_msg_.inputs_stale(gate_.stale());
-    timing_msg_.inputs_invalid(gate_.invalid());
-    timing_msg_.watchdog_active(watchdog_);
-    timing_msg_.watchdog_trips(watchdog_trips_);
+    xdds::to_msg(pacer.figures(), gate_, missed_, 0, watchdog_, watchdog_trips_, header_,
+                 timing_msg_);
     (void)timing_.write(timing_msg_);
   }
 
-  static constexpr int kWatchdogTicks = 3;
   static constexpr int kRecalibrateTicks = 250;  ///< a sensor gap this long restarts calibration
   static constexpr double kRampS = 0.05;         ///< torque ramp after a (re)start or a sensor gap
 
@@ -397,34 +385,12 @@ class ControllerProcess {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::cout << kUsage;
-    return 0;
-  }
   Options o;
-  try {
-    o = parse(argc, argv);
-  } catch (const exo::apps::UsageError& e) {
-    std::cerr << "exo_controller: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "exo_controller: " << e.what() << '\n';
-    return 2;
-  }
-  (void)std::signal(SIGINT, on_signal);
-  (void)std::signal(SIGTERM, on_signal);
-  if (o.rt_priority > 0) {
-    const std::string err = xdds::set_realtime_priority(static_cast<int>(o.rt_priority));
-    if (!err.empty()) {
-      std::cerr << "exo_controller: --rt-priority: " << err << '\n';
-      return 2;
-    }
-  }
-  try {
-    ControllerProcess p(o);
-    return p.run();
-  } catch (const std::exception& e) {
-    std::cerr << "exo_controller: " << e.what() << '\n';
-    return 3;
-  }
+  return exo::apps::process_main(
+      "exo_controller", kUsage, argc, argv, [&] { o = parse(argc, argv); },
+      [&] {
+        if (!exo::apps::apply_rt_priority("exo_controller", o.rt_priority)) return 2;
+        ControllerProcess p(o);
+        return p.run();
+      });
 }

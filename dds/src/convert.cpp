@@ -91,4 +91,21 @@ void from_msg(const msg::ControllerStatus& in, controller::ControllerStatus& out
   out.q_desired_rad = in.q_desired_rad();
 }
 
+void to_msg(const LoopFigures& loop, const SequenceGate& inputs, std::uint64_t missed,
+            std::uint64_t extra_invalid, bool watchdog_active, std::uint64_t watchdog_trips,
+            const msg::TickHeader& header, msg::LoopTiming& out) noexcept {
+  out.header(header);
+  out.period_us(loop.period_us);
+  out.jitter_us(loop.jitter_us);
+  out.compute_us(loop.compute_us);
+  out.overruns(loop.overruns);
+  out.input_tick(inputs.last());
+  out.inputs_missed(missed);
+  out.inputs_lost(inputs.lost());
+  out.inputs_stale(inputs.stale());
+  out.inputs_invalid(inputs.invalid() + extra_invalid);
+  out.watchdog_active(watchdog_active);
+  out.watchdog_trips(watchdog_trips);
+}
+
 }  // namespace exo::dds

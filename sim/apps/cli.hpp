@@ -1,15 +1,21 @@
 // sim/apps/cli.hpp: the command lines of the DDS processes (exo_sim, exo_controller, exo_record,
 // exo_push): --name value options and --name flags, each checked, with an error that names the
-// option, the value and what was expected.
+// option, the value and what was expected; and the main() they share (help, exit codes, Ctrl-C,
+// the real-time priority).
 #pragma once
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <iostream>
 #include <map>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "exo/dds/loop.hpp"
 
 namespace exo::apps {
 
@@ -89,5 +95,48 @@ class Args {
   std::set<std::string> flags_;
   std::map<std::string, std::string> values_;
 };
+
+/// Set on SIGINT / SIGTERM once process_main has installed its handlers: the loops end on it,
+/// cleanly (the recorder still writes its summary, every writer waits for its acknowledgements).
+inline std::atomic<bool> g_stop{false};
+inline void request_stop(int /*signal*/) { g_stop = true; }
+
+/// The main() of a process of the loop. --help or -h prints the usage (exit 0); parse() reads the
+/// command line and the files it names: a UsageError is printed with the usage, any other error
+/// alone, both exit 2. Then Ctrl-C and SIGTERM set g_stop and run() goes; what it throws exits 3.
+template <class Parse, class Run>
+int process_main(const char* name, const char* usage, int argc, char** argv, Parse parse, Run run) {
+  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    std::cout << usage;
+    return 0;
+  }
+  try {
+    parse();
+  } catch (const UsageError& e) {
+    std::cerr << name << ": " << e.what() << "\n" << usage;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << name << ": " << e.what() << '\n';
+    return 2;
+  }
+  (void)std::signal(SIGINT, request_stop);
+  (void)std::signal(SIGTERM, request_stop);
+  try {
+    return run();
+  } catch (const std::exception& e) {
+    std::cerr << name << ": " << e.what() << '\n';
+    return 3;
+  }
+}
+
+/// --rt-priority P (0: the normal scheduler): SCHED_FIFO for the loop; false, said on stderr, when
+/// the system refuses it.
+inline bool apply_rt_priority(const char* name, long priority) {
+  if (priority <= 0) return true;
+  const std::string err = dds::set_realtime_priority(static_cast<int>(priority));
+  if (err.empty()) return true;
+  std::cerr << name << ": --rt-priority: " << err << '\n';
+  return false;
+}
 
 }  // namespace exo::apps

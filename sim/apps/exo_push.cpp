@@ -33,59 +33,51 @@ constexpr const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::cout << kUsage;
-    return 0;
-  }
   msg::PushRequest push;
   int domain = 0;
   double wait_s = 5.0;
-  try {
-    const exo::apps::Args a(argc, argv, {},
-                            {"--force-n", "--direction-deg", "--duration-s", "--profile",
-                             "--height-m", "--delay-s", "--domain", "--wait-s"});
-    push.force_n(a.number("--force-n", 120.0, -5000.0, 5000.0));
-    push.direction_deg(a.number("--direction-deg", 0.0, -360.0, 360.0));
-    push.duration_s(a.number("--duration-s", 0.1, 1e-3, 10.0));
-    push.height_m(a.number("--height-m", 0.3, -1.5, 1.5));
-    push.delay_s(a.number("--delay-s", 0.0, 0.0, 3600.0));
-    const std::string profile = a.choice("--profile", "half_sine", {"half_sine", "step", "ramp"});
-    push.profile(profile == "step"   ? msg::PUSH_STEP
-                 : profile == "ramp" ? msg::PUSH_RAMP
-                                     : msg::PUSH_HALF_SINE);
-    domain = xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
-    wait_s = a.number("--wait-s", 5.0, 0.0, 600.0);
-  } catch (const exo::apps::UsageError& e) {
-    std::cerr << "exo_push: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "exo_push: " << e.what() << '\n';
-    return 2;
-  }
-  try {
-    xdds::Participant participant(domain);
-    xdds::Writer<msg::PushRequest, msg::PushRequestPubSubType> writer(participant, xdds::kPushTopic,
-                                                                      xdds::Timing::kEvent);
-    if (!xdds::wait_matched(std::chrono::milliseconds(static_cast<long>(wait_s * 1e3)), writer)) {
-      std::fprintf(stderr, "exo_push: no simulator on DDS domain %d after %.0f s\n", domain,
-                   wait_s);
-      return 3;
-    }
-    // a different id per push: the pid and the clock
-    push.id((static_cast<std::uint64_t>(getpid()) << 32) ^
-            static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count() &
-                                       0xffffffff));
-    if (!writer.write(push) || !writer.wait_acknowledged(std::chrono::seconds(5))) {
-      std::fprintf(stderr,
-                   "exo_push: the simulator on DDS domain %d did not acknowledge the push\n",
-                   domain);
-      return 3;
-    }
-    std::printf("push sent: %.0f N at %.0f deg for %.3f s (domain %d)\n", push.force_n(),
-                push.direction_deg(), push.duration_s(), domain);
-    return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "exo_push: " << e.what() << '\n';
-    return 3;
-  }
+  return exo::apps::process_main(
+      "exo_push", kUsage, argc, argv,
+      [&] {
+        const exo::apps::Args a(argc, argv, {},
+                                {"--force-n", "--direction-deg", "--duration-s", "--profile",
+                                 "--height-m", "--delay-s", "--domain", "--wait-s"});
+        push.force_n(a.number("--force-n", 120.0, -5000.0, 5000.0));
+        push.direction_deg(a.number("--direction-deg", 0.0, -360.0, 360.0));
+        push.duration_s(a.number("--duration-s", 0.1, 1e-3, 10.0));
+        push.height_m(a.number("--height-m", 0.3, -1.5, 1.5));
+        push.delay_s(a.number("--delay-s", 0.0, 0.0, 3600.0));
+        const std::string profile =
+            a.choice("--profile", "half_sine", {"half_sine", "step", "ramp"});
+        push.profile(profile == "step"   ? msg::PUSH_STEP
+                     : profile == "ramp" ? msg::PUSH_RAMP
+                                         : msg::PUSH_HALF_SINE);
+        domain =
+            xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+        wait_s = a.number("--wait-s", 5.0, 0.0, 600.0);
+      },
+      [&] {
+        xdds::Participant participant(domain);
+        xdds::Writer<msg::PushRequest, msg::PushRequestPubSubType> writer(
+            participant, xdds::kPushTopic, xdds::Timing::kEvent);
+        if (!xdds::wait_matched(std::chrono::milliseconds(static_cast<long>(wait_s * 1e3)),
+                                writer)) {
+          std::fprintf(stderr, "exo_push: no simulator on DDS domain %d after %.0f s\n", domain,
+                       wait_s);
+          return 3;
+        }
+        // a different id per push: the pid and the clock
+        push.id((static_cast<std::uint64_t>(getpid()) << 32) ^
+                static_cast<std::uint64_t>(
+                    std::chrono::steady_clock::now().time_since_epoch().count() & 0xffffffff));
+        if (!writer.write(push) || !writer.wait_acknowledged(std::chrono::seconds(5))) {
+          std::fprintf(stderr,
+                       "exo_push: the simulator on DDS domain %d did not acknowledge the push\n",
+                       domain);
+          return 3;
+        }
+        std::printf("push sent: %.0f N at %.0f deg for %.3f s (domain %d)\n", push.force_n(),
+                    push.direction_deg(), push.duration_s(), domain);
+        return 0;
+      });
 }

@@ -34,8 +34,7 @@ namespace msg = exo::msg;
 namespace xdds = exo::dds;
 using exo::apps::ExoMode;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int /*signal*/) { g_stop = true; }
+using exo::apps::g_stop;
 
 constexpr const char* kUsage =
     "usage: exo_record --scenario FILE --out DIR [--domain D] [--realtime] [--wait-s S]\n"
@@ -78,9 +77,8 @@ class TimingLog {
   std::ofstream out_;
 };
 
-int run(const std::string& scenario_path, const std::filesystem::path& out, int domain,
-        bool realtime, double wait_s) {
-  const exo::apps::Scenario sc = exo::apps::load_scenario(scenario_path);
+int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int domain, bool realtime,
+        double wait_s) {
   const bool controlled = sc.mode != ExoMode::kNone;
   const ctl::ControllerConfig cc = exo::apps::controller_config_for(sc);
   exo::apps::Recorder recorder(sc, out, controlled ? std::optional(cc.com_model) : std::nullopt);
@@ -203,41 +201,24 @@ int run(const std::string& scenario_path, const std::filesystem::path& out, int 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  std::string scenario;
+  std::optional<exo::apps::Scenario> sc;
   std::string out;
   int domain = 0;
   bool realtime = false;
   double wait_s = 60.0;
-  try {
-    const exo::apps::Args a(argc, argv, {"--realtime"},
-                            {"--scenario", "--out", "--domain", "--wait-s"});
-    if (!a.get("--scenario") || !a.get("--out"))
-      throw exo::apps::UsageError("--scenario FILE and --out DIR are required");
-    scenario = *a.get("--scenario");
-    out = *a.get("--out");
-    domain = xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
-    realtime = a.flag("--realtime");
-    wait_s = a.number("--wait-s", 60.0, 0.0, 3600.0);
-  } catch (const exo::apps::UsageError& e) {
-    std::cerr << "exo_record: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "exo_record: " << e.what() << '\n';
-    return 2;
-  }
-  (void)std::signal(SIGINT, on_signal);
-  (void)std::signal(SIGTERM, on_signal);
-  try {
-    return run(scenario, out, domain, realtime, wait_s);
-  } catch (const exo::common::ConfigError& e) {
-    std::cerr << "exo_record: " << e.what() << '\n';
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "exo_record: " << e.what() << '\n';
-    return 3;
-  }
+  return exo::apps::process_main(
+      "exo_record", kUsage, argc, argv,
+      [&] {
+        const exo::apps::Args a(argc, argv, {"--realtime"},
+                                {"--scenario", "--out", "--domain", "--wait-s"});
+        if (!a.get("--scenario") || !a.get("--out"))
+          throw exo::apps::UsageError("--scenario FILE and --out DIR are required");
+        out = *a.get("--out");
+        domain =
+            xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+        realtime = a.flag("--realtime");
+        wait_s = a.number("--wait-s", 60.0, 0.0, 3600.0);
+        sc = exo::apps::load_scenario(*a.get("--scenario"));
+      },
+      [&] { return run(*sc, out, domain, realtime, wait_s); });
 }

@@ -34,8 +34,7 @@ namespace msg = exo::msg;
 namespace xdds = exo::dds;
 using exo::apps::ExoMode;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int /*signal*/) { g_stop = true; }
+using exo::apps::g_stop;
 
 constexpr const char* kUsage =
     "usage: exo_sim --scenario FILE [--lockstep | --realtime] [options]\n"
@@ -179,7 +178,9 @@ class SimProcess {
     const int rc = o_.realtime ? run_realtime() : run_lockstep();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    publish_timing(0.0, 0.0, 0.0, pacer_overruns_);
+    xdds::LoopFigures end;  // the last sample: the counts, no period (lockstep: its only one)
+    end.overruns = pacer_overruns_;
+    publish_timing(end);
     // nothing in flight is lost: the recorder acknowledges every sample before we leave
     (void)link_.truth.wait_acknowledged(std::chrono::seconds(10));
     (void)link_.timing.wait_acknowledged(std::chrono::seconds(2));
@@ -258,20 +259,9 @@ class SimProcess {
     }
   }
 
-  void publish_timing(double period_us, double jitter_us, double compute_us,
-                      std::uint64_t overruns) {
-    timing_msg_.header(header_);
-    timing_msg_.period_us(period_us);
-    timing_msg_.jitter_us(jitter_us);
-    timing_msg_.compute_us(compute_us);
-    timing_msg_.overruns(overruns);
-    timing_msg_.input_tick(gate_.last());
-    timing_msg_.inputs_missed(missed_);
-    timing_msg_.inputs_lost(gate_.lost());
-    timing_msg_.inputs_stale(gate_.stale());
-    timing_msg_.inputs_invalid(gate_.invalid() + malformed_);
-    timing_msg_.watchdog_active(watchdog_);
-    timing_msg_.watchdog_trips(watchdog_trips_);
+  void publish_timing(const xdds::LoopFigures& loop) {
+    xdds::to_msg(loop, gate_, missed_, malformed_, watchdog_, watchdog_trips_, header_,
+                 timing_msg_);
     (void)link_.timing.write(timing_msg_);
   }
 
@@ -342,12 +332,12 @@ class SimProcess {
       if (fresh) {
         since_fresh = 0;
         watchdog_ = false;
-      } else if (gate_.fresh() > 0 && ++since_fresh >= kWatchdogTicks) {
+      } else if (gate_.fresh() > 0 && ++since_fresh >= xdds::kWatchdogTicks) {
         if (!watchdog_) {
           ++watchdog_trips_;
           std::fprintf(stderr,
                        "\nexo_sim: no fresh command for %d ticks at t = %.3f s: zero torque\n",
-                       kWatchdogTicks, simulator_.time_s());
+                       xdds::kWatchdogTicks, simulator_.time_s());
         }
         watchdog_ = true;
         command_ = sim::ExoCommand{};
@@ -355,13 +345,12 @@ class SimProcess {
       if (!fresh && gate_.fresh() > 0) ++missed_;
       step_and_publish();
       pacer.work_done();
-      publish_timing(pacer.period_us(), pacer.jitter_us(), pacer.compute_us(), pacer.overruns());
+      publish_timing(pacer.figures());
     }
     pacer_overruns_ = pacer.overruns();
     return 0;
   }
 
-  static constexpr int kWatchdogTicks = 3;
   static constexpr std::chrono::microseconds kSpin{150};
   static constexpr std::chrono::milliseconds kResendAfter{20};
 
@@ -395,36 +384,17 @@ class SimProcess {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::cout << kUsage;
-    return 0;
-  }
   Options o;
   std::optional<exo::apps::Scenario> sc;
-  try {
-    o = parse(argc, argv);
-    sc = exo::apps::load_scenario(o.scenario);
-  } catch (const exo::apps::UsageError& e) {
-    std::cerr << "exo_sim: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "exo_sim: " << e.what() << '\n';
-    return 2;
-  }
-  (void)std::signal(SIGINT, on_signal);
-  (void)std::signal(SIGTERM, on_signal);
-  if (o.rt_priority > 0) {
-    const std::string err = xdds::set_realtime_priority(static_cast<int>(o.rt_priority));
-    if (!err.empty()) {
-      std::cerr << "exo_sim: --rt-priority: " << err << '\n';
-      return 2;
-    }
-  }
-  try {
-    SimProcess p(o, *sc);
-    return p.run();
-  } catch (const std::exception& e) {
-    std::cerr << "exo_sim: " << e.what() << '\n';
-    return 3;
-  }
+  return exo::apps::process_main(
+      "exo_sim", kUsage, argc, argv,
+      [&] {
+        o = parse(argc, argv);
+        sc = exo::apps::load_scenario(o.scenario);
+      },
+      [&] {
+        if (!exo::apps::apply_rt_priority("exo_sim", o.rt_priority)) return 2;
+        SimProcess p(o, *sc);
+        return p.run();
+      });
 }

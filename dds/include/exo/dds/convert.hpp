@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "exo/controller/controller.hpp"
+#include "exo/dds/loop.hpp"
 #include "exo_msgs.h"
 
 namespace exo::dds {
@@ -36,5 +37,12 @@ void to_msg(const controller::ControllerStatus& in, const controller::JointComma
 
 /// ... and back: the fields the message carries (the rest of out is left as it was).
 void from_msg(const msg::ControllerStatus& in, controller::ControllerStatus& out) noexcept;
+
+/// One loop's timing message: its figures, the gate of its input stream (last tick, lost, stale,
+/// invalid plus extra_invalid: inputs the process refused after the gate), the ticks without a
+/// fresh input and its watchdog.
+void to_msg(const LoopFigures& loop, const SequenceGate& inputs, std::uint64_t missed,
+            std::uint64_t extra_invalid, bool watchdog_active, std::uint64_t watchdog_trips,
+            const msg::TickHeader& header, msg::LoopTiming& out) noexcept;
 
 }  // namespace exo::dds

@@ -9,6 +9,18 @@
 
 namespace exo::dds {
 
+/// Ticks without a fresh input after which a real-time loop's watchdog acts (zero torque in the
+/// simulator, every joint off in the controller).
+inline constexpr int kWatchdogTicks = 3;
+
+/// A loop's timing figures of one tick (all zero: none, as in lockstep).
+struct LoopFigures {
+  double period_us = 0.0;
+  double jitter_us = 0.0;
+  double compute_us = 0.0;
+  std::uint64_t overruns = 0;
+};
+
 /// Paces a loop at a fixed rate with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME): each tick
 /// starts at t0 + k / rate, so a late tick does not shift the ones after it. Allocates nothing.
 class Pacer {
@@ -29,6 +41,9 @@ class Pacer {
   [[nodiscard]] double jitter_us() const noexcept { return jitter_us_; }
   [[nodiscard]] double compute_us() const noexcept { return compute_us_; }
   [[nodiscard]] std::uint64_t overruns() const noexcept { return overruns_; }
+  [[nodiscard]] LoopFigures figures() const noexcept {
+    return {period_us_, jitter_us_, compute_us_, overruns_};
+  }
   [[nodiscard]] double nominal_period_us() const noexcept {
     return static_cast<double>(period_ns_) * 1e-3;
   }
