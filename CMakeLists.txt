@@ -53,6 +53,7 @@ add_subdirectory(common)
 add_subdirectory(controller)
 add_subdirectory(sim)
 add_subdirectory(dds)
+add_subdirectory(hil)
 
 if(EXO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -5,6 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/setup.sh
+# the kernel (Debian's, unpacked, never installed) of the VM the SocketCAN tests run in
+scripts/vcan_vm_setup.sh
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/exohil-ccache}"
 cmake --preset ci > /dev/null
 cmake --build --preset ci

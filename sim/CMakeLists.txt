@@ -42,14 +42,14 @@ add_executable(exo_sim_app apps/exo_sim.cpp)
 set_target_properties(exo_sim_app PROPERTIES OUTPUT_NAME exo_sim)
 target_link_libraries(exo_sim_app PRIVATE exo_scenario_support exo_sim_dds exo_warnings)
 add_executable(exo_record apps/exo_record.cpp)
-target_link_libraries(exo_record PRIVATE exo_scenario_support exo_sim_dds exo_warnings)
+target_link_libraries(exo_record PRIVATE exo_scenario_support exo_sim_dds exo_hil exo_warnings)
 add_executable(exo_push apps/exo_push.cpp)
 target_link_libraries(exo_push PRIVATE exo_dds exo_warnings)
 target_include_directories(exo_push PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 # the controller's process: its source lives with the controller, its scenario loading here
 add_executable(exo_controller_app ${CMAKE_SOURCE_DIR}/controller/apps/exo_controller.cpp)
 set_target_properties(exo_controller_app PROPERTIES OUTPUT_NAME exo_controller)
-target_link_libraries(exo_controller_app PRIVATE exo_scenario_support exo_dds exo_warnings)
+target_link_libraries(exo_controller_app PRIVATE exo_scenario_support exo_dds exo_hil exo_warnings)
 
 if(EXO_BUILD_TESTS)
   add_executable(exo_sim_tests

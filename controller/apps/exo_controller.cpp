@@ -5,7 +5,9 @@
 //   without a fresh one every joint is switched off and the status says so, and when frames come
 //   back the controller starts over from the measured state (calibration) with its torque ramped
 //   in, so a restarted controller or simulator causes no torque jump.
-// Exit 0 when the run ended, 2 on bad input, 3 when the simulator never came.
+//   --hardware can | mixed (real time): the joints of a joint map are CiA 402 drives over CAN
+//   (can_backend.hpp); the rest of the exoskeleton, the IMU and the foot loads stay on DDS.
+// Exit 0 when the run ended, 2 on bad input, 3 when the simulator never came or a bus failed.
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,6 +20,7 @@
 #include <random>
 #include <string>
 
+#include "can_backend.hpp"
 #include "cli.hpp"
 #include "exo/controller/controller.hpp"
 #include "exo/dds/convert.hpp"
@@ -36,9 +39,20 @@ using exo::apps::ExoMode;
 using exo::apps::g_stop;
 
 constexpr const char* kUsage =
-    "usage: exo_controller --hardware dds [--scenario FILE | --config FILE] [options]\n"
+    "usage: exo_controller --hardware dds|can|mixed [--joints FILE] [--scenario FILE | --config "
+    "FILE]\n"
+    "                      [options]\n"
     "  The ExoRecovery controller behind a hardware back-end.\n"
-    "  --hardware dds         the exoskeleton is exo_sim on DDS (can and mixed: issue 5)\n"
+    "  --hardware dds         the exoskeleton is exo_sim on DDS\n"
+    "  --hardware mixed       the joints of --joints are CiA 402 drives over CAN, the others\n"
+    "                         simulated; joint positions from the simulator, which applies the\n"
+    "                         torque each drive measured (bench HIL; needs --realtime)\n"
+    "  --hardware can         every joint is a CAN drive (positions, velocities, torques from\n"
+    "                         the drives); IMU and foot loads from exo/sensors (--realtime)\n"
+    "  --joints FILE          the joint map: buses, node ids, gear ratios, torque constants,\n"
+    "                         rated torques, limits (models/hil/*.yaml); refused when a bus\n"
+    "                         would be loaded above its limit (80 %)\n"
+    "  --can-log FILE         write every CAN frame in candump log format\n"
     "  --scenario FILE        take the mode, weight preset and CoM model of a scenario\n"
     "  --config FILE          controller configuration (default: models/controller.yaml)\n"
     "  --preset w1|w2|w3      weight preset (default w1; with --config)\n"
@@ -58,7 +72,8 @@ constexpr const char* kUsage =
     "  --test-drop-share P    drop this share of the commands before they are sent\n"
     "  --test-delay-share P   send this share of the commands three ticks late (out of order)\n"
     "  --test-seed N          seed of both (default 1)\n"
-    "Exit 0 when the run ended, 2 on bad input, 3 when the simulator never came.\n";
+    "A faulted drive stays at zero torque until reset: kill -USR1 <pid> resets the faulted ones.\n"
+    "Exit 0 when the run ended, 2 on bad input, 3 when the simulator never came or a bus failed.\n";
 
 struct Options {
   long rt_priority = 0;  // SCHED_FIFO priority of the loop (0: the normal scheduler)
@@ -72,19 +87,21 @@ struct Options {
   double delay_share = 0.0;
   std::uint64_t seed = 1;
   bool dds_deadline = false;
+  std::string hardware = "dds";
+  std::optional<exo::hil::JointMap> joints;
+  std::string can_log;
 };
 
 Options parse(int argc, char** argv) {
-  const exo::apps::Args a(
-      argc, argv, {"--lockstep", "--realtime", "--exit-with-sim", "--dds-deadline"},
-      {"--hardware", "--scenario", "--config", "--preset", "--mode", "--domain", "--wait-s",
-       "--rt-priority", "--test-drop-share", "--test-delay-share", "--test-seed"});
+  const exo::apps::Args a(argc, argv,
+                          {"--lockstep", "--realtime", "--exit-with-sim", "--dds-deadline"},
+                          {"--hardware", "--scenario", "--config", "--preset", "--mode", "--domain",
+                           "--wait-s", "--rt-priority", "--test-drop-share", "--test-delay-share",
+                           "--test-seed", "--joints", "--can-log"});
   const std::string hw = a.choice("--hardware", "", {"dds", "can", "mixed"});
-  if (hw.empty()) throw exo::apps::UsageError("--hardware dds is required");
-  if (hw != "dds")
-    throw exo::apps::UsageError("--hardware " + hw +
-                                ": the CAN back-ends are not built yet (issue 5); use dds");
+  if (hw.empty()) throw exo::apps::UsageError("--hardware dds|can|mixed is required");
   Options o;
+  o.hardware = hw;
   o.rt_priority = a.integer("--rt-priority", 0, 0, 99);
   if (a.get("--scenario") && (a.get("--config") || a.get("--preset") || a.get("--mode")))
     throw exo::apps::UsageError("--scenario takes the place of --config, --preset and --mode");
@@ -102,6 +119,16 @@ Options parse(int argc, char** argv) {
   if (o.drop_share + o.delay_share > 1.0)
     throw exo::apps::UsageError("--test-drop-share + --test-delay-share: expected at most 1");
   o.seed = static_cast<std::uint64_t>(a.integer("--test-seed", 1, 0, 1L << 62));
+  if (hw == "dds" && (a.get("--joints") || a.get("--can-log")))
+    throw exo::apps::UsageError("--joints and --can-log are for --hardware can or mixed");
+  if (hw != "dds") {
+    if (!o.realtime)
+      throw exo::apps::UsageError("--hardware " + hw + " runs in real time only: add --realtime");
+    const auto map = a.get("--joints");
+    if (!map) throw exo::apps::UsageError("--hardware " + hw + " needs --joints FILE");
+    o.joints = exo::hil::load_joint_map(*map, ctl::kJointNames, hw == "can");
+    o.can_log = a.get("--can-log").value_or("");
+  }
   if (const auto path = a.get("--scenario")) {
     const exo::apps::Scenario sc = exo::apps::load_scenario(*path);
     if (sc.mode == ExoMode::kNone)
@@ -115,6 +142,16 @@ Options parse(int argc, char** argv) {
         mode == "assist" ? ExoMode::kAssist : ExoMode::kZeroTorque,
         a.choice("--preset", "w1", {"w1", "w2", "w3"}), std::nullopt);
     o.source = a.get("--config").value_or("models/controller.yaml") + ", " + mode;
+  }
+  if (o.joints) {
+    if (std::abs(o.joints->master.rate_hz - o.config.rate_hz) > 1e-9)
+      throw exo::apps::UsageError(
+          o.joints->source + ": rate_hz " + std::to_string(o.joints->master.rate_hz) +
+          " differs from the controller's " + std::to_string(o.config.rate_hz) + " Hz");
+    const std::vector<exo::hil::BusLoad> loads = exo::hil::check_bus_load(*o.joints);
+    for (std::size_t b = 0; b < loads.size(); ++b)
+      std::fprintf(stderr, "exo_controller: %s\n",
+                   exo::hil::describe(o.joints->buses[b], loads[b]).c_str());
   }
   return o;
 }
@@ -181,11 +218,13 @@ class ControllerProcess {
                 o.realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
         faults_(o.drop_share, o.delay_share, o.seed) {
     ramp_ticks_ = std::max(1.0, kRampS * o.config.rate_hz);
+    if (o.joints)
+      can_ = std::make_unique<exo::apps::CanBackend>(*o.joints, o.hardware == "can", o.can_log);
   }
 
   int run() {
-    std::fprintf(stderr, "exo_controller: %s, %s, DDS domain %d\n", o_.source.c_str(),
-                 o_.realtime ? "real time" : "lockstep", o_.domain);
+    std::fprintf(stderr, "exo_controller: %s, %s, DDS domain %d, hardware %s\n", o_.source.c_str(),
+                 o_.realtime ? "real time" : "lockstep", o_.domain, o_.hardware.c_str());
     const int rc = o_.realtime ? run_realtime() : run_lockstep();
     (void)status_.wait_acknowledged(std::chrono::seconds(10));
     (void)commands_.wait_acknowledged(std::chrono::seconds(1));
@@ -206,6 +245,10 @@ class ControllerProcess {
     if (o_.dds_deadline)
       std::fprintf(stderr, "exo_controller: DDS deadline (3 ms) missed %d times on exo/sensors\n",
                    sensors_.deadline_missed());
+    if (can_) {
+      can_->summary();  // the drives' state as the run left them
+      can_->stop();
+    }
     return rc;
   }
 
@@ -213,6 +256,7 @@ class ControllerProcess {
   // one control cycle on a fresh frame: status, then the command (the simulator waits for it)
   void answer(double scale) {
     xdds::from_msg(frame_msg_, frame_);
+    if (can_) can_->merge(frame_);
     const auto t0 = std::chrono::steady_clock::now();
     (void)controller_.tick(frame_, command_, status_ctl_);
     const double us =
@@ -227,8 +271,10 @@ class ControllerProcess {
     header_.publish_time_ns(xdds::steady_now_ns());
     xdds::to_msg(status_ctl_, command_, header_, us, status_msg_);
     status_msg_.sensor_timeout(false);
+    if (can_) can_->fill(status_msg_);
     (void)status_.write(status_msg_);
     xdds::to_msg(command_, header_, command_msg_);
+    if (can_) can_->command(command_, 1.0, command_msg_);
     send(command_msg_);
   }
 
@@ -277,8 +323,10 @@ class ControllerProcess {
     bool sim_seen = false;
     int since_fresh = 0;
     eprosima::fastdds::dds::SampleInfo info;
+    if (can_) can_->start();
     while (!g_stop) {
       pacer.wait_next();
+      if (can_) can_->begin();
       bool fresh = false;
       while (sensors_.take(frame_msg_, info)) {
         if (sim_seen && info.publication_handle != sim_writer_) {
@@ -323,6 +371,7 @@ class ControllerProcess {
         }
         if (o_.exit_with_sim && sensors_.matched() == 0) break;
       }
+      if (can_) can_->end();
       pacer.work_done();
       publish_timing(pacer);
     }
@@ -340,9 +389,11 @@ class ControllerProcess {
     command_msg_.mode().fill(msg::JOINT_OFF);
     command_msg_.torque_nm().fill(0.0);
     command_msg_.current_a().fill(0.0);
+    if (can_) can_->off(command_msg_);
     (void)commands_.write(command_msg_);
     status_msg_.sensor_timeout(true);
     status_msg_.tau_desired_nm().fill(0.0);
+    if (can_) can_->fill(status_msg_);
     (void)status_.write(status_msg_);
   }
 
@@ -363,6 +414,7 @@ class ControllerProcess {
   xdds::Writer<msg::ControllerStatus, msg::ControllerStatusPubSubType> status_;
   xdds::Writer<msg::LoopTiming, msg::LoopTimingPubSubType> timing_;
   CommandFaults faults_;
+  std::unique_ptr<exo::apps::CanBackend> can_;
   xdds::SequenceGate gate_;
   eprosima::fastdds::dds::InstanceHandle_t sim_writer_;
   std::uint64_t missed_ = 0;

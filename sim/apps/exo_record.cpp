@@ -21,6 +21,7 @@
 #include "cli.hpp"
 #include "exo/dds/convert.hpp"
 #include "exo/dds/participant.hpp"
+#include "exo/hil/master.hpp"
 #include "exo_msgsPubSubTypes.h"
 #include "recorder.hpp"
 #include "scenario.hpp"
@@ -77,6 +78,42 @@ class TimingLog {
   std::ofstream out_;
 };
 
+/// drives.csv, when the controller drives joints over CAN (--hardware can | mixed): per tick the
+/// state and fault of each CAN joint's drive, as exo/status carries them (exo::hil names).
+class DriveLog {
+ public:
+  explicit DriveLog(std::filesystem::path path) : path_(std::move(path)) {}
+  void write(double t, const msg::ControllerStatus& s) {
+    if (!file_) {
+      for (std::size_t j = 0; j < 6; ++j)
+        if (s.drive_state()[j] != 0) joints_.push_back(j);
+      if (joints_.empty()) return;
+      file_.open(path_);
+      file_ << "time_s";
+      for (const std::size_t j : joints_)
+        file_ << ',' << ctl::kJointNames[j] << "_drive," << ctl::kJointNames[j] << "_fault";
+      file_ << '\n';
+    }
+    file_ << t;
+    for (const std::size_t j : joints_) {
+      const int st = s.drive_state()[j];
+      const char* state = st >= 1 && st <= 7
+                              ? exo::hil::to_string(static_cast<exo::hil::AxisState>(st - 1))
+                              : "sim";
+      file_ << ',' << state << ','
+            << exo::hil::to_string(static_cast<exo::hil::AxisFault>(s.drive_fault()[j]));
+    }
+    file_ << '\n';
+    if (++rows_ % 1000 == 0) file_.flush();
+  }
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream file_;
+  std::vector<std::size_t> joints_;
+  std::uint64_t rows_ = 0;
+};
+
 int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int domain, bool realtime,
         double wait_s) {
   const bool controlled = sc.mode != ExoMode::kNone;
@@ -84,6 +121,7 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
   exo::apps::Recorder recorder(sc, out, controlled ? std::optional(cc.com_model) : std::nullopt);
   TimingLog sim_timing(out / "timing_sim.csv");
   TimingLog ctl_timing(out / "timing_controller.csv");
+  DriveLog drives(out / "drives.csv");
 
   xdds::Participant participant(domain);
   xdds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(participant, xdds::kTruthTopic,
@@ -135,6 +173,7 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
       }
       exo::apps::from_msg(tm, truth, applied);
       recorder.record(truth, applied, controlled ? &status : nullptr);
+      if (controlled && last_status) drives.write(tm.header().sim_time_s(), *last_status);
       ++recorded;
       truths.pop_front();
     }

@@ -93,13 +93,17 @@ void to_msg(const sim::ExoSensors& sensors, msg::SensorFrame& out) noexcept {
 
 bool from_msg(const msg::MotorCommand& in, sim::ExoCommand& out) noexcept {
   for (std::size_t i = 0; i < sim::kExoJoints; ++i) {
-    const bool ok = (in.mode()[i] == msg::JOINT_TORQUE && std::isfinite(in.torque_nm()[i])) ||
-                    in.mode()[i] == msg::JOINT_OFF;
+    const msg::JointMode m = in.mode()[i];
+    const bool ok = ((m == msg::JOINT_TORQUE || m == msg::JOINT_MEASURED) &&
+                     std::isfinite(in.torque_nm()[i])) ||
+                    m == msg::JOINT_OFF;
     if (!ok) {
       out.torque_nm.fill(0.0);
+      out.measured.fill(false);
       return false;
     }
-    out.torque_nm[i] = in.mode()[i] == msg::JOINT_TORQUE ? in.torque_nm()[i] : 0.0;
+    out.torque_nm[i] = m == msg::JOINT_OFF ? 0.0 : in.torque_nm()[i];
+    out.measured[i] = m == msg::JOINT_MEASURED;
   }
   return true;
 }

@@ -121,8 +121,9 @@ struct Simulator::Impl {
   std::array<double, kHumanJoints> posture_integral{};
   Delay<JointVec> q_delay, qd_delay;
   Delay<BalanceState> cns_delay;
-  std::array<double, kExoJoints> motor_torque{};
+  std::array<common::ActuatorModel, kExoJoints> actuator{};
   std::array<double, kExoJoints> command{};
+  std::array<bool, kExoJoints> measured{};
   std::vector<Push> pushes;
   std::mt19937_64 rng;
   std::normal_distribution<double> normal{0.0, 1.0};
@@ -701,6 +702,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
     m.activation[i] += (1.0 - std::exp(-dt_ctrl / hp.activation_time_s)) * (e - m.activation[i]);
   }
   m.command = command.torque_nm;
+  m.measured = command.measured;
 
   // --- physics substeps
   m.foot_force = {0.0, 0.0};
@@ -758,18 +760,16 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
         const ActuatorParams& ap = params_.actuators[i % 3];
         const int link = m.exo_joint[i];
         const double vi = exo.bullet().getJointVel(link);
-        const double cmd = std::isfinite(m.command[i])
-                               ? std::clamp(m.command[i], -ap.max_torque_nm, ap.max_torque_nm)
-                               : 0.0;
-        m.motor_torque[i] += dt / (ap.current_lag_s + dt) * (cmd - m.motor_torque[i]);
-        // speed limit: no motor torque in the direction of motion beyond the no-load speed
-        double tm = m.motor_torque[i];
-        const double fade = std::clamp(1.0 - std::abs(vi) / ap.max_speed_rad_s, 0.0, 1.0);
-        if (tm * vi > 0.0) tm *= fade;
-        const double friction =
-            -ap.coulomb_nm * std::tanh(vi / 0.01) - ap.viscous_nm_s_per_rad * vi;
-        exo.bullet().addJointTorque(link, tm + friction);
-        m.exo_torque_sum[i] += (tm + friction) / substeps;
+        double applied = 0.0;
+        if (m.measured[i]) {  // a bench actuator's measured output torque, as it is
+          applied = std::isfinite(m.command[i]) ? m.command[i] : 0.0;
+          m.actuator[i].reset();
+        } else {
+          applied = m.actuator[i].step(ap, m.command[i], vi, dt);
+        }
+        const double tm = m.measured[i] ? applied : m.actuator[i].driving_nm();
+        exo.bullet().addJointTorque(link, applied);
+        m.exo_torque_sum[i] += applied / substeps;
         m.exo_work += std::max(0.0, tm * vi) * dt;
       }
       for (const int link : m.exo_passive)
@@ -890,11 +890,11 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       truth.exo_qdot_radps[i] = vi;
       sensors.q_rad[i] = std::round(qi / res) * res;
       sensors.qdot_radps[i] = vi + sp.velocity_noise_radps * m.normal(m.rng);
-      sensors.motor_current_a[i] = m.motor_torque[i] / ap.torque_per_amp_nm_per_a;
+      const double motor = m.measured[i] ? m.exo_torque_sum[i] : m.actuator[i].motor_nm();
+      sensors.motor_current_a[i] = motor / ap.torque_per_amp_nm_per_a;
       // flex/ext: a torque sensor at the output; abd/add: the torque the current implies
       sensors.tau_sensor_nm[i] =
-          (i % 3 == 0) ? m.motor_torque[i]
-                       : m.exo_torque_sum[i] + ap.torque_sensor_noise_nm * m.normal(m.rng);
+          (i % 3 == 0) ? motor : m.exo_torque_sum[i] + ap.torque_sensor_noise_nm * m.normal(m.rng);
     }
   }
 }

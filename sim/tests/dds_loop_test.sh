@@ -247,7 +247,7 @@ expect2 "expected an integer in \[0, 232\]" "$bin/exo_sim" --scenario "$assist" 
 expect2 "EXO_DDS_DOMAIN: value 'x'" env EXO_DDS_DOMAIN=x "$bin/exo_sim" --scenario "$assist"
 expect2 "--scenario FILE is required" "$bin/exo_sim"
 expect2 "unknown option '--speed'" "$bin/exo_sim" --scenario "$assist" --speed 2
-expect2 "the CAN back-ends are not built yet" "$bin/exo_controller" --hardware can
+expect2 "--hardware can runs in real time only" "$bin/exo_controller" --hardware can --scenario "$assist"
 expect2 "--dds-deadline is for --realtime" "$bin/exo_sim" --scenario "$assist" --dds-deadline
 expect2 "exo.mode is none" "$bin/exo_controller" --hardware dds --scenario "$alone"
 expect2 "--force-n '9000'" "$bin/exo_push" --force-n 9000

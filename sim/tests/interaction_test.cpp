@@ -55,6 +55,29 @@ TEST(Interaction, ExoHipTorqueDrivesTheHumanThighThroughTheCuff) {
   }
 }
 
+TEST(Interaction, AMeasuredBenchTorqueIsAppliedAsItIs) {
+  // bench HIL: the torque a real actuator measured replaces the simulated actuator at its joint:
+  // applied at once and exactly (no current lag, no friction), while the other joints keep their
+  // actuator model
+  SimParams p;
+  p.with_exo = true;
+  Simulator sim(p);
+  ExoCommand c;
+  c.torque_nm[5] = 7.25;  // right knee: a bench drive
+  c.measured[5] = true;
+  c.torque_nm[2] = 7.25;  // left knee: simulated
+  ExoSensors s;
+  Truth t;
+  sim.step(c, s, t);
+  EXPECT_DOUBLE_EQ(t.exo_torque_nm[5], 7.25);
+  EXPECT_LT(t.exo_torque_nm[2], 7.0);  // the first tick of a 1 ms current lag
+  for (int k = 0; k < 50; ++k) sim.step(c, s, t);
+  EXPECT_DOUBLE_EQ(t.exo_torque_nm[5], 7.25);
+  EXPECT_NEAR(s.tau_sensor_nm[5], 7.25, 0.25);  // its simulated torque sensor, with its noise
+  EXPECT_NE(t.exo_torque_nm[2], 7.25);          // motor torque less friction
+  EXPECT_NEAR(s.motor_current_a[5], 7.25 / p.actuators[2].torque_per_amp_nm_per_a, 1e-12);
+}
+
 TEST(Interaction, ModelsMatchTheirTables) {
   const Subject mean_subject;
   const Anthropometry a = anthropometry(mean_subject);

@@ -42,6 +42,24 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+TEST(CommandMessage, MeasuredJointsReachTheSimulatorAsMeasured) {
+  msg::MotorCommand m;
+  m.mode().fill(msg::JOINT_TORQUE);
+  m.torque_nm().fill(1.0);
+  m.mode()[5] = msg::JOINT_MEASURED;
+  m.torque_nm()[5] = 3.5;
+  m.mode()[0] = msg::JOINT_OFF;
+  sim::ExoCommand c;
+  ASSERT_TRUE(from_msg(m, c));
+  EXPECT_TRUE(c.measured[5]);
+  EXPECT_EQ(c.torque_nm[5], 3.5);
+  EXPECT_FALSE(c.measured[1]);
+  EXPECT_EQ(c.torque_nm[0], 0.0);
+  m.torque_nm()[5] = std::nan("");  // a measured torque must be a number too
+  EXPECT_FALSE(from_msg(m, c));
+  EXPECT_FALSE(c.measured[5]);
+}
+
 TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
   Scenario sc = load_scenario(std::string(EXO_MODELS_DIR) +
                               "/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml");

@@ -28,3 +28,10 @@ if(EXO_BUILD_TESTS)
                                              $<TARGET_FILE_DIR:exo_sim_app> ${EXO_MODELS_DIR} 1 1)
   set_tests_properties(exo_loop_bench_smoke PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# the CAN back-end: bus load, the master's CPU time per cycle, RPDO -> TPDO round trips
+add_executable(exo_can_bench can_bench.cpp)
+target_link_libraries(exo_can_bench PRIVATE exo_hil exo_warnings)
+if(EXO_BUILD_TESTS)
+  add_test(NAME exo_can_bench_smoke COMMAND exo_can_bench --cycles 200 --round-trips 50)
+endif()

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "exo/common/actuator.hpp"
 #include "exo/sim/models.hpp"
 #include "exo/sim/multibody.hpp"
 #include "exo/sim/world.hpp"
@@ -119,12 +120,9 @@ inline std::array<CuffParams, kCuffs> default_cuffs() {
   return {trunk, limb, limb, foot, limb, limb, foot};
 }
 
-struct ActuatorParams {
-  double max_torque_nm = 60.0;
-  double max_speed_rad_s = 6.0;
-  double current_lag_s = 0.001;
-  double coulomb_nm = 0.5;
-  double viscous_nm_s_per_rad = 0.2;
+/// An actuator at the joint: the limits and friction of exo::common::ActuatorModel, and its
+/// sensors.
+struct ActuatorParams : common::ActuatorLimits {
   double torque_per_amp_nm_per_a = 5.05;
   double torque_sensor_noise_nm = 0.05;
   double reflected_inertia_kg_m2 = 0.0;  ///< rotor inertia x (motor turns per joint turn)^2
@@ -189,6 +187,9 @@ struct ExoSensors {
 /// Joint-level torque setpoints for the 6 actuators.
 struct ExoCommand {
   std::array<double, kExoJoints> torque_nm{};
+  /// bench joints (HIL): torque_nm is the torque a real actuator measured at its output, applied
+  /// as it is, in place of the simulated actuator (whose model, friction included, is bypassed)
+  std::array<bool, kExoJoints> measured{};
 };
 
 struct Wrench {

@@ -1,0 +1,98 @@
+// hil/tests/joint_map_test.cpp: the joint map files: the shipped examples load, the bus budget is
+// enforced with a message that says what fits, bad files name what is wrong.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "exo/common/yaml_reader.hpp"
+#include "exo/hil/joint_map.hpp"
+
+namespace exo::hil {
+namespace {
+
+const std::array<const char*, 6> kNames = {"left_hip_abd_add",   "left_hip_flex_ext",
+                                           "left_knee_flex_ext", "right_hip_abd_add",
+                                           "right_hip_flex_ext", "right_knee_flex_ext"};
+const std::string kDir = std::string(EXO_MODELS_DIR) + "/hil/";
+
+std::string write(const std::string& text) {
+  static int n = 0;
+  const std::string path = ::testing::TempDir() + "/jm" + std::to_string(n++) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string error_of(const std::string& path, bool every = false) {
+  try {
+    const JointMap m = load_joint_map(path, kNames, every);
+    (void)check_bus_load(m);
+  } catch (const common::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(JointMap, BenchExampleLoads) {
+  const JointMap m = load_joint_map(kDir + "bench_right_knee.yaml", kNames, false);
+  ASSERT_EQ(m.axes.size(), 1u);
+  EXPECT_EQ(m.axes[0].joint_index, 5);
+  EXPECT_EQ(m.axis_of_joint[5], 0);
+  EXPECT_EQ(m.axis_of_joint[0], -1);
+  EXPECT_EQ(m.buses[0].interface, "udp:47100");
+  EXPECT_EQ(m.master.master_heartbeat_ms, 100);
+  const auto loads = check_bus_load(m);
+  EXPECT_LT(loads[0].load_worst, 0.3);
+  EXPECT_NE(error_of(kDir + "bench_right_knee.yaml", true).find("missing: left_hip_abd_add"),
+            std::string::npos);
+}
+
+TEST(JointMap, OneBusPerLegFitsSixDrivesOnOneDoNot) {
+  const JointMap two = load_joint_map(kDir + "exo_two_buses.yaml", kNames, true);
+  const auto loads = check_bus_load(two);
+  ASSERT_EQ(loads.size(), 2u);
+  EXPECT_NEAR(loads[0].load_nominal, 0.619, 0.002);
+  const std::string e = error_of(kDir + "exo_one_bus_too_many.yaml", true);
+  EXPECT_NE(e.find("6 drives at 1000 Hz"), std::string::npos) << e;
+  EXPECT_NE(e.find("(119.1 %) nominal"), std::string::npos) << e;
+  EXPECT_NE(e.find("(144.0 %) with worst-case bit stuffing"), std::string::npos) << e;
+  EXPECT_NE(e.find("fits 3 such drives at 1000 Hz"), std::string::npos) << e;
+  EXPECT_NE(e.find("up to 554 Hz"), std::string::npos) << e;
+}
+
+TEST(JointMap, BadFilesNameTheKeyAndValue) {
+  const std::string head =
+      "rate_hz: 1000\nbuses:\n  - {name: b, interface: \"udp:47100\"}\njoints:\n";
+  const std::string knee =
+      "gear_ratio: 280.8, torque_constant_nm_per_a: 0.018, rated_torque_nm: 0.22, "
+      "encoder_counts_per_rev: 4096, max_torque_nm: 60, heartbeat_ms: 50";
+  EXPECT_NE(error_of(write(head + "  - {joint: right_ankle, bus: b, node: 1, " + knee + "}\n"))
+                .find("'right_ankle': expected one of left_hip_abd_add"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(write(head + "  - {joint: right_knee_flex_ext, bus: c, node: 1, " + knee + "}\n"))
+          .find("the name of a bus"),
+      std::string::npos);
+  EXPECT_NE(error_of(write(head + "  - {joint: right_knee_flex_ext, bus: b, node: 1, " + knee +
+                           "}\n  - {joint: left_knee_flex_ext, bus: b, node: 1, " + knee + "}\n"))
+                .find("not used on bus b already (by right_knee_flex_ext)"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(write(head + "  - {joint: right_knee_flex_ext, bus: b, node: 128, " + knee + "}\n"))
+          .find("node"),
+      std::string::npos);
+  EXPECT_NE(error_of(write(head + "  - {joint: right_knee_flex_ext, bus: b, node: 1}\n"))
+                .find("gear_ratio"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(write(head + "  - {joint: right_knee_flex_ext, bus: b, node: 1, colour: red, " +
+                     knee + "}\n"))
+          .find("colour"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(write("rate_hz: 1000\nbuses:\n  - {name: b, interface: \"can0\"}\njoints: []\n"))
+          .find("socketcan:IFACE"),
+      std::string::npos);
+}
+
+}  // namespace
+}  // namespace exo::hil
