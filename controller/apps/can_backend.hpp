@@ -11,6 +11,7 @@
 // A drive fault zeroes that joint's torque (the master's RPDO, and the simulator's joint) and is
 // reported in exo/status (drive_state, drive_fault) and on stderr; SIGUSR1 asks for a reset.
 #pragma once
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -47,6 +48,7 @@ class CanBackend {
     printer_ = std::thread([this] { print_events(); });
   }
   ~CanBackend() {
+    stop();
     stop_ = true;
     printer_.join();
   }
@@ -75,12 +77,17 @@ class CanBackend {
     }
   }
 
-  /// The controller's torques (scaled by the ramp) to the drives; the message's CAN joints carry
-  /// the measured torque for the simulator.
+  /// The controller's torques (scaled by the ramp) to the drives, each ramped in again over 50 ms
+  /// when its drive has (re)entered operation, so a reset causes no torque step; the message's
+  /// CAN joints carry the measured torque for the simulator.
   void command(const controller::JointCommand& c, double scale, msg::MotorCommand& m) noexcept {
     for (std::size_t i = 0; i < master_->size(); ++i) {
       const auto j = static_cast<std::size_t>(master_->config(i).joint_index);
-      master_->set_torque(i, c.tau_command_nm[j] * scale);
+      double& ramp = ramp_[i];
+      ramp = master_->status(i).state == hil::AxisState::kOperational
+                 ? std::min(1.0, ramp + 1.0 / (kRampS * map_.master.rate_hz))
+                 : 0.0;
+      master_->set_torque(i, c.tau_command_nm[j] * scale * ramp);
       m.mode()[j] = msg::JOINT_MEASURED;
       m.torque_nm()[j] = measured(i);
       m.current_a()[j] = 0.0;
@@ -108,8 +115,23 @@ class CanBackend {
 
   void end() noexcept { master_->transmit(hil::Clock::now()); }
 
-  /// The run is over: the drives quick-stopped and back in NMT pre-operational.
-  void stop() noexcept { master_->shutdown(hil::Clock::now()); }
+  /// --hardware can: the joint angles and speeds come from the drives, so the controller may act
+  /// only while every drive is operational with fresh feedback; else it switches off, as when the
+  /// simulator's frames stop (mixed: the angles come from the simulator, a faulted drive only
+  /// loses its own joint).
+  [[nodiscard]] bool kinematics_ok() const noexcept {
+    if (!kinematics_) return true;
+    for (std::size_t i = 0; i < master_->size(); ++i)
+      if (master_->status(i).state != hil::AxisState::kOperational || !fresh(i)) return false;
+    return true;
+  }
+
+  /// The run is over: the drives quick-stopped and back in NMT pre-operational (once).
+  void stop() noexcept {
+    if (stopped_) return;
+    stopped_ = true;
+    master_->shutdown(hil::Clock::now());
+  }
 
   void summary() const {
     for (std::size_t i = 0; i < master_->size(); ++i) {
@@ -170,6 +192,9 @@ class CanBackend {
   std::vector<std::unique_ptr<hil::CanBus>> buses_;
   std::vector<hil::CanBus*> raw_;
   std::unique_ptr<hil::Cia402Master> master_;
+  static constexpr double kRampS = 0.05;
+  std::vector<double> ramp_ = std::vector<double>(6, 0.0);
+  bool stopped_ = false;
   std::atomic<bool> stop_{false};
   std::thread printer_;
 };

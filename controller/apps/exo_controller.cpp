@@ -226,6 +226,10 @@ class ControllerProcess {
     std::fprintf(stderr, "exo_controller: %s, %s, DDS domain %d, hardware %s\n", o_.source.c_str(),
                  o_.realtime ? "real time" : "lockstep", o_.domain, o_.hardware.c_str());
     const int rc = o_.realtime ? run_realtime() : run_lockstep();
+    if (can_) {
+      can_->summary();  // the drives' state as the run left them, then zero torque at once
+      can_->stop();
+    }
     (void)status_.wait_acknowledged(std::chrono::seconds(10));
     (void)commands_.wait_acknowledged(std::chrono::seconds(1));
     std::fprintf(
@@ -245,10 +249,6 @@ class ControllerProcess {
     if (o_.dds_deadline)
       std::fprintf(stderr, "exo_controller: DDS deadline (3 ms) missed %d times on exo/sensors\n",
                    sensors_.deadline_missed());
-    if (can_) {
-      can_->summary();  // the drives' state as the run left them
-      can_->stop();
-    }
     return rc;
   }
 
@@ -353,9 +353,14 @@ class ControllerProcess {
           ramp_ = 0.0;
         }
         since_fresh = 0;
-        if (status_ctl_.mode != ctl::Mode::kCalibrating)
-          ramp_ = std::min(1.0, ramp_ + 1.0 / ramp_ticks_);
-        answer(ramp_);
+        if (can_ && !can_->kinematics_ok()) {
+          switch_off();  // --hardware can: a drive without fresh feedback
+          ramp_ = 0.0;
+        } else {
+          if (status_ctl_.mode != ctl::Mode::kCalibrating)
+            ramp_ = std::min(1.0, ramp_ + 1.0 / ramp_ticks_);
+          answer(ramp_);
+        }
       } else if (sim_seen) {
         ++missed_;
         if (++since_fresh >= xdds::kWatchdogTicks) {

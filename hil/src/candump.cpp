@@ -1,6 +1,7 @@
 // hil/src/candump.cpp
 #include "exo/hil/candump.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -105,7 +106,12 @@ void CandumpLogger::log(const can_frame& f, const std::string& iface) noexcept {
     ++dropped_;
     return;
   }
-  ring_[tail] = {unix_time_s(), &iface, f};
+  Entry& e = ring_[tail];
+  e.t = unix_time_s();
+  const std::size_t n = std::min(iface.size(), e.iface.size() - 1);
+  std::copy_n(iface.data(), n, e.iface.begin());
+  e.iface[n] = '\0';
+  e.frame = f;
   tail_.store(next, std::memory_order_release);
 }
 
@@ -114,7 +120,7 @@ void CandumpLogger::drain() {
   const std::size_t tail = tail_.load(std::memory_order_acquire);
   while (head != tail) {
     const Entry& e = ring_[head];
-    const std::string line = format_candump(e.frame, e.t, *e.iface);
+    const std::string line = format_candump(e.frame, e.t, e.iface.data());
     std::fputs(line.c_str(), file_);
     std::fputc('\n', file_);
     ++written_;

@@ -206,6 +206,7 @@ void DriveEmulator::apply_controlword(std::uint16_t cw) {
     return;
   }
   const DriveCommand c = co::decode_controlword(cw);
+  const DriveState before = state_;
   switch (state_) {
     case DriveState::kSwitchOnDisabled:
       if (c == DriveCommand::kShutdown) state_ = DriveState::kReadyToSwitchOn;
@@ -229,12 +230,15 @@ void DriveEmulator::apply_controlword(std::uint16_t cw) {
       if (c == DriveCommand::kQuickStop) state_ = DriveState::kQuickStopActive;
       break;
     case DriveState::kQuickStopActive:
+      // quick stop option code 2 (the default): the stop ends in switch on disabled (tick()); no
+      // way back to operation enabled from here (transition 16 is for codes 5-8)
       if (c == DriveCommand::kDisableVoltage) state_ = DriveState::kSwitchOnDisabled;
-      if (c == DriveCommand::kEnableOperation) state_ = DriveState::kOperationEnabled;
       break;
     default:
       break;
   }
+  if (state_ == DriveState::kQuickStopActive && before != DriveState::kQuickStopActive)
+    quick_stop_at_ = last_now_;
   if (state_ == DriveState::kOperationEnabled && !enabled_once_) {
     enabled_once_ = true;
     enabled_at_ = last_now_;
@@ -273,11 +277,14 @@ void DriveEmulator::store_rpdo(const can_frame& f) {
 void DriveEmulator::apply_rpdo() {
   rpdo_pending_ = false;
   const std::uint32_t count = od_.get(co::kRpdoMap, 0);
+  int total = 0;
+  for (std::uint32_t s = 1; s <= count; ++s)
+    total += static_cast<int>(od_.get(co::kRpdoMap, static_cast<std::uint8_t>(s)) & 0xFF);
+  if (total > rpdo_len_ * 8) return;  // shorter than its mapping: discarded whole (CiA 301)
   int bit = 0;
   for (std::uint32_t s = 1; s <= count; ++s) {
     const std::uint32_t m = od_.get(co::kRpdoMap, static_cast<std::uint8_t>(s));
     const int bits = static_cast<int>(m & 0xFF);
-    if (bit + bits > rpdo_len_ * 8) return;  // a short frame: ignored (CiA 301 would EMCY)
     std::uint32_t v = 0;
     for (int b = 0; b < bits / 8; ++b)
       v |= static_cast<std::uint32_t>(
@@ -429,6 +436,11 @@ void DriveEmulator::tick(Clock::time_point now) {
       ++i;
     }
   }
+  if (state_ == DriveState::kQuickStopActive &&
+      now - quick_stop_at_ >= std::chrono::microseconds(od_.get(co::kCyclePeriod, 0))) {
+    state_ = DriveState::kSwitchOnDisabled;  // the quick stop is done (zero torque at once)
+    update_status();
+  }
   if (state_ == DriveState::kFaultReactionActive && !emcy_pending_) {
     state_ = DriveState::kFault;  // the reaction (torque off) is done
     update_status();
@@ -450,8 +462,10 @@ void DriveEmulator::tick(Clock::time_point now) {
     const std::uint32_t option = od_.get(co::kAbortConnection, 0);
     if (option == 1) enter_fault(0x8130, 0x10);  // life guard / heartbeat error
     if (option == 2 && state_ != DriveState::kFault) state_ = DriveState::kSwitchOnDisabled;
-    if (option == 3 && state_ == DriveState::kOperationEnabled)
+    if (option == 3 && state_ == DriveState::kOperationEnabled) {
       state_ = DriveState::kQuickStopActive;
+      quick_stop_at_ = now;
+    }
     update_status();
   }
   if (enabled_once_) {

@@ -22,7 +22,8 @@ JointMap load_joint_map(const std::string& path,
   if (root.has("master")) {
     Section s = root.section("master");
     m.master.master_node = static_cast<std::uint8_t>(s.integer("node", 1, 127));
-    m.master.master_heartbeat_ms = static_cast<std::uint16_t>(s.integer("heartbeat_ms", 0, 65535));
+    // the drives watch it for 3 periods, in the 16-bit time field of 0x1016
+    m.master.master_heartbeat_ms = static_cast<std::uint16_t>(s.integer("heartbeat_ms", 0, 21845));
     m.master.boot_timeout = std::chrono::milliseconds(s.integer("boot_timeout_ms", 1, 60000));
     m.master.boot_tries = s.integer("boot_tries", 1, 100);
     m.master.sdo_timeout = std::chrono::milliseconds(s.integer("sdo_timeout_ms", 1, 60000));

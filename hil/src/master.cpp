@@ -145,6 +145,11 @@ std::vector<Cia402Master::Step> Cia402Master::configuration(const AxisConfig& c,
   up(co::kRatedTorque, 0, C::kRatedTorque);
   s.push_back({false, co::kJointName, 0, 0, 0, C::kOptional, c.joint});
   down(co::kModesOfOperation, 0, static_cast<std::uint32_t>(co::kCyclicSynchronousTorque), 1);
+  // the drive's own torque limit at the joint map's (per mille of the rated torque, rounded up)
+  down(co::kMaxTorque, 0,
+       static_cast<std::uint32_t>(std::min(
+           32767.0, std::ceil(c.max_torque_nm / (c.gear_ratio * c.rated_torque_nm) * 1000.0))),
+       2);
   down(co::kCyclePeriod, 0, static_cast<std::uint32_t>(std::lround(1e6 / o.rate_hz)), 4);
   // RPDO1: controlword + target torque, taking effect at each SYNC
   down(co::kRpdoComm, 1, co::kCobIdInvalid | (co::kRpdo1 + n), 4);
@@ -223,6 +228,9 @@ void Cia402Master::fault(Axis& a, AxisFault f, const char* fmt, ...) noexcept {
 void Cia402Master::begin_boot(Axis& a, Clock::time_point now) noexcept {
   a.s.state = AxisState::kBooting;
   a.s.fault = AxisFault::kNone;
+  a.started = false;
+  a.boot_restarts = 0;
+  a.reset_noted = false;
   a.s.detail[0] = '\0';
   a.s.emcy_code = 0;
   a.step = 0;
@@ -257,6 +265,8 @@ void Cia402Master::next_step(Axis& a, Clock::time_point now) noexcept {
   if (a.step >= a.steps.size()) {
     (void)bus.send(co::nmt(co::NmtCommand::kStart, a.c.node));
     ++sent_;
+    a.started = true;
+    a.s.nmt = co::NmtState::kOperational;
     a.s.state = AxisState::kStarting;
     a.fresh_tpdo = false;
     a.deadline = now + o_.enable_timeout;
@@ -307,6 +317,19 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
         a.s.state = AxisState::kConfiguring;
         a.step = 0;
         next_step(a, now);
+      } else if ((a.s.state == AxisState::kConfiguring || a.s.state == AxisState::kStarting) &&
+                 a.boot_restarts < 3) {
+        // a second boot-up while configuring (the drive was booting when it got the NMT reset):
+        // its settings are gone, configure again from the start
+        ++a.boot_restarts;
+        event("%s (node %u): boot-up frame while %s: configuring again", a.c.joint.c_str(),
+              a.c.node, to_string(a.s.state));
+        a.started = false;
+        a.s.state = AxisState::kConfiguring;
+        a.step = 0;
+        a.sdo_tries = 0;
+        a.sdo.clear();
+        next_step(a, now);
       } else if (a.s.state == AxisState::kFault) {
         if (a.s.fault == AxisFault::kPdoTimeout || a.s.fault == AxisFault::kHeartbeatLost) {
           a.s.fault = AxisFault::kRebooted;
@@ -340,9 +363,11 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
     a.s.current_a = motor_nm / a.c.torque_constant_nm_per_a;
     const double per_count = kTwoPi / (a.c.encoder_counts_per_rev * a.c.gear_ratio);
     if (!a.c.velocity_pdo) {
-      a.s.qdot_radps = a.have_feedback && a.s.feedback_cycle + 1 == cycle_
-                           ? static_cast<double>(pos - a.last_position) * per_count * o_.rate_hz
-                           : 0.0;
+      // one TPDO1 per SYNC (transmission type 1): the difference of two is one period; the
+      // counter may wrap, so the difference is taken modulo 2^32
+      const auto diff = static_cast<std::int32_t>(static_cast<std::uint32_t>(pos) -
+                                                  static_cast<std::uint32_t>(a.last_position));
+      a.s.qdot_radps = a.have_feedback ? diff * per_count * o_.rate_hz : 0.0;
     }
     a.last_position = pos;
     a.s.q_rad = pos * per_count;
@@ -527,7 +552,13 @@ void Cia402Master::transmit(Clock::time_point now) noexcept {
       case AxisState::kEnabling:
         switch (co::decode_statusword(a.s.statusword)) {
           case DriveState::kFault:
-            // fault reset: bit 7 rises from the shutdown word of the cycle before
+            // fault reset: bit 7 rises from the shutdown word of the cycle before (a start or
+            // a reset() is the request for it)
+            if (!a.reset_noted) {
+              a.reset_noted = true;
+              event("%s: the drive is in fault (statusword 0x%04X): fault reset", a.c.joint.c_str(),
+                    a.s.statusword);
+            }
             cw = a.sent_reset_edge ? co::kCwShutdown : co::kCwFaultReset;
             a.sent_reset_edge = !a.sent_reset_edge;
             break;
@@ -554,7 +585,8 @@ void Cia402Master::transmit(Clock::time_point now) noexcept {
         target = a.target_pm;
         break;
       case AxisState::kFault:
-        if (a.s.nmt != co::NmtState::kOperational) continue;  // no PDOs to a stopped drive
+        // zero torque and shutdown, whatever the drive says: harmless where it takes no PDOs
+        if (!a.started) continue;
         cw = co::kCwShutdown;
         break;
       default:

@@ -124,7 +124,10 @@ std::optional<can_frame> SdoServer::handle(const can_frame& q) {
     if (ccs == 1) {
       const bool expedited = (cs & 0x02) != 0;
       if (expedited) {
-        const std::size_t n = (cs & 0x01) ? 4 - ((cs >> 2) & 0x03) : 4;
+        // size indicated: 4 - n; else the object's own size
+        const OdEntry* target = od_.find(index, sub);
+        const std::size_t unsized = target && target->size > 0 ? target->size : 4;
+        const std::size_t n = (cs & 0x01) ? 4 - ((cs >> 2) & 0x03) : unsized;
         if (const std::uint32_t code = od_.write(index, sub, {q.data + 4, n}))
           return abort(index, sub, code);
         r.data[0] = 0x60;
@@ -144,7 +147,7 @@ std::optional<can_frame> SdoServer::handle(const can_frame& q) {
     }
     // upload
     if (const std::uint32_t code = od_.read(index, sub, buffer_)) return abort(index, sub, code);
-    if (buffer_.size() <= 4) {
+    if (!buffer_.empty() && buffer_.size() <= 4) {  // (an empty string goes segmented, size 0)
       r.data[0] = static_cast<std::uint8_t>(0x43 | ((4 - buffer_.size()) << 2));
       std::copy(buffer_.begin(), buffer_.end(), r.data + 4);
       mode_ = Mode::kIdle;
@@ -279,17 +282,18 @@ bool SdoClient::on_frame(CanBus& bus, const can_frame& f, Clock::time_point now)
   const std::uint8_t cs = f.data[0];
   const std::uint8_t scs = cs >> 5;
   deadline_ = now + timeout_;
-  if (scs == 4) {  // the server aborted
+  if (scs == 4) {  // the server aborted (this transfer: a late abort of an earlier one is not)
+    if (get_u16(f.data + 1) != index_ || f.data[3] != sub_) return true;
     abort_ = get_u32(f.data + 4);
     state_ = State::kFailed;
     return true;
   }
-  // the answer to an initiate names the object it is about
-  const bool initiate_answer = upload_ ? (!segmented_ && scs == 2) : (offset_ == 0 && scs == 3);
-  if (initiate_answer && (get_u16(f.data + 1) != index_ || f.data[3] != sub_)) {
-    fail(bus, canopen::kAbortCommand, true);
-    return true;
-  }
+  // an initiate answer (scs 2 upload, 3 download) names its object: one for another object is
+  // a late answer of an earlier transfer (timed out, or cut short by a reboot), not this one's
+  if ((scs == 2 || scs == 3) && (get_u16(f.data + 1) != index_ || f.data[3] != sub_)) return true;
+  // likewise a segment answer while this transfer waits for its initiate answer
+  const bool awaiting_initiate = upload_ ? !segmented_ : offset_ == 0;
+  if (awaiting_initiate && (scs == 0 || scs == 1)) return true;
   if (!upload_) {
     if (!segmented_) {
       if (scs == 3) {
@@ -331,6 +335,7 @@ bool SdoClient::on_frame(CanBus& bus, const can_frame& f, Clock::time_point now)
     }
     segmented_ = true;
     size_ = 0;
+    expected_ = (cs & 0x01) ? total : kMaxData + 1;  // kMaxData + 1: not indicated
     can_frame q = make_frame(canopen::kSdoRx + node_, {0x60, 0, 0, 0, 0, 0, 0, 0});
     (void)bus.send(q);
     return true;
@@ -349,7 +354,11 @@ bool SdoClient::on_frame(CanBus& bus, const can_frame& f, Clock::time_point now)
     size_ += n;
     toggle_ = !toggle_;
     if (cs & 0x01) {
-      state_ = State::kDone;
+      if (expected_ <= kMaxData && size_ != expected_) {
+        fail(bus, canopen::kAbortLength, true);  // fewer or more bytes than announced
+      } else {
+        state_ = State::kDone;
+      }
     } else {
       can_frame q =
           make_frame(canopen::kSdoRx + node_,

@@ -55,13 +55,14 @@ class UdpBus final : public QueuedBus {
     d.kind = kFrame;
     d.frame = f;
     const std::lock_guard<std::mutex> lock(peers_m_);
+    bool ok = false;
     if (relay_) {
-      for (const Peer& p : peers_) transmit(d, p.addr);
+      for (const Peer& p : peers_) ok = transmit(d, p.addr) || ok;
     } else {
-      transmit(d, hub_addr_);
+      ok = transmit(d, hub_addr_);
     }
-    ++sent_;
-    return true;
+    if (ok) ++sent_;
+    return ok;  // false: no endpoint took it (as a frame no node acknowledges)
   }
 
   [[nodiscard]] bool relay() const noexcept { return relay_; }
@@ -91,10 +92,13 @@ class UdpBus final : public QueuedBus {
     if (old >= 0) ::close(old);
   }
 
-  void transmit(const Datagram& d, const sockaddr_in& to) noexcept {
+  bool transmit(const Datagram& d, const sockaddr_in& to) noexcept {
     if (::sendto(fd_.load(), &d, sizeof d, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) !=
-        static_cast<ssize_t>(sizeof d))
+        static_cast<ssize_t>(sizeof d)) {
       ++send_failed_;
+      return false;
+    }
+    return true;
   }
 
   void run() {
@@ -106,7 +110,7 @@ class UdpBus final : public QueuedBus {
         if (now - last_hello > std::chrono::milliseconds(200)) {
           Datagram h;
           h.kind = kHello;
-          transmit(h, hub_addr_);
+          (void)transmit(h, hub_addr_);
           last_hello = now;
         }
         if (now - last_welcome > std::chrono::seconds(1)) {
@@ -138,13 +142,13 @@ class UdpBus final : public QueuedBus {
           note_peer(from);
           Datagram w;
           w.kind = kWelcome;
-          transmit(w, from);
+          (void)transmit(w, from);
         } else if (d.kind == kFrame) {
           if (relay_) {
             note_peer(from);
             const std::lock_guard<std::mutex> lock(peers_m_);
             for (const Peer& q : peers_)
-              if (!same(q.addr, from)) transmit(d, q.addr);
+              if (!same(q.addr, from)) (void)transmit(d, q.addr);
           }
           deliver(d.frame);
         } else {

@@ -187,7 +187,8 @@ TEST(Candump, LoggerWritesEveryFrameOffTheCallingThread) {
   {
     CandumpLogger log(path);
     auto hub = std::make_shared<UserBusHub>();
-    LoggedBus a(std::make_unique<UserBus>(hub, "can0"), log);
+    // the bus goes before the logger has written everything: the lines keep its name
+    LoggedBus a(std::make_unique<UserBus>(hub, "a_long_bus_name"), log);
     UserBus b(hub, "can0");
     for (int i = 0; i < 1000; ++i)
       (void)a.send(make_frame(0x200 + static_cast<canid_t>(i % 100), {1}));
@@ -196,7 +197,9 @@ TEST(Candump, LoggerWritesEveryFrameOffTheCallingThread) {
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {
-    ASSERT_TRUE(parse_candump(line)) << line;
+    const auto parsed = parse_candump(line);
+    ASSERT_TRUE(parsed) << line;
+    EXPECT_EQ(parsed->iface, "a_long_bus_name");
     ++n;
   }
   EXPECT_EQ(n, 1000);

@@ -17,7 +17,7 @@ const std::string kDir = std::string(EXO_MODELS_DIR) + "/hil/";
 
 std::string write(const std::string& text) {
   static int n = 0;
-  const std::string path = ::testing::TempDir() + "/jm" + std::to_string(n++) + ".yaml";
+  std::string path = ::testing::TempDir() + "/jm" + std::to_string(n++) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }

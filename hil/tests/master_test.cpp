@@ -98,6 +98,41 @@ TEST(Master, PositionAndVelocityOfAFreeLoad) {
   EXPECT_GT(r.master->status(0).q_rad, 0.05);
 }
 
+TEST(Master, VelocityFromPositionDifferencesWithoutTpdo2) {
+  AxisConfig a = knee_axis();
+  a.velocity_pdo = false;
+  Rig r({a});
+  r.drives.clear();
+  r.buses.clear();
+  r.buses.push_back(std::make_unique<UserBus>(r.hub, "can0"));
+  DriveParams p = testing::drive_for(a);
+  p.load_inertia_kg_m2 = 0.5;
+  r.drives.push_back(std::make_unique<DriveEmulator>(*r.buses[0], p, DriveFaults{}, r.t));
+  r.master->start(r.t);
+  ASSERT_LE(r.until([&] { return operational(r); }, 500), 500);
+  r.torque = [](std::size_t) { return 5.0; };
+  for (int k = 0; k < 300; ++k) r.cycle();
+  // the TPDO of the last SYNC: one cycle old; the speed changes by a x 1 ms per cycle
+  EXPECT_GT(r.master->status(0).qdot_radps, 1.0);
+  EXPECT_NEAR(r.master->status(0).qdot_radps, r.drives[0]->joint_velocity_radps(), 0.05);
+  // a 4096-count encoder on 280.8:1: one count is 5.5 urad
+  EXPECT_NEAR(r.master->status(0).q_rad, r.drives[0]->joint_position_rad(), 0.01);
+}
+
+TEST(Master, ABootUpWhileConfiguringStartsTheConfigurationAgain) {
+  Rig r({knee_axis()});
+  ASSERT_LE(r.until([&] { return r.master->status(0).state == AxisState::kConfiguring; }, 100),
+            100);
+  for (int k = 0; k < 5; ++k) r.cycle();
+  // a boot-up frame in the middle (the drive had been booting when it got the NMT reset)
+  UserBus other(r.hub, "can0");
+  ASSERT_TRUE(other.send(co::heartbeat(1, co::NmtState::kBootUp)));
+  ASSERT_LE(r.until([&] { return r.master->settled(); }, 500), 500);
+  EXPECT_EQ(r.master->status(0).state, AxisState::kOperational)
+      << r.master->status(0).detail.data();
+  EXPECT_EQ(r.master->status(0).boots, 2u);
+}
+
 TEST(Master, SeveralDrivesOnOneBus) {
   Rig r({knee_axis(1), knee_axis(2), knee_axis(3)});
   ASSERT_LE(r.until([&] { return operational(r); }, 500), 500);
@@ -111,7 +146,7 @@ TEST(Master, SeveralDrivesOnOneBus) {
 
 struct FaultCase {
   Rig rig;
-  explicit FaultCase(DriveFaults f, AxisConfig a = knee_axis()) : rig({a}, {f}) {
+  explicit FaultCase(DriveFaults f, const AxisConfig& a = knee_axis()) : rig({a}, {f}) {
     rig.torque = [](std::size_t) { return 20.0; };
   }
   const AxisStatus& s() const { return rig.master->status(0); }
@@ -173,6 +208,7 @@ TEST(MasterFaults, RebootMidRunIsDetectedAndNeverReEnabledWithoutReset) {
   // the silent drive: three cycles without a TPDO
   EXPECT_EQ(c.s().fault, AxisFault::kPdoTimeout);
   EXPECT_LE(c.s().fault_cycle - off_cycle, 3u);
+  EXPECT_EQ(c.s().fault_cycle - c.s().feedback_cycle, 3u);
   // then its boot-up frame names the cause
   ASSERT_LE(c.rig.until([&] { return c.s().boots >= 2; }, 500), 500);
   c.rig.cycle();
@@ -261,6 +297,38 @@ TEST(MasterFaults, BusOffStopsEveryAxisOnTheBus) {
   EXPECT_FALSE(r.master_bus.send(co::sync()));
 }
 
+TEST(MasterFaults, AFaultTheMasterFindsZeroesTheDriveWithoutHeartbeats) {
+  // the drive is well (no heartbeat to watch, no fault of its own): only the master's RPDO can
+  // take its torque away
+  AxisConfig a = knee_axis();
+  a.heartbeat_ms = 0;
+  a.min_position_rad = -0.05;
+  a.max_position_rad = 0.05;
+  Rig r({a});
+  r.drives.clear();
+  r.buses.clear();
+  r.buses.push_back(std::make_unique<UserBus>(r.hub, "can0"));
+  DriveParams p = testing::drive_for(a);
+  p.load_inertia_kg_m2 = 0.5;
+  r.drives.push_back(std::make_unique<DriveEmulator>(*r.buses[0], p, DriveFaults{}, r.t));
+  r.master->start(r.t);
+  ASSERT_LE(r.until([&] { return operational(r); }, 500), 500);
+  r.torque = [](std::size_t) { return 20.0; };
+  ASSERT_LE(r.until([&] { return r.master->status(0).state == AxisState::kFault; }, 2000), 2000);
+  EXPECT_EQ(r.master->status(0).fault, AxisFault::kPositionLimit)
+      << r.master->status(0).detail.data();
+  // the motor's torque (its current; the load, still moving, sees friction only)
+  const auto motor_pm = [&] {
+    return static_cast<std::int16_t>(r.drives[0]->od().get(co::kTorqueActual, 0));
+  };
+  for (int k = 0; k < 5; ++k) r.cycle();
+  EXPECT_EQ(r.drives[0]->state(), co::DriveState::kReadyToSwitchOn);
+  EXPECT_LE(std::abs(motor_pm()), 3);  // of the 324 per mille the 20 Nm were
+  for (int k = 0; k < 500; ++k) r.cycle();
+  EXPECT_EQ(motor_pm(), 0);
+  EXPECT_EQ(r.master->status(0).state, AxisState::kFault);
+}
+
 TEST(MasterFaults, WrongRatedTorqueInTheJointMapIsRefused) {
   AxisConfig a = knee_axis();
   Rig r({a});
@@ -347,7 +415,19 @@ TEST(DriveEmulator, StateMachineFollowsCia402) {
   EXPECT_EQ(st(), co::DriveState::kOperationEnabled);
   cw(co::kCwQuickStop);
   EXPECT_EQ(st(), co::DriveState::kQuickStopActive);
+  cw(co::kCwEnableOperation);  // no way back (quick stop option code 2)
+  EXPECT_EQ(st(), co::DriveState::kQuickStopActive);
   cw(co::kCwDisableVoltage);
+  EXPECT_EQ(st(), co::DriveState::kSwitchOnDisabled);
+  // a quick stop ends in switch on disabled by itself after a cycle
+  cw(co::kCwShutdown);
+  cw(co::kCwEnableOperation);
+  EXPECT_EQ(st(), co::DriveState::kOperationEnabled);
+  cw(co::kCwQuickStop);
+  d.tick(Clock::time_point{} + std::chrono::milliseconds(2));
+  EXPECT_EQ(st(), co::DriveState::kSwitchOnDisabled);
+  // bit 7 outside a fault does nothing; in a fault only its rising edge resets
+  EXPECT_EQ(cw(co::kCwFaultReset), 0u);
   EXPECT_EQ(st(), co::DriveState::kSwitchOnDisabled);
   // the mode: only cyclic synchronous torque
   const std::array<std::uint8_t, 1> csp{8}, cst{10};

@@ -103,6 +103,20 @@ TEST(Sdo, SegmentedUploadAndDownload) {
   EXPECT_EQ(l.od.find(0x2001, 0)->text, name);
 }
 
+TEST(Sdo, EmptyStringAndUnsizedExpeditedDownload) {
+  Link l;
+  ASSERT_TRUE(l.client.upload(l.client_bus, 0x2001, 0, l.now, std::chrono::milliseconds(100)));
+  l.pump();
+  ASSERT_EQ(l.client.state(), SdoClient::State::kDone);  // an empty string: segmented, size 0
+  EXPECT_EQ(l.client.data().size(), 0u);
+  // an expedited download that does not indicate its size writes the object's size
+  can_frame q = make_frame(0x605, {0x22, 0x17, 0x10, 0, 100, 0, 0xFF, 0xFF});
+  const auto r = l.server.handle(q);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->data[0], 0x60);
+  EXPECT_EQ(l.od.get(0x1017, 0), 100u);
+}
+
 TEST(Sdo, AbortCodesReachTheClient) {
   Link l;
   ASSERT_TRUE(l.client.upload(l.client_bus, 0x6099, 0, l.now, std::chrono::milliseconds(100)));

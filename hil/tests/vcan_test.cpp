@@ -87,6 +87,7 @@ class EmuProcess {
     pid_ = ::fork();
     if (pid_ == 0) {
       std::vector<char*> argv;
+      argv.reserve(args.size() + 1);
       for (auto& s : args) argv.push_back(s.data());
       argv.push_back(nullptr);
       ::execv(bin, argv.data());

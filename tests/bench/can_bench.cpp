@@ -162,12 +162,16 @@ void round_trip(const std::string& spec, int n) {
   // each cycle: RPDO1 + SYNC out, then wait for this SYNC's TPDO1 (the master's own receive
   // path is bypassed to time the frame itself)
   std::vector<double> us;
+  std::vector<double> send_us;
+  us.reserve(static_cast<std::size_t>(n));
+  send_us.reserve(static_cast<std::size_t>(n));
   int lost = 0;
   for (int k = 0; k < n; ++k) {
     can_frame rpdo = hil::make_frame(co::kRpdo1 + 1, {0x0F, 0, 100, 0});
     const auto t0 = Clock::now();
     (void)mbus->send(rpdo);
     (void)mbus->send(co::sync());
+    send_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
     can_frame f{};
     bool got = false;
     while (Clock::now() - t0 < std::chrono::milliseconds(5)) {
@@ -186,8 +190,11 @@ void round_trip(const std::string& spec, int n) {
   stop = true;
   emu.join();
   const Stats s = stats(us);
-  std::printf("   %-10s p50 %7.1f us, p99 %7.1f us, max %7.1f us over %zu round trips (%d lost)\n",
-              spec.c_str(), s.p50, s.p99, s.max, us.size(), lost);
+  const Stats w = stats(send_us);
+  std::printf(
+      "   %-10s p50 %7.1f us, p99 %7.1f us, max %7.1f us over %zu round trips (%d lost); "
+      "sending the 2 frames: p50 %.1f us, p99 %.1f us\n",
+      spec.c_str(), s.p50, s.p99, s.max, us.size(), lost, w.p50, w.p99);
 }
 
 }  // namespace

@@ -6,6 +6,9 @@
 //                    others, and another takes over when it leaves
 //   hub:NAME         a user-space bus inside one process (threads, tests)
 // Frames are Linux's struct can_frame in every back-end, so code and logs are the same on all.
+// SocketCAN takes no lock in the cycle (one non-blocking syscall per frame). The user-space buses
+// are for tests and benches without CAN: their queues take a short mutex shared with the
+// transport's thread (never held across a wait or a syscall, except the udp relay's sendto()s).
 #pragma once
 #include <linux/can.h>
 #include <linux/can/error.h>

@@ -4,6 +4,7 @@
 // CandumpLogger writes them off the control path: log() copies the frame into a fixed ring and a
 // background thread writes the file, so the cycle never waits on the disk.
 #pragma once
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <optional>
@@ -49,7 +50,7 @@ class CandumpLogger {
  private:
   struct Entry {
     double t = 0.0;
-    const std::string* iface = nullptr;
+    std::array<char, 16> iface{};  ///< a copy (IFNAMSIZ): the bus may be gone when it is written
     can_frame frame{};
   };
   void run();

@@ -101,6 +101,7 @@ inline constexpr std::uint16_t kModesDisplay = 0x6061;
 inline constexpr std::uint16_t kPositionActual = 0x6064;
 inline constexpr std::uint16_t kVelocityActual = 0x606C;
 inline constexpr std::uint16_t kTargetTorque = 0x6071;
+inline constexpr std::uint16_t kMaxTorque = 0x6072;
 inline constexpr std::uint16_t kRatedTorque = 0x6076;
 inline constexpr std::uint16_t kTorqueActual = 0x6077;
 inline constexpr std::int8_t kCyclicSynchronousTorque = 10;

@@ -81,6 +81,7 @@ class DriveEmulator {
   /// the torque at the joint output now (what a torque sensor there reads)
   [[nodiscard]] double joint_torque_nm() const noexcept { return joint_torque_; }
   [[nodiscard]] double joint_position_rad() const noexcept { return q_; }
+  [[nodiscard]] double joint_velocity_radps() const noexcept { return v_; }
   [[nodiscard]] std::uint64_t syncs() const noexcept { return syncs_; }
   [[nodiscard]] std::uint64_t boots() const noexcept { return boots_; }
   [[nodiscard]] std::uint64_t dropped() const noexcept { return dropped_; }
@@ -138,6 +139,7 @@ class DriveEmulator {
   can_frame pending_emcy_{};
   bool emcy_pending_ = false;
   Clock::time_point last_now_{};
+  Clock::time_point quick_stop_at_{};
 
   double q_ = 0.0;
   double v_ = 0.0;

@@ -191,6 +191,9 @@ class Cia402Master {
     std::int32_t last_position = 0;
     bool fresh_tpdo = false;
     bool sent_reset_edge = false;
+    bool started = false;   ///< NMT start sent since the last reset: the drive takes PDOs
+    int boot_restarts = 0;  ///< boot-up frames that restarted the configuration
+    bool reset_noted = false;
   };
   void handle(std::size_t bus, const can_frame& f, Clock::time_point now) noexcept;
   void supervise(Axis& a, Clock::time_point now) noexcept;

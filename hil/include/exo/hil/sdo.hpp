@@ -131,6 +131,7 @@ class SdoClient {
   std::array<std::uint8_t, kMaxData> data_{};
   std::size_t size_ = 0;
   std::size_t offset_ = 0;
+  std::size_t expected_ = 0;  ///< a segmented upload's announced size
   Clock::time_point deadline_{};
   std::chrono::microseconds timeout_{0};
 };
