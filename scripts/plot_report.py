@@ -8,6 +8,8 @@ Writes into each RUN_DIR:
   joint_angles.png  exoskeleton joint angles, desired (controller) vs measured
   exo_torques.png   exoskeleton torques, commanded vs applied by the actuators
   interaction.png   cuff interaction torques and forces (what the exo does to the person)
+  drives.png        bench HIL (drives.csv): each CAN joint's torque asked of its drive vs measured,
+                    and the drive's state (shaded where it is not operational)
 With several RUN_DIRs, also compare.png in the folder of the first: the runs side by side.
 Needs matplotlib (Debian's python3-matplotlib, hence /usr/bin/python3).
 """
@@ -128,6 +130,44 @@ def interaction(d, summary, cuffs):
     plt.close(fig)
 
 
+def drives_plot(d, summary):
+    path = os.path.join(d, "drives.csv")
+    if not os.path.exists(path):
+        return
+    rows = list(csv.DictReader(open(path)))
+    if not rows:
+        return
+    joints = [k[:-len("_drive")] for k in rows[0] if k.endswith("_drive")]
+    t = [float(r["time_s"]) for r in rows]
+    fig, axes = plt.subplots(len(joints), 1, figsize=(11, 3.2 * len(joints)), sharex=True,
+                             squeeze=False)
+    for ax, j in zip(axes[:, 0], joints):
+        ax.plot(t, [float(r[j + "_torque_command_nm"]) for r in rows], lw=1, label="asked of the drive")
+        ax.plot(t, [float(r[j + "_torque_measured_nm"]) for r in rows], "--", lw=1,
+                label="measured by the drive (applied in the simulator)")
+        # shade where the drive is not operational, with its fault named
+        start = None
+        for i, r in enumerate(rows + [None]):
+            bad = r is not None and r[j + "_drive"] != "operational"
+            if bad and start is None:
+                start = i
+            if not bad and start is not None:
+                ax.axvspan(t[start], t[min(i, len(t) - 1)], color="red", alpha=0.12)
+                ax.text(t[start], ax.get_ylim()[1] * 0.85, rows[start][j + "_fault"], fontsize=7,
+                        color="darkred")
+                start = None
+        shade_steps(ax, summary)
+        ax.set_ylabel("torque [Nm]")
+        ax.set_title(j.replace("_", " ") + " (CAN drive)", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title(summary) + "; red: drive not operational", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "drives.png"), dpi=110)
+    plt.close(fig)
+
+
 def plot_run(d):
     summary = json.load(open(os.path.join(d, "summary.json")))
     truth = read_csv(os.path.join(d, "truth.csv"))
@@ -143,6 +183,7 @@ def plot_run(d):
                 [("tau_applied_%s_nm", "applied"), ("tau_command_%s_nm", "commanded")],
                 "torque [Nm]", 1.0)
     interaction(d, summary, cuffs)
+    drives_plot(d, summary)
     return summary, truth, cuffs
 
 

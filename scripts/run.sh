@@ -2,15 +2,35 @@
 # The main job: the closed loop as separate processes on DDS on this host (exo_sim, exo_controller,
 # exo_record), in lockstep, and a report folder with the logs, summaries and plots of each run.
 # Usage: scripts/run.sh [SCENARIO.yaml ...]
+#        scripts/run.sh --hil JOINT_MAP.yaml [--real-drive] [SCENARIO.yaml ...]
 #   default: the same 500 N forward push on a mildly impaired user of the paper's mean height and
 #   mass, once with the exoskeleton in zero-torque mode and once with assistance.
+#   --hil: bench HIL in real time: the joints of the joint map on CAN drives (exo_controller
+#   --hardware mixed), emulated by exo_drive_emu unless --real-drive (then the drives on the map's
+#   buses answer); default scenario: the 200 N forward push with assistance. The report adds the
+#   candump log, drives.csv and drives.png.
 # Environment: EXO_DDS_DOMAIN (default: one from this process's id), EXO_REPORTS (default
 # reports/), EXO_BIN (a folder with the programs already built: no setup, no build). Every process it starts is stopped when it ends, on Ctrl-C, or when one of them fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+hil=""
+real_drive=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --hil) [ $# -ge 2 ] || { echo "run.sh: --hil needs a joint map (models/hil/*.yaml)" >&2; exit 2; }
+           hil=$2; shift 2 ;;
+    --real-drive) real_drive=1; shift ;;
+    -*) echo "run.sh: unknown option $1 (usage: run.sh [--hil JOINT_MAP [--real-drive]] [SCENARIO ...])" >&2; exit 2 ;;
+    *) break ;;
+  esac
+done
+if [ -n "$hil" ] && [ ! -f "$hil" ]; then echo "run.sh: $hil: no such joint map" >&2; exit 2; fi
+if [ "$real_drive" -eq 1 ] && [ -z "$hil" ]; then echo "run.sh: --real-drive is for --hil" >&2; exit 2; fi
 scenarios=("$@")
-if [ ${#scenarios[@]} -eq 0 ]; then
+if [ ${#scenarios[@]} -eq 0 ] && [ -n "$hil" ]; then
+  scenarios=(models/scenarios/forward_push_200n_exo_assist.yaml)
+elif [ ${#scenarios[@]} -eq 0 ]; then
   scenarios=(models/scenarios/forward_push_500n_impaired_exo_zero_torque_falls.yaml
              models/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml)
 fi
@@ -25,9 +45,14 @@ else
   export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/exohil-ccache}"
   echo "building (release) ..."
   cmake --preset release > /dev/null
-  cmake --build --preset release -j2 --target exo_sim_app exo_controller_app exo_record exo_push > /dev/null
+  cmake --build --preset release -j2 --target exo_sim_app exo_controller_app exo_record exo_push \
+    exo_drive_emu > /dev/null
   bin=build/release/sim
 fi
+emu=$bin/../hil/exo_drive_emu
+# the real-time runs under SCHED_FIFO where this machine allows it
+rt=()
+if [ -n "$hil" ] && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 20); fi
 export EXO_DDS_DOMAIN=${EXO_DDS_DOMAIN:-$((10 + $$ % 200))}
 report="${EXO_REPORTS:-reports}/$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$report"
@@ -51,14 +76,31 @@ run_one() {
   out="$report/$name"
   mkdir -p "$out"
   mode=$(sed -n 's/^ *mode: *\([a-z_]*\).*/\1/p' "$scenario" | head -1)
-  "$bin/exo_record" --scenario "$scenario" --out "$out" > "$out/verdict.txt" 2> "$out/exo_record.log" &
+  if [ -n "$hil" ] && [ "$mode" = "none" ]; then
+    echo "  $name: exo.mode is none: no controller, nothing for --hil to drive" >&2
+    return 1
+  fi
+  local drive=""
+  if [ -n "$hil" ] && [ "$real_drive" -eq 0 ]; then
+    # the emulated drives, above the loop's priority: a drive does not share the loop's CPUs
+    "$emu" --joints "$hil" ${rt:+--rt-priority 30} --log "$out/can_drive.log" 2> "$out/exo_drive_emu.log" &
+    drive=$!; pids+=("$drive")
+  fi
+  local timing=() ctl_hw=(--hardware dds)
+  if [ -n "$hil" ]; then
+    timing=(--realtime "${rt[@]}")
+    ctl_hw=(--hardware mixed --joints "$hil" --exit-with-sim --can-log "$out/can.log")
+  fi
+  "$bin/exo_record" --scenario "$scenario" --out "$out" ${hil:+--realtime} > "$out/verdict.txt" 2> "$out/exo_record.log" &
   local rec=$!; pids+=("$rec")
   local ctl=""
   if [ "$mode" != "none" ]; then
-    "$bin/exo_controller" --hardware dds --scenario "$scenario" 2> "$out/exo_controller.log" &
+    "$bin/exo_controller" "${ctl_hw[@]}" --scenario "$scenario" "${timing[@]}" 2> "$out/exo_controller.log" &
     ctl=$!; pids+=("$ctl")
   fi
-  "$bin/exo_sim" --scenario "$scenario" --wait-recorder --progress 2> "$out/exo_sim.log" &
+  local wait_ctl=()
+  [ -n "$hil" ] && wait_ctl=(--wait-controller)
+  "$bin/exo_sim" --scenario "$scenario" --wait-recorder "${wait_ctl[@]}" "${timing[@]}" --progress 2> "$out/exo_sim.log" &
   local sim=$!; pids+=("$sim")
   # progress, and a stop as soon as one process fails
   while alive "$sim"; do
@@ -78,6 +120,7 @@ run_one() {
   wait "$sim" || rc=$?
   [ -n "$ctl" ] && { wait "$ctl" || true; }
   wait "$rec" || true
+  [ -n "$drive" ] && { kill "$drive" 2> /dev/null || true; wait "$drive" 2> /dev/null || true; }
   pids=()
   [ -t 2 ] && printf '\r%-80s\r' "" >&2
   if [ "$rc" -ne 0 ]; then
@@ -93,10 +136,19 @@ print("  %-50s %-11s %-16s %d steps, peak cuff torque %5.1f Nm, human effort %6.
     s["scenario"], s["exo_mode"], ("FELL at %.2f s" % s["fall_time_s"]) if s["fell"] else "recovered",
     len(s["steps"]), peak, s["human_effort_nm_s"], "pass" if s["passed"] else "FAIL"))
 PY
+  # bench HIL: how each drive ended the run
+  if [ -n "$hil" ]; then
+    sed -n 's/^exo_controller: \([a-z_]*\) (bus \(.*\)): \([a-z]*.*\), [0-9]* boot-ups seen$/    drive \1 (bus \2): \3/p' \
+      "$out/exo_controller.log"
+  fi
   return 0
 }
 
-echo "exo_sim + exo_controller + exo_record on DDS domain $EXO_DDS_DOMAIN, lockstep; report in $report"
+if [ -n "$hil" ]; then
+  echo "bench HIL ($hil$([ "$real_drive" -eq 1 ] && echo ", real drives" || echo ", drives emulated by exo_drive_emu")): exo_sim + exo_controller --hardware mixed + exo_record on DDS domain $EXO_DDS_DOMAIN, real time; report in $report"
+else
+  echo "exo_sim + exo_controller + exo_record on DDS domain $EXO_DDS_DOMAIN, lockstep; report in $report"
+fi
 runs=()
 failed=0
 for s in "${scenarios[@]}"; do
@@ -111,5 +163,6 @@ if [ ${#runs[@]} -gt 0 ]; then
 fi
 echo "report: $report"
 echo "  per run: summary.json, CSV logs, top_view.png, joint_angles.png, exo_torques.png, interaction.png"
+[ -n "$hil" ] && echo "  bench HIL: drives.csv, drives.png, can.log (candump log of the controller's buses)"
 [ ${#runs[@]} -gt 1 ] && echo "  compare.png: the runs side by side"
 exit $failed

@@ -110,6 +110,8 @@ class CanBackend {
       s.drive_state()[j] =
           static_cast<std::uint8_t>(static_cast<int>(master_->status(i).state) + 1);
       s.drive_fault()[j] = static_cast<std::uint8_t>(master_->status(i).fault);
+      s.drive_torque_command_nm()[j] = master_->status(i).tau_command_nm;
+      s.drive_torque_measured_nm()[j] = measured(i);
     }
   }
 

@@ -11,7 +11,9 @@ master:
   boot_tries: 3
   sdo_timeout_ms: 100
   enable_timeout_ms: 500      # NMT start -> operation enabled
-  pdo_timeout_cycles: 3       # no TPDO for this many cycles: the joint is off
+  pdo_timeout_cycles: 10      # no TPDO for this many cycles: the joint is off. 3 (the default)
+                              # on a real-time host; 10 here, as on a shared 2-core desktop with
+                              # the simulator beside it the cycle stalls up to ~4 ms now and then
 buses:
   - {name: bench, interface: "udp:47100", bitrate_bps: 1000000}
 joints:

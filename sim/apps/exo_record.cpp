@@ -79,7 +79,8 @@ class TimingLog {
 };
 
 /// drives.csv, when the controller drives joints over CAN (--hardware can | mixed): per tick the
-/// state and fault of each CAN joint's drive, as exo/status carries them (exo::hil names).
+/// state and fault of each CAN joint's drive (exo::hil names), the torque asked of it and the
+/// torque it measured, as exo/status carries them.
 class DriveLog {
  public:
   explicit DriveLog(std::filesystem::path path) : path_(std::move(path)) {}
@@ -91,7 +92,9 @@ class DriveLog {
       file_.open(path_);
       file_ << "time_s";
       for (const std::size_t j : joints_)
-        file_ << ',' << ctl::kJointNames[j] << "_drive," << ctl::kJointNames[j] << "_fault";
+        file_ << ',' << ctl::kJointNames[j] << "_drive," << ctl::kJointNames[j] << "_fault,"
+              << ctl::kJointNames[j] << "_torque_command_nm," << ctl::kJointNames[j]
+              << "_torque_measured_nm";
       file_ << '\n';
     }
     file_ << t;
@@ -101,7 +104,8 @@ class DriveLog {
                               ? exo::hil::to_string(static_cast<exo::hil::AxisState>(st - 1))
                               : "sim";
       file_ << ',' << state << ','
-            << exo::hil::to_string(static_cast<exo::hil::AxisFault>(s.drive_fault()[j]));
+            << exo::hil::to_string(static_cast<exo::hil::AxisFault>(s.drive_fault()[j])) << ','
+            << s.drive_torque_command_nm()[j] << ',' << s.drive_torque_measured_nm()[j];
     }
     file_ << '\n';
     if (++rows_ % 1000 == 0) file_.flush();

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job, scripts/run.sh, on programs already built: both default runs go through the three
 # DDS processes, each gets its summary, logs and the four plots, the report has the comparison,
-# the verdict lines say who fell and when; a missing scenario file exits 2; Ctrl-C stops every process.
+# the verdict lines say who fell and when; a missing scenario file exits 2; Ctrl-C stops every process;
+# --hil: bench HIL with the drive emulated, its drives.csv, drives.png and candump logs.
 # Usage: run_sh_test.sh BIN_DIR SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -23,6 +24,23 @@ for run in forward_push_500n_impaired_exo_zero_torque_falls forward_push_500n_im
   done
 done
 [ "$(stat -c %s "$report/compare.png")" -gt 20000 ] || fail "compare.png"
+# bench HIL: --hil with the example joint map (on a port of this run, the TPDO timeout kept out of
+# a stall of this shared host), the drive emulated
+sed -e "s/udp:47100/udp:$((47600 + $$ % 300))/" -e "s/pdo_timeout_cycles: 10 /pdo_timeout_cycles: 50 /" \
+  "$src/models/hil/bench_right_knee.yaml" > "$tmp/bench.yaml"
+"$src/scripts/run.sh" --hil "$tmp/bench.yaml" > "$tmp/hil.txt" 2> "$tmp/hil_err.txt" \
+  || { cat "$tmp/hil.txt" "$tmp/hil_err.txt"; fail "run.sh --hil exit $?"; }
+cat "$tmp/hil.txt"
+grep -q "bench HIL (.*drives emulated by exo_drive_emu).*real time" "$tmp/hil.txt" || fail "--hil: header"
+grep -q "forward_push_200n_exo_assist *assist *recovered .*criteria pass" "$tmp/hil.txt" || fail "--hil: verdict"
+grep -q "drive right_knee_flex_ext (bus bench, node 1): operational" "$tmp/hil.txt" || fail "--hil: drive line"
+hrun=$(sed -n 's/^report: //p' "$tmp/hil.txt")/forward_push_200n_exo_assist
+for f in drives.csv can.log can_drive.log exo_drive_emu.log; do [ -s "$hrun/$f" ] || fail "--hil: $f missing"; done
+[ "$(stat -c %s "$hrun/drives.png")" -gt 20000 ] || fail "--hil: drives.png missing or empty"
+rc=0; "$src/scripts/run.sh" --real-drive > /dev/null 2> "$tmp/err4.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "\-\-real-drive is for --hil" "$tmp/err4.txt" || fail "--real-drive alone: exit $rc"
+rc=0; "$src/scripts/run.sh" --hil "$tmp/none.yaml" > /dev/null 2> "$tmp/err5.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "none.yaml: no such joint map" "$tmp/err5.txt" || fail "--hil missing map: exit $rc"
 rc=0; "$src/scripts/run.sh" "$tmp/nope.yaml" > /dev/null 2> "$tmp/err2.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "nope.yaml: no such scenario file" "$tmp/err2.txt" || fail "missing scenario: exit $rc"
 # Ctrl-C (SIGINT to the script) mid-run: every process it started is gone
