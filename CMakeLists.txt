@@ -54,6 +54,7 @@ add_subdirectory(controller)
 add_subdirectory(sim)
 add_subdirectory(dds)
 add_subdirectory(hil)
+add_subdirectory(monitor)
 
 if(EXO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

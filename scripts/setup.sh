@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every dependency exohil uses, from Debian packages. Idempotent: quiet when all is there.
+# Installs every dependency exohil uses, from Debian packages, and the Node.js test clients from npm
+# (monitor/tests/node, pinned by its package-lock.json). Idempotent: quiet when all is there.
 set -euo pipefail
 
 packages=(
@@ -23,12 +24,19 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -ne 0 ] && sudo_cmd=(sudo)
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
+  echo "setup: done"
+fi
 
-echo "setup: installing ${missing[*]}"
-sudo_cmd=()
-[ "$(id -u)" -ne 0 ] && sudo_cmd=(sudo)
-export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -qq
-"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
-echo "setup: done"
+# the official MCAP reader for the monitor's tests (their ctest cases skip without Node.js)
+node_dir="$(dirname "$0")/../monitor/tests/node"
+if command -v npm > /dev/null && [ ! -d "$node_dir/node_modules/@mcap/core" ]; then
+  echo "setup: npm ci in monitor/tests/node"
+  (cd "$node_dir" && npm ci --no-audit --no-fund --loglevel=error > /dev/null)
+fi

@@ -5,6 +5,8 @@
 // still writes the summary when the run failed.
 // Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no
 // simulator came.
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -22,6 +24,8 @@
 #include "exo/dds/convert.hpp"
 #include "exo/dds/participant.hpp"
 #include "exo/hil/master.hpp"
+#include "exo/monitor/mcap_writer.hpp"
+#include "exo_idl_text.hpp"
 #include "exo_msgsPubSubTypes.h"
 #include "recorder.hpp"
 #include "scenario.hpp"
@@ -46,8 +50,53 @@ constexpr const char* kUsage =
     "               20 ticks is logged with the newest status before it (also chosen by itself\n"
     "               once the simulator's timing shows it pacing on the wall clock)\n"
     "  --wait-s S   how long to wait for a simulator (default 60)\n"
+    "  --mcap FILE  also record every sample of sim/truth, exo/status, sim/timing and exo/timing\n"
+    "               to an MCAP file (CDR bytes, the IDL text as omgidl schema; chunked, so a\n"
+    "               killed recorder leaves a file readable up to its last chunk)\n"
     "Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no\n"
     "simulator came.\n";
+
+/// --mcap FILE: the samples as their CDR bytes (as on the wire), log time the wall clock at take.
+class McapTap {
+ public:
+  explicit McapTap(const std::string& path) : w_(path) {
+    const auto schema = [&](const char* type) {
+      return w_.add_schema(std::string("exo::msg::") + type, "omgidl", exo::apps::kIdlText);
+    };
+    const std::uint16_t timing = schema("LoopTiming");
+    truth_ = w_.add_channel(schema("SimTruth"), xdds::kTruthTopic, "cdr");
+    status_ = w_.add_channel(schema("ControllerStatus"), xdds::kStatusTopic, "cdr");
+    sim_timing_ = w_.add_channel(timing, xdds::kSimTimingTopic, "cdr");
+    ctl_timing_ = w_.add_channel(timing, xdds::kControllerTimingTopic, "cdr");
+  }
+  void truth(msg::SimTruth& m) { put(truth_, truth_type_, m); }
+  void status(msg::ControllerStatus& m) { put(status_, status_type_, m); }
+  void sim_timing(msg::LoopTiming& m) { put(sim_timing_, timing_type_, m); }
+  void ctl_timing(msg::LoopTiming& m) { put(ctl_timing_, timing_type_, m); }
+  void close() {
+    w_.close();
+    std::fprintf(stderr, "exo_record: %llu samples in %u chunks to MCAP\n",
+                 static_cast<unsigned long long>(w_.messages()), w_.chunks());
+  }
+
+ private:
+  template <class Type, class T>
+  void put(std::uint16_t channel, Type& type, T& m) {
+    if (!type.serialize(&m, &payload_)) return;
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    const auto ns = static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ull +
+                    static_cast<std::uint64_t>(ts.tv_nsec);
+    w_.write(channel, sequence_++, ns, ns, payload_.data, payload_.length);
+  }
+  exo::monitor::McapWriter w_;
+  std::uint16_t truth_ = 0, status_ = 0, sim_timing_ = 0, ctl_timing_ = 0;
+  msg::SimTruthPubSubType truth_type_;
+  msg::ControllerStatusPubSubType status_type_;
+  msg::LoopTimingPubSubType timing_type_;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload_{1 << 16};
+  std::uint32_t sequence_ = 0;
+};
 
 /// One process's loop timing, a line per sample.
 class TimingLog {
@@ -119,7 +168,9 @@ class DriveLog {
 };
 
 int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int domain, bool realtime,
-        double wait_s) {
+        double wait_s, const std::string& mcap_path) {
+  std::optional<McapTap> mcap;
+  if (!mcap_path.empty()) mcap.emplace(mcap_path);
   const bool controlled = sc.mode != ExoMode::kNone;
   const ctl::ControllerConfig cc = exo::apps::controller_config_for(sc);
   exo::apps::Recorder recorder(sc, out, controlled ? std::optional(cc.com_model) : std::nullopt);
@@ -189,9 +240,16 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
     // polled, not woken per sample: in lockstep the recorder must cost the loop as little CPU as
     // it can (both readers keep every sample until taken)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    while (truth_reader.take(t_msg)) truths.push_back(t_msg);
-    while (status_reader.take(s_msg)) statuses.push_back(s_msg);
+    while (truth_reader.take(t_msg)) {
+      truths.push_back(t_msg);
+      if (mcap) mcap->truth(t_msg);
+    }
+    while (status_reader.take(s_msg)) {
+      statuses.push_back(s_msg);
+      if (mcap) mcap->status(s_msg);
+    }
     while (sim_timing_reader.take(timing_msg)) {
+      if (mcap) mcap->sim_timing(timing_msg);
       // a simulator pacing on the wall clock (lockstep publishes its timing once, at the end)
       if (!realtime && timing_msg.period_us() > 0.0) {
         realtime = true;
@@ -200,7 +258,10 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
       }
       sim_timing.write(timing_msg);
     }
-    while (ctl_timing_reader.take(timing_msg)) ctl_timing.write(timing_msg);
+    while (ctl_timing_reader.take(timing_msg)) {
+      ctl_timing.write(timing_msg);
+      if (mcap) mcap->ctl_timing(timing_msg);
+    }
     if (!first && !truths.empty()) first = std::chrono::steady_clock::now();
     pair(false);
     const auto now = std::chrono::steady_clock::now();
@@ -219,10 +280,23 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
     if (isatty(2) && recorded % 1000 == 0 && recorded > 0)
       std::fprintf(stderr, "\rexo_record: %.0f s recorded", truth.time_s);
   }
-  while (status_reader.take(s_msg)) statuses.push_back(s_msg);
-  while (truth_reader.take(t_msg)) truths.push_back(t_msg);
-  while (sim_timing_reader.take(timing_msg)) sim_timing.write(timing_msg);
-  while (ctl_timing_reader.take(timing_msg)) ctl_timing.write(timing_msg);
+  while (status_reader.take(s_msg)) {
+    statuses.push_back(s_msg);
+    if (mcap) mcap->status(s_msg);
+  }
+  while (truth_reader.take(t_msg)) {
+    truths.push_back(t_msg);
+    if (mcap) mcap->truth(t_msg);
+  }
+  while (sim_timing_reader.take(timing_msg)) {
+    sim_timing.write(timing_msg);
+    if (mcap) mcap->sim_timing(timing_msg);
+  }
+  while (ctl_timing_reader.take(timing_msg)) {
+    ctl_timing.write(timing_msg);
+    if (mcap) mcap->ctl_timing(timing_msg);
+  }
+  if (mcap) mcap->close();
   pair(true);
   if (isatty(2)) std::fprintf(stderr, "\r");
   if (recorded == 0) {
@@ -249,11 +323,13 @@ int main(int argc, char** argv) {
   int domain = 0;
   bool realtime = false;
   double wait_s = 60.0;
+  std::string mcap;
   return exo::apps::process_main(
       "exo_record", kUsage, argc, argv,
       [&] {
         const exo::apps::Args a(argc, argv, {"--realtime"},
-                                {"--scenario", "--out", "--domain", "--wait-s"});
+                                {"--scenario", "--out", "--domain", "--wait-s", "--mcap"});
+        mcap = a.get("--mcap").value_or("");
         if (!a.get("--scenario") || !a.get("--out"))
           throw exo::apps::UsageError("--scenario FILE and --out DIR are required");
         out = *a.get("--out");
@@ -263,5 +339,5 @@ int main(int argc, char** argv) {
         wait_s = a.number("--wait-s", 60.0, 0.0, 3600.0);
         sc = exo::apps::load_scenario(*a.get("--scenario"));
       },
-      [&] { return run(*sc, out, domain, realtime, wait_s); });
+      [&] { return run(*sc, out, domain, realtime, wait_s, mcap); });
 }

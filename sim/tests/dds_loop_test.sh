@@ -40,7 +40,7 @@ logs=(truth.csv human.csv cuffs.csv exo.csv controller.csv)
 next_domain
 d=$tmp/lockstep; mkdir -p "$d"
 "$bin/exo_scenario" run "$assist" --out "$d/inproc" > /dev/null || fail "in-process run"
-"$bin/exo_record" --scenario "$assist" --out "$d/dds" > "$d/rec.out" 2> "$d/rec.err" & rec=$!; pids+=($rec)
+"$bin/exo_record" --scenario "$assist" --out "$d/dds" --mcap "$d/run.mcap" > "$d/rec.out" 2> "$d/rec.err" & rec=$!; pids+=($rec)
 "$bin/exo_controller" --hardware dds --scenario "$assist" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
 "$bin/exo_sim" --scenario "$assist" --wait-recorder 2> "$d/sim.err" || fail "lockstep exo_sim exit $?"
 wait "$ctl" || fail "lockstep exo_controller exit $?"
@@ -58,6 +58,16 @@ PY
 n=$(($(wc -l < "$d/dds/truth.csv") - 1))
 grep -q "$n ticks, .* $n applied, 0 missed" "$d/sim.err" || fail "lockstep: not every command applied"
 echo "ok 1: lockstep over DDS = in-process, byte for byte ($(wc -l < "$d/dds/truth.csv") lines of truth)"
+# the same run in MCAP, read back by the official reader (@mcap/core; skipped without it): every
+# truth sample the simulator published and every status the controller answered with
+node_dir=$models/../monitor/tests/node
+if command -v node > /dev/null && [ -d "$node_dir/node_modules/@mcap/core" ]; then
+  node "$node_dir/read_mcap.mjs" "$d/run.mcap" "sim/truth $n" "exo/status $n" > "$d/mcap.out" \
+    || { cat "$d/mcap.out"; fail "lockstep: the MCAP file"; }
+  echo "ok 1b: the run's MCAP file, read by @mcap/core: $(head -1 "$d/mcap.out")"
+else
+  echo "skip 1b: no Node.js or @mcap/core (scripts/setup.sh installs it)"
+fi
 
 # 2. without a controller (mode none): the simulator and the recorder alone
 next_domain
