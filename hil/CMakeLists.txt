@@ -25,7 +25,8 @@ target_include_directories(exo_drive_emu PRIVATE ${CMAKE_SOURCE_DIR}/sim/apps
 if(EXO_BUILD_TESTS)
   add_executable(exo_hil_tests tests/bus_test.cpp tests/sdo_test.cpp tests/master_test.cpp
                                tests/joint_map_test.cpp tests/alloc_test.cpp)
-  target_link_libraries(exo_hil_tests PRIVATE exo_hil GTest::gtest GTest::gtest_main exo_warnings)
+  target_link_libraries(exo_hil_tests PRIVATE exo_hil exo_controller GTest::gtest GTest::gtest_main
+                        exo_warnings)
   target_compile_definitions(exo_hil_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_hil_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

@@ -176,16 +176,17 @@ class CanBackend {
   }
 
   void print_events() {
-    hil::MasterEvent e;
-    while (!stop_) {
+    const auto drain = [this] {
+      hil::MasterEvent e;
       while (master_->next_event(e))
         std::fprintf(stderr, "exo_controller: CAN cycle %llu: %s\n",
                      static_cast<unsigned long long>(e.cycle), e.text.data());
+    };
+    while (!stop_) {
+      drain();
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    while (master_->next_event(e))
-      std::fprintf(stderr, "exo_controller: CAN cycle %llu: %s\n",
-                   static_cast<unsigned long long>(e.cycle), e.text.data());
+    drain();  // what the end of the run said
   }
 
   hil::JointMap map_;

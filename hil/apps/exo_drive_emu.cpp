@@ -105,17 +105,7 @@ Options parse(int argc, char** argv) {
     const auto only = a.get("--joint");
     for (const hil::AxisConfig& c : m.axes) {
       if (only && c.joint != *only) continue;
-      Drive d;
-      d.params.node = c.node;
-      d.params.joint = c.joint;
-      d.params.gear_ratio = c.gear_ratio;
-      d.params.rated_torque_nm = c.rated_torque_nm;
-      d.params.torque_constant_nm_per_a = c.torque_constant_nm_per_a;
-      d.params.encoder_counts_per_rev = c.encoder_counts_per_rev;
-      d.params.actuator.max_torque_nm = c.max_torque_nm;
-      d.params.load_inertia_kg_m2 = inertia;
-      d.bus_spec = m.buses[c.bus].interface;
-      o.drives.push_back(d);
+      o.drives.push_back({hil::drive_params(c, inertia), m.buses[c.bus].interface});
     }
     if (o.drives.empty())
       throw UsageError("--joint " + only.value_or("") + ": not a joint of " + *map_path);

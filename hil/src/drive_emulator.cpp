@@ -12,9 +12,24 @@ using canopen::NmtState;
 namespace co = canopen;
 
 namespace {
-constexpr double kTwoPi = 6.283185307179586;
 std::uint32_t u32(std::int64_t v) { return static_cast<std::uint32_t>(v); }
+Clock::duration after(double seconds) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
 }  // namespace
+
+DriveParams drive_params(const AxisConfig& axis, double load_inertia_kg_m2) {
+  DriveParams p;
+  p.node = axis.node;
+  p.joint = axis.joint;
+  p.gear_ratio = axis.gear_ratio;
+  p.rated_torque_nm = axis.rated_torque_nm;
+  p.torque_constant_nm_per_a = axis.torque_constant_nm_per_a;
+  p.encoder_counts_per_rev = axis.encoder_counts_per_rev;
+  p.actuator.max_torque_nm = axis.max_torque_nm;
+  p.load_inertia_kg_m2 = load_inertia_kg_m2;
+  return p;
+}
 
 DriveEmulator::DriveEmulator(CanBus& bus, DriveParams params, DriveFaults faults,
                              Clock::time_point now)
@@ -128,23 +143,24 @@ void DriveEmulator::build_od() {
 
 void DriveEmulator::power_on(Clock::time_point now) {
   powered_ = true;
-  power_on_at_ = now;
   build_od();
   sdo_.reset();
   actuator_.reset();
   state_ = DriveState::kSwitchOnDisabled;
   last_cw_ = 0;
   enabled_once_ = false;
-  master_watched_ = false;
   joint_torque_ = command_nm_ = 0.0;
   v_ = 0.0;
   rpdo_pending_ = false;
+  initialise_communication(now);
+}
+
+void DriveEmulator::initialise_communication(Clock::time_point now) {
+  master_watched_ = false;
   tpdo_count_ = {};
   update_status();
-  nmt_ = NmtState::kBootUp;
-  boot_pending_ = true;
-  boot_at_ = now + std::chrono::duration_cast<Clock::duration>(
-                       std::chrono::duration<double>(faults_.boot_delay_s));
+  nmt_ = NmtState::kBootUp;  // silent until the boot-up frame
+  boot_at_ = now + after(faults_.boot_delay_s);
 }
 
 void DriveEmulator::reset_communication(Clock::time_point now) {
@@ -159,13 +175,7 @@ void DriveEmulator::reset_communication(Clock::time_point now) {
   od_.set(co::kModesDisplay, 0, mode);
   od_.find(co::kJointName, 0)->text = name;
   state_ = s;
-  master_watched_ = false;
-  tpdo_count_ = {};
-  update_status();
-  nmt_ = NmtState::kBootUp;
-  boot_pending_ = true;
-  boot_at_ = now + std::chrono::duration_cast<Clock::duration>(
-                       std::chrono::duration<double>(faults_.boot_delay_s));
+  initialise_communication(now);
 }
 
 void DriveEmulator::update_status() {
@@ -305,7 +315,8 @@ void DriveEmulator::step_motor(double dt) {
   const auto target = static_cast<std::int16_t>(od_.get(co::kTargetTorque, 0));
   const double max_pm = od_.get(0x6072, 0);
   const double pm = std::clamp(static_cast<double>(target), -max_pm, max_pm);
-  command_nm_ = torque_on ? pm / 1000.0 * p_.rated_torque_nm * p_.gear_ratio : 0.0;
+  const co::DriveScale sc{p_.gear_ratio, p_.rated_torque_nm, p_.encoder_counts_per_rev};
+  command_nm_ = torque_on ? sc.torque_nm(pm) : 0.0;
   // the simulator's actuator, in substeps of at most 0.25 ms
   const int n = std::max(1, static_cast<int>(std::ceil(dt / 0.00025)));
   const double h = dt / n;
@@ -319,11 +330,9 @@ void DriveEmulator::step_motor(double dt) {
     }
     joint_torque_ = tau;
   }
-  const double motor_turns = q_ * p_.gear_ratio / kTwoPi;
-  od_.set(co::kPositionActual, 0, u32(std::llround(motor_turns * p_.encoder_counts_per_rev)));
-  od_.set(co::kVelocityActual, 0,
-          u32(std::llround(v_ * p_.gear_ratio / kTwoPi * p_.encoder_counts_per_rev)));
-  const double actual_pm = actuator_.motor_nm() / p_.gear_ratio / p_.rated_torque_nm * 1000.0;
+  od_.set(co::kPositionActual, 0, u32(std::llround(q_ / sc.rad_per_count())));
+  od_.set(co::kVelocityActual, 0, u32(std::llround(v_ / sc.rad_per_count())));
+  const double actual_pm = sc.per_mille(actuator_.motor_nm());
   od_.set(co::kTorqueActual, 0,
           static_cast<std::uint16_t>(
               static_cast<std::int16_t>(std::clamp(std::lround(actual_pm), -32768L, 32767L))));
@@ -486,8 +495,7 @@ void DriveEmulator::tick(Clock::time_point now) {
       held_.clear();
       joint_torque_ = command_nm_ = 0.0;
       actuator_.reset();
-      boot_at_ = now + std::chrono::duration_cast<Clock::duration>(
-                           std::chrono::duration<double>(faults_.power_off_s));
+      boot_at_ = now + after(faults_.power_off_s);
     }
   }
 }

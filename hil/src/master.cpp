@@ -12,8 +12,10 @@ namespace co = canopen;
 using co::DriveState;
 
 namespace {
-constexpr double kTwoPi = 6.283185307179586;
+co::DriveScale scale(const AxisConfig& c) noexcept {
+  return {c.gear_ratio, c.rated_torque_nm, c.encoder_counts_per_rev};
 }
+}  // namespace
 
 const char* to_string(AxisState s) noexcept {
   switch (s) {
@@ -148,7 +150,8 @@ std::vector<Cia402Master::Step> Cia402Master::configuration(const AxisConfig& c,
   // the drive's own torque limit at the joint map's (per mille of the rated torque, rounded up)
   down(co::kMaxTorque, 0,
        static_cast<std::uint32_t>(std::min(
-           32767.0, std::ceil(c.max_torque_nm / (c.gear_ratio * c.rated_torque_nm) * 1000.0))),
+           32767.0, std::ceil(co::DriveScale{c.gear_ratio, c.rated_torque_nm, 1.0}.per_mille(
+                        c.max_torque_nm)))),
        2);
   down(co::kCyclePeriod, 0, static_cast<std::uint32_t>(std::lround(1e6 / o.rate_hz)), 4);
   // RPDO1: controlword + target torque, taking effect at each SYNC
@@ -358,10 +361,9 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
     a.s.statusword = co::get_u16(f.data);
     const auto pm = static_cast<std::int16_t>(co::get_u16(f.data + 2));
     const auto pos = static_cast<std::int32_t>(co::get_u32(f.data + 4));
-    const double motor_nm = pm / 1000.0 * a.c.rated_torque_nm;
-    a.s.tau_nm = motor_nm * a.c.gear_ratio;
-    a.s.current_a = motor_nm / a.c.torque_constant_nm_per_a;
-    const double per_count = kTwoPi / (a.c.encoder_counts_per_rev * a.c.gear_ratio);
+    a.s.tau_nm = scale(a.c).torque_nm(pm);
+    a.s.current_a = a.s.tau_nm / a.c.gear_ratio / a.c.torque_constant_nm_per_a;
+    const double per_count = scale(a.c).rad_per_count();
     if (!a.c.velocity_pdo) {
       // one TPDO1 per SYNC (transmission type 1): the difference of two is one period; the
       // counter may wrap, so the difference is taken modulo 2^32
@@ -378,7 +380,7 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
   }
   if (fn == co::kTpdo2 && f.can_dlc >= 4 && a.c.velocity_pdo) {
     const auto vel = static_cast<std::int32_t>(co::get_u32(f.data));
-    a.s.qdot_radps = vel * kTwoPi / (a.c.encoder_counts_per_rev * a.c.gear_ratio);
+    a.s.qdot_radps = vel * scale(a.c).rad_per_count();
     return;
   }
   if (fn == co::kEmcyBase && f.can_id != co::kSync && f.can_dlc >= 3) {
@@ -536,9 +538,10 @@ void Cia402Master::set_torque(std::size_t i, double tau_nm) noexcept {
     return;
   }
   const double tau = std::clamp(tau_nm, -a.c.max_torque_nm, a.c.max_torque_nm);
-  const double pm = tau / (a.c.gear_ratio * a.c.rated_torque_nm) * 1000.0;
-  a.target_pm = static_cast<std::int16_t>(std::clamp(std::lround(pm), -32767L, 32767L));
-  a.s.tau_command_nm = a.target_pm / 1000.0 * a.c.gear_ratio * a.c.rated_torque_nm;
+  const co::DriveScale sc = scale(a.c);
+  a.target_pm =
+      static_cast<std::int16_t>(std::clamp(std::lround(sc.per_mille(tau)), -32767L, 32767L));
+  a.s.tau_command_nm = sc.torque_nm(a.target_pm);
 }
 
 void Cia402Master::transmit(Clock::time_point now) noexcept {
@@ -592,7 +595,6 @@ void Cia402Master::transmit(Clock::time_point now) noexcept {
       default:
         continue;
     }
-    a.controlword = cw;
     can_frame f = make_frame(co::kRpdo1 + a.c.node, {0, 0, 0, 0});
     co::put_u16(f.data, cw);
     co::put_u16(f.data + 2, static_cast<std::uint16_t>(target));

@@ -65,8 +65,6 @@ class UdpBus final : public QueuedBus {
     return ok;  // false: no endpoint took it (as a frame no node acknowledges)
   }
 
-  [[nodiscard]] bool relay() const noexcept { return relay_; }
-
  private:
   struct Peer {
     sockaddr_in addr{};

@@ -5,14 +5,12 @@
 #include <fstream>
 
 #include "exo/common/yaml_reader.hpp"
+#include "exo/controller/types.hpp"
 #include "exo/hil/joint_map.hpp"
 
 namespace exo::hil {
 namespace {
 
-const std::array<const char*, 6> kNames = {"left_hip_abd_add",   "left_hip_flex_ext",
-                                           "left_knee_flex_ext", "right_hip_abd_add",
-                                           "right_hip_flex_ext", "right_knee_flex_ext"};
 const std::string kDir = std::string(EXO_MODELS_DIR) + "/hil/";
 
 std::string write(const std::string& text) {
@@ -24,7 +22,7 @@ std::string write(const std::string& text) {
 
 std::string error_of(const std::string& path, bool every = false) {
   try {
-    const JointMap m = load_joint_map(path, kNames, every);
+    const JointMap m = load_joint_map(path, controller::kJointNames, every);
     (void)check_bus_load(m);
   } catch (const common::ConfigError& e) {
     return e.what();
@@ -33,7 +31,7 @@ std::string error_of(const std::string& path, bool every = false) {
 }
 
 TEST(JointMap, BenchExampleLoads) {
-  const JointMap m = load_joint_map(kDir + "bench_right_knee.yaml", kNames, false);
+  const JointMap m = load_joint_map(kDir + "bench_right_knee.yaml", controller::kJointNames, false);
   ASSERT_EQ(m.axes.size(), 1u);
   EXPECT_EQ(m.axes[0].joint_index, 5);
   EXPECT_EQ(m.axis_of_joint[5], 0);
@@ -47,7 +45,7 @@ TEST(JointMap, BenchExampleLoads) {
 }
 
 TEST(JointMap, OneBusPerLegFitsSixDrivesOnOneDoNot) {
-  const JointMap two = load_joint_map(kDir + "exo_two_buses.yaml", kNames, true);
+  const JointMap two = load_joint_map(kDir + "exo_two_buses.yaml", controller::kJointNames, true);
   const auto loads = check_bus_load(two);
   ASSERT_EQ(loads.size(), 2u);
   EXPECT_NEAR(loads[0].load_nominal, 0.619, 0.002);

@@ -82,13 +82,9 @@ TEST(Master, PositionAndVelocityOfAFreeLoad) {
   AxisConfig a = knee_axis();
   a.velocity_pdo = true;
   Rig r({a});
-  r.drives.clear();  // again, with a free inertia at the output
-  r.buses.clear();
-  r.buses.push_back(std::make_unique<UserBus>(r.hub, "can0"));
-  DriveParams p = testing::drive_for(a);
+  DriveParams p = drive_params(a);
   p.load_inertia_kg_m2 = 0.5;
-  r.drives.push_back(std::make_unique<DriveEmulator>(*r.buses[0], p, DriveFaults{}, r.t));
-  r.master->start(r.t);
+  r.replace_drive(p);
   ASSERT_LE(r.until([&] { return operational(r); }, 500), 500);
   r.torque = [](std::size_t) { return 5.0; };
   for (int k = 0; k < 200; ++k) r.cycle();
@@ -102,13 +98,9 @@ TEST(Master, VelocityFromPositionDifferencesWithoutTpdo2) {
   AxisConfig a = knee_axis();
   a.velocity_pdo = false;
   Rig r({a});
-  r.drives.clear();
-  r.buses.clear();
-  r.buses.push_back(std::make_unique<UserBus>(r.hub, "can0"));
-  DriveParams p = testing::drive_for(a);
+  DriveParams p = drive_params(a);
   p.load_inertia_kg_m2 = 0.5;
-  r.drives.push_back(std::make_unique<DriveEmulator>(*r.buses[0], p, DriveFaults{}, r.t));
-  r.master->start(r.t);
+  r.replace_drive(p);
   ASSERT_LE(r.until([&] { return operational(r); }, 500), 500);
   r.torque = [](std::size_t) { return 5.0; };
   for (int k = 0; k < 300; ++k) r.cycle();
@@ -305,13 +297,9 @@ TEST(MasterFaults, AFaultTheMasterFindsZeroesTheDriveWithoutHeartbeats) {
   a.min_position_rad = -0.05;
   a.max_position_rad = 0.05;
   Rig r({a});
-  r.drives.clear();
-  r.buses.clear();
-  r.buses.push_back(std::make_unique<UserBus>(r.hub, "can0"));
-  DriveParams p = testing::drive_for(a);
+  DriveParams p = drive_params(a);
   p.load_inertia_kg_m2 = 0.5;
-  r.drives.push_back(std::make_unique<DriveEmulator>(*r.buses[0], p, DriveFaults{}, r.t));
-  r.master->start(r.t);
+  r.replace_drive(p);
   ASSERT_LE(r.until([&] { return operational(r); }, 500), 500);
   r.torque = [](std::size_t) { return 20.0; };
   ASSERT_LE(r.until([&] { return r.master->status(0).state == AxisState::kFault; }, 2000), 2000);
@@ -332,13 +320,9 @@ TEST(MasterFaults, AFaultTheMasterFindsZeroesTheDriveWithoutHeartbeats) {
 TEST(MasterFaults, WrongRatedTorqueInTheJointMapIsRefused) {
   AxisConfig a = knee_axis();
   Rig r({a});
-  r.drives.clear();
-  r.buses.clear();
-  r.buses.push_back(std::make_unique<UserBus>(r.hub, "can0"));
-  DriveParams p = testing::drive_for(a);
+  DriveParams p = drive_params(a);
   p.rated_torque_nm = 0.25;
-  r.drives.push_back(std::make_unique<DriveEmulator>(*r.buses[0], p, DriveFaults{}, r.t));
-  r.master->start(r.t);
+  r.replace_drive(p);
   ASSERT_LE(r.until([&] { return r.master->status(0).state == AxisState::kFault; }, 500), 500);
   EXPECT_EQ(r.master->status(0).fault, AxisFault::kConfigMismatch);
   EXPECT_NE(std::strstr(r.master->status(0).detail.data(), "250 mNm"), nullptr);

@@ -25,17 +25,6 @@ inline AxisConfig knee_axis(std::uint8_t node = 1) {
   return a;
 }
 
-inline DriveParams drive_for(const AxisConfig& a) {
-  DriveParams p;
-  p.node = a.node;
-  p.joint = a.joint;
-  p.gear_ratio = a.gear_ratio;
-  p.rated_torque_nm = a.rated_torque_nm;
-  p.torque_constant_nm_per_a = a.torque_constant_nm_per_a;
-  p.encoder_counts_per_rev = a.encoder_counts_per_rev;
-  return p;
-}
-
 struct Rig {
   explicit Rig(std::vector<AxisConfig> axes, std::vector<DriveFaults> faults = {},
                MasterOptions options = {})
@@ -44,10 +33,19 @@ struct Rig {
     for (std::size_t i = 0; i < axes.size(); ++i) {
       buses.push_back(std::make_unique<UserBus>(hub, "can0"));
       drives.push_back(
-          std::make_unique<DriveEmulator>(*buses.back(), drive_for(axes[i]), faults[i], t));
+          std::make_unique<DriveEmulator>(*buses.back(), drive_params(axes[i]), faults[i], t));
     }
     master =
         std::make_unique<Cia402Master>(std::vector<CanBus*>{&master_bus}, std::move(axes), options);
+    master->start(t);
+  }
+  /// The one drive again, as p describes it (a free load, another rated torque), and the master
+  /// starting over.
+  void replace_drive(const DriveParams& p) {
+    drives.clear();
+    buses.clear();
+    buses.push_back(std::make_unique<UserBus>(hub, "can0"));
+    drives.push_back(std::make_unique<DriveEmulator>(*buses[0], p, DriveFaults{}, t));
     master->start(t);
   }
   /// One cycle; torque(i) gives each axis's command.

@@ -234,12 +234,8 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
     }
   };
 
-  const auto started = std::chrono::steady_clock::now();
-  std::optional<std::chrono::steady_clock::time_point> first, sim_left;
-  while (!g_stop) {
-    // polled, not woken per sample: in lockstep the recorder must cost the loop as little CPU as
-    // it can (both readers keep every sample until taken)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // every sample the readers hold: to the pairing queues, the timing logs and the MCAP file
+  auto take_all = [&] {
     while (truth_reader.take(t_msg)) {
       truths.push_back(t_msg);
       if (mcap) mcap->truth(t_msg);
@@ -262,6 +258,14 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
       ctl_timing.write(timing_msg);
       if (mcap) mcap->ctl_timing(timing_msg);
     }
+  };
+  const auto started = std::chrono::steady_clock::now();
+  std::optional<std::chrono::steady_clock::time_point> first, sim_left;
+  while (!g_stop) {
+    // polled, not woken per sample: in lockstep the recorder must cost the loop as little CPU as
+    // it can (both readers keep every sample until taken)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    take_all();
     if (!first && !truths.empty()) first = std::chrono::steady_clock::now();
     pair(false);
     const auto now = std::chrono::steady_clock::now();
@@ -280,22 +284,7 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
     if (isatty(2) && recorded % 1000 == 0 && recorded > 0)
       std::fprintf(stderr, "\rexo_record: %.0f s recorded", truth.time_s);
   }
-  while (status_reader.take(s_msg)) {
-    statuses.push_back(s_msg);
-    if (mcap) mcap->status(s_msg);
-  }
-  while (truth_reader.take(t_msg)) {
-    truths.push_back(t_msg);
-    if (mcap) mcap->truth(t_msg);
-  }
-  while (sim_timing_reader.take(timing_msg)) {
-    sim_timing.write(timing_msg);
-    if (mcap) mcap->sim_timing(timing_msg);
-  }
-  while (ctl_timing_reader.take(timing_msg)) {
-    ctl_timing.write(timing_msg);
-    if (mcap) mcap->ctl_timing(timing_msg);
-  }
+  take_all();
   if (mcap) mcap->close();
   pair(true);
   if (isatty(2)) std::fprintf(stderr, "\r");

@@ -36,14 +36,6 @@ hil::AxisConfig axis(std::uint8_t node) {
   return a;
 }
 
-hil::DriveParams drive(const hil::AxisConfig& a) {
-  hil::DriveParams p;
-  p.node = a.node;
-  p.joint = a.joint;
-  p.rated_torque_nm = a.rated_torque_nm;
-  return p;
-}
-
 struct Stats {
   double p50 = 0, p99 = 0, max = 0;
 };
@@ -91,8 +83,8 @@ void master_cpu(int cycles) {
     for (int i = 0; i < n; ++i) {
       axes.push_back(axis(static_cast<std::uint8_t>(i + 1)));
       dbus.push_back(std::make_unique<hil::UserBus>(hub, "can0"));
-      drives.push_back(std::make_unique<hil::DriveEmulator>(*dbus.back(), drive(axes.back()),
-                                                            hil::DriveFaults{}, t));
+      drives.push_back(std::make_unique<hil::DriveEmulator>(
+          *dbus.back(), hil::drive_params(axes.back()), hil::DriveFaults{}, t));
     }
     hil::Cia402Master m({&mbus}, axes, hil::MasterOptions{});
     m.start(t);
@@ -137,7 +129,7 @@ void round_trip(const std::string& spec, int n) {
   const hil::AxisConfig a = axis(1);
   std::atomic<bool> stop{false};
   std::thread emu([&] {
-    hil::DriveEmulator d(*dbus, drive(a), hil::DriveFaults{}, Clock::now());
+    hil::DriveEmulator d(*dbus, hil::drive_params(a), hil::DriveFaults{}, Clock::now());
     can_frame f{};
     while (!stop) {
       if (dbus->receive(f, std::chrono::microseconds(500))) d.handle(f, Clock::now());

@@ -143,6 +143,24 @@ enum class DriveCommand : std::uint8_t {
 };
 [[nodiscard]] DriveCommand decode_controlword(std::uint16_t cw) noexcept;
 
+// --- the drive's units (at the motor, CiA 402) and the joint's (SI, after the gear)
+struct DriveScale {
+  double gear_ratio = 1.0;              ///< motor turns per joint turn
+  double rated_torque_nm = 1.0;         ///< 0x6076, motor side
+  double encoder_counts_per_rev = 1.0;  ///< position increments per motor turn
+  /// joint torque of a value in per mille of the rated torque (0x6071, 0x6072, 0x6077)
+  [[nodiscard]] double torque_nm(double per_mille) const noexcept {
+    return per_mille / 1000.0 * rated_torque_nm * gear_ratio;
+  }
+  [[nodiscard]] double per_mille(double joint_torque_nm) const noexcept {
+    return joint_torque_nm / (gear_ratio * rated_torque_nm) * 1000.0;
+  }
+  /// joint angle of one position increment (0x6064, 0x606C per second)
+  [[nodiscard]] double rad_per_count() const noexcept {
+    return 6.283185307179586 / (encoder_counts_per_rev * gear_ratio);
+  }
+};
+
 // --- bus budget
 /// Bits of a classic data frame with an 11-bit id and n data bytes, interframe space included:
 /// nominal (no stuff bits) 47 + 8n; worst case with bit stuffing 47 + 8n + floor((34 + 8n - 1)/4)

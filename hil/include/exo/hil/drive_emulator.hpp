@@ -31,6 +31,7 @@
 
 #include "exo/common/actuator.hpp"
 #include "exo/hil/canopen.hpp"
+#include "exo/hil/master.hpp"
 #include "exo/hil/sdo.hpp"
 
 namespace exo::hil {
@@ -46,6 +47,10 @@ struct DriveParams {
   double reflected_inertia_kg_m2 = 0.32;                        ///< at the joint
   double load_inertia_kg_m2 = 0.0;  ///< 0: the output is locked (torque bench)
 };
+
+/// The drive a joint map's axis describes (node, gear, torque constant, rated torque, encoder,
+/// torque limit), with a free load inertia at its output (0: locked).
+[[nodiscard]] DriveParams drive_params(const AxisConfig& axis, double load_inertia_kg_m2 = 0.0);
 
 /// Faults to inject; times count from the first entry into operation enabled.
 struct DriveFaults {
@@ -93,6 +98,8 @@ class DriveEmulator {
   void power_on(Clock::time_point now);
   void build_od();
   void reset_communication(Clock::time_point now);
+  /// NMT initialisation: silent, the boot-up frame due after the injected delay
+  void initialise_communication(Clock::time_point now);
   void apply_controlword(std::uint16_t cw);
   void enter_fault(std::uint16_t code, std::uint8_t reg_bits);
   void on_sync(Clock::time_point now);
@@ -113,9 +120,7 @@ class DriveEmulator {
   std::uniform_real_distribution<double> u_{0.0, 1.0};
 
   bool powered_ = true;
-  Clock::time_point power_on_at_{};
   Clock::time_point boot_at_{};
-  bool boot_pending_ = true;
   canopen::NmtState nmt_ = canopen::NmtState::kBootUp;  ///< kBootUp: initialising, silent
   canopen::DriveState state_ = canopen::DriveState::kSwitchOnDisabled;
   std::uint16_t last_cw_ = 0;

@@ -185,7 +185,6 @@ class Cia402Master {
     int sdo_tries = 0;
     Clock::time_point deadline{};
     Clock::time_point last_heartbeat{};
-    std::uint16_t controlword = 0;
     std::int16_t target_pm = 0;
     bool have_feedback = false;
     std::int32_t last_position = 0;
