@@ -1,13 +1,54 @@
-# Live monitoring and recording (issue 6, in progress): the MCAP writer so far.
-add_library(exo_monitor src/mcap_writer.cpp)
+# Live monitoring and recording: the MCAP writer, the topics as named signals, the dashboard and
+# Foxglove servers (Boost.Beast), exo_monitor and its bundled dashboard (monitor/web: TypeScript
+# and uPlot from npm, bundled by esbuild at build time).
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(exo_monitor src/mcap_writer.cpp src/topics.cpp src/recording.cpp src/server.cpp)
 add_library(exo::monitor ALIAS exo_monitor)
 target_include_directories(exo_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(exo_monitor PRIVATE exo_warnings)
+target_include_directories(exo_monitor SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
+target_link_libraries(exo_monitor PUBLIC exo_dds PRIVATE exo_sim nlohmann_json::nlohmann_json
+                      Threads::Threads exo_warnings)
+
+# the dashboard: monitor/web bundled into the build's monitor/www (node_modules from npm ci in
+# scripts/setup.sh; nothing is fetched at build or run time)
+set(EXO_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web)
+set(EXO_WWW_DIR ${CMAKE_CURRENT_BINARY_DIR}/www)
+set(EXO_ESBUILD ${EXO_WEB_DIR}/node_modules/esbuild/bin/esbuild)
+if(EXISTS ${EXO_ESBUILD})
+  file(GLOB EXO_WEB_SOURCES CONFIGURE_DEPENDS ${EXO_WEB_DIR}/src/*)
+  add_custom_command(
+    OUTPUT ${EXO_WWW_DIR}/app.js ${EXO_WWW_DIR}/app.css ${EXO_WWW_DIR}/index.html
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${EXO_WWW_DIR}
+    COMMAND ${EXO_ESBUILD} ${EXO_WEB_DIR}/src/main.ts --bundle --minify --sourcemap
+            --target=es2020 --log-level=warning --outfile=${EXO_WWW_DIR}/app.js
+    COMMAND ${CMAKE_COMMAND} -E copy ${EXO_WEB_DIR}/src/index.html ${EXO_WWW_DIR}/index.html
+    DEPENDS ${EXO_WEB_SOURCES}
+    WORKING_DIRECTORY ${EXO_WEB_DIR}
+    COMMENT "esbuild: bundling the dashboard (monitor/web) into ${EXO_WWW_DIR}"
+    VERBATIM)
+  add_custom_target(exo_dashboard ALL DEPENDS ${EXO_WWW_DIR}/app.js)
+else()
+  message(WARNING "monitor/web/node_modules is missing (run scripts/setup.sh): exo_monitor is "
+                  "built without its dashboard")
+endif()
+
+add_executable(exo_monitor_app apps/exo_monitor.cpp)
+set_target_properties(exo_monitor_app PROPERTIES OUTPUT_NAME exo_monitor)
+target_include_directories(exo_monitor_app PRIVATE ${CMAKE_BINARY_DIR}/generated/idl_text)
+target_link_libraries(exo_monitor_app PRIVATE exo_monitor exo_run_log exo_hil
+                      nlohmann_json::nlohmann_json exo_warnings)
+target_compile_definitions(exo_monitor_app PRIVATE EXO_MONITOR_WWW_DIR="${EXO_WWW_DIR}")
+if(TARGET exo_dashboard)
+  add_dependencies(exo_monitor_app exo_dashboard)
+endif()
 
 if(EXO_BUILD_TESTS)
-  add_executable(exo_monitor_tests tests/mcap_test.cpp)
-  target_link_libraries(exo_monitor_tests PRIVATE exo_monitor GTest::gtest GTest::gtest_main
-                        exo_warnings)
+  add_executable(exo_monitor_tests tests/mcap_test.cpp tests/monitor_test.cpp)
+  target_include_directories(exo_monitor_tests SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
+  target_link_libraries(exo_monitor_tests PRIVATE exo_monitor nlohmann_json::nlohmann_json
+                        GTest::gtest GTest::gtest_main exo_warnings)
   gtest_discover_tests(exo_monitor_tests DISCOVERY_TIMEOUT 60)
   # read back by the official MCAP reader, @mcap/core (npm, installed by scripts/setup.sh into
   # monitor/tests/node); skipped (77) without Node.js or the package
@@ -17,4 +58,20 @@ if(EXO_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mcap_reader_test.sh $<TARGET_FILE:exo_mcap_sample>
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests/node)
   set_tests_properties(exo_mcap_official_reader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+  # exo_monitor against a real-time loop with the official clients (Node.js, monitor/tests/node):
+  # serial, as the loop's timing is part of what they check; the screenshot and the processes'
+  # logs are kept in monitor/artifacts/ of the build
+  foreach(mode browser foxglove bad_input)
+    set(name exo_monitor_${mode})
+    if(mode STREQUAL "bad_input")
+      set(name exo_monitor_bad_input_dashboard_and_foxglove)
+    endif()
+    add_test(NAME ${name}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/monitor_live_test.sh ${mode} ${CMAKE_BINARY_DIR}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/tests/node ${EXO_MODELS_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/artifacts/${mode})
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 RUN_SERIAL TRUE)
+  endforeach()
+  set_tests_properties(exo_monitor_browser PROPERTIES
+                       ATTACHED_FILES ${CMAKE_CURRENT_BINARY_DIR}/artifacts/browser/dashboard.png)
 endif()

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Style (clang-format) and static checks (clang-tidy) on the project's own sources.
+# Style (clang-format) and static checks (clang-tidy) on the project's own sources, and the
+# TypeScript compiler's strict check of the dashboard (monitor/web).
 # Usage: scripts/lint.sh [BUILD_DIR]   (BUILD_DIR holds compile_commands.json; default build/ci)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,3 +18,11 @@ mapfile -t units < <(printf '%s\n' "${sources[@]}" | grep '\.cpp$')
 printf '%s\n' "${units[@]}" | xargs -P 2 -n 4 clang-tidy -p "$build" --quiet 2> "$build/clang-tidy.log" \
   || { cat "$build/clang-tidy.log" >&2; echo "lint: clang-tidy found problems" >&2; exit 1; }
 echo "lint: clang-tidy clean on ${#units[@]} translation units"
+
+tsc=monitor/web/node_modules/.bin/tsc
+if [ ! -x "$tsc" ]; then
+  echo "lint: $tsc missing; run scripts/setup.sh (npm ci in monitor/web)" >&2
+  exit 2
+fi
+"$tsc" -p monitor/web
+echo "lint: tsc --strict clean on $(ls monitor/web/src/*.ts | wc -l) TypeScript files"

@@ -16,6 +16,8 @@ packages=(
   clang-format clang-tidy                    # style and static checks (scripts/lint.sh)
   python3                                    # test helpers (standard library only)
   python3-matplotlib                         # the report plots of scripts/run.sh (run by /usr/bin/python3)
+  libboost-dev                               # exo_monitor's HTTP and WebSocket servers (Boost.Beast)
+  chromium                                   # the dashboard's browser test (driven by playwright-core)
 )
 
 missing=()
@@ -34,9 +36,19 @@ if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: done"
 fi
 
-# the official MCAP reader for the monitor's tests (their ctest cases skip without Node.js)
-node_dir="$(dirname "$0")/../monitor/tests/node"
-if command -v npm > /dev/null && [ ! -d "$node_dir/node_modules/@mcap/core" ]; then
-  echo "setup: npm ci in monitor/tests/node"
-  (cd "$node_dir" && npm ci --no-audit --no-fund --loglevel=error > /dev/null)
+# npm packages, pinned by each folder's package-lock.json: the dashboard's uPlot and its bundler
+# esbuild (monitor/web), and the monitor's test clients (monitor/tests/node: the official MCAP
+# reader @mcap/core, @foxglove/ws-protocol, playwright-core for Debian's chromium)
+root="$(cd "$(dirname "$0")/.." && pwd)"
+if ! command -v npm > /dev/null; then
+  echo "setup: npm not found: install Node.js (20 or later) with npm; the dashboard is bundled" \
+       "by esbuild from npm" >&2
+  exit 1
 fi
+for dir in monitor/web monitor/tests/node; do
+  if [ ! -f "$root/$dir/node_modules/.package-lock.json" ] ||
+     [ "$root/$dir/package-lock.json" -nt "$root/$dir/node_modules/.package-lock.json" ]; then
+    echo "setup: npm ci in $dir"
+    (cd "$root/$dir" && npm ci --no-audit --no-fund --loglevel=error > /dev/null)
+  fi
+done

@@ -45,10 +45,14 @@ target_link_libraries(exo_sim_app PRIVATE exo_scenario_support exo_sim_dds exo_w
 file(READ ${CMAKE_SOURCE_DIR}/idl/exo_msgs.idl EXO_IDL_TEXT)
 configure_file(apps/idl_text.hpp.in ${CMAKE_BINARY_DIR}/generated/idl_text/exo_idl_text.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/idl/exo_msgs.idl)
+# the logs of a run that arrives over DDS: exo_record and exo_monitor --csv
+add_library(exo_run_log STATIC apps/run_log.cpp)
+target_include_directories(exo_run_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+target_link_libraries(exo_run_log PUBLIC exo_scenario_support exo_sim_dds PRIVATE exo_hil
+                      exo_warnings)
 add_executable(exo_record apps/exo_record.cpp)
 target_include_directories(exo_record PRIVATE ${CMAKE_BINARY_DIR}/generated/idl_text)
-target_link_libraries(exo_record PRIVATE exo_scenario_support exo_sim_dds exo_hil exo_monitor
-                      exo_warnings)
+target_link_libraries(exo_record PRIVATE exo_run_log exo_monitor exo_warnings)
 add_executable(exo_push apps/exo_push.cpp)
 target_link_libraries(exo_push PRIVATE exo_dds exo_warnings)
 target_include_directories(exo_push PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/apps)

@@ -248,6 +248,9 @@ void Controller::fill_status(ImpedanceStatus impedance, ControllerStatus& status
   status.detector = detector_.state();
   status.balance_distance2 = detector_.distance2();
   status.balance_threshold = detector_.trigger_threshold();
+  status.balance_mean_m = detector_.mean();
+  const Eigen::Matrix2d& cov = detector_.covariance();
+  status.balance_covariance_m2 = {cov(0, 0), cov(0, 1), cov(1, 1)};
   status.step_active = step_active_;
   status.plan = plan_;
   status.swing_foot_desired_m = step_active_ ? swing_desired_m_ : Eigen::Vector3d::Zero();

@@ -18,6 +18,13 @@
         <transport_id>exohil_udp</transport_id>
         <type>UDPv4</type>
       </transport_descriptor>
+      <!-- exo_monitor's: a 4 MiB receive buffer (the most net.core.rmem_max allows here), 1.3 s
+           of everything the loop publishes, for a watcher that does not run in real time -->
+      <transport_descriptor>
+        <transport_id>exohil_udp_monitor</transport_id>
+        <type>UDPv4</type>
+        <receiveBufferSize>4194304</receiveBufferSize>
+      </transport_descriptor>
       <transport_descriptor>
         <transport_id>exohil_shm</transport_id>
         <type>SHM</type>
@@ -40,6 +47,23 @@
       <rtps>
         <name>exohil</name>
         <userTransports><transport_id>exohil_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+    <participant profile_name="exohil_participant_monitor">
+      <rtps>
+        <name>exohil_monitor</name>
+        <userTransports><transport_id>exohil_udp_monitor</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
@@ -216,6 +240,19 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- exo_monitor on the best-effort topics (exo/sensors, exo/command): every sample that
+         arrives, kept until the monitor takes them (every 20 ms) -->
+    <data_reader profile_name="monitor_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1024</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>

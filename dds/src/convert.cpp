@@ -57,6 +57,8 @@ void to_msg(const controller::ControllerStatus& in, const controller::JointComma
   to_array(in.support_centre_m, out.support_centre_m());
   out.balance_distance2(in.balance_distance2);
   out.balance_threshold(in.balance_threshold);
+  to_array(in.balance_mean_m, out.balance_mean_m());
+  to_array(in.balance_covariance_m2, out.balance_covariance_m2());
   out.step_active(in.step_active);
   out.swing_leg(static_cast<std::uint8_t>(in.plan.swing_leg));
   to_array(in.plan.cop_target_m, out.cop_target_m());
@@ -81,6 +83,9 @@ void from_msg(const msg::ControllerStatus& in, controller::ControllerStatus& out
   out.support_centre_m = Eigen::Vector2d(in.support_centre_m()[0], in.support_centre_m()[1]);
   out.balance_distance2 = in.balance_distance2();
   out.balance_threshold = in.balance_threshold();
+  out.balance_mean_m = Eigen::Vector2d(in.balance_mean_m()[0], in.balance_mean_m()[1]);
+  out.balance_covariance_m2 = Eigen::Vector3d(
+      in.balance_covariance_m2()[0], in.balance_covariance_m2()[1], in.balance_covariance_m2()[2]);
   out.step_active = in.step_active();
   out.plan.swing_leg = static_cast<controller::Leg>(in.swing_leg());
   out.plan.cop_target_m = Eigen::Vector2d(in.cop_target_m()[0], in.cop_target_m()[1]);

@@ -44,6 +44,8 @@ const char* profile(Timing timing, bool writer) {
       return writer ? "record_lockstep_writer" : "record_reader";
     case Timing::kRecordRealtime:
       return writer ? "record_realtime_writer" : "record_reader";
+    case Timing::kMonitor:
+      return writer ? "realtime_writer" : "monitor_reader";
   }
   return "";
 }
@@ -74,9 +76,10 @@ Participant::Participant(int domain, const std::string& qos_path, Transport tran
   // loading the same file twice is harmless: profiles already known are kept
   if (factory->load_XML_profiles_file(qos_path) != ReturnCode_t::RETCODE_OK)
     throw DdsError(qos_path + ": not a valid Fast DDS XML profiles file");
-  const std::string name = transport == Transport::kUdp   ? "exohil_participant_udp"
-                           : transport == Transport::kShm ? "exohil_participant_shm"
-                                                          : "exohil_participant";
+  const std::string name = transport == Transport::kUdp       ? "exohil_participant_udp"
+                           : transport == Transport::kShm     ? "exohil_participant_shm"
+                           : transport == Transport::kMonitor ? "exohil_participant_monitor"
+                                                              : "exohil_participant";
   participant_ = factory->create_participant_with_profile(domain, name);
   if (participant_ == nullptr)
     throw DdsError(qos_path + ": cannot create a DDS participant on domain " +

@@ -94,6 +94,8 @@ TEST(DdsConvert, CommandAndStatusCarryTheTickAndTheControllersValues) {
   s.plan.swing_leg = controller::Leg::kLeft;
   s.plan.cop_target_m = Eigen::Vector2d(0.35, 0.1);
   s.plan.duration_s = 0.45;
+  s.balance_mean_m = Eigen::Vector2d(0.004, -0.002);
+  s.balance_covariance_m2 = Eigen::Vector3d(4e-5, 1e-6, 9e-5);
   msg::TickHeader h;
   h.tick(7);
   h.sim_time_s(0.007);
@@ -117,6 +119,15 @@ TEST(DdsConvert, CommandAndStatusCarryTheTickAndTheControllersValues) {
   EXPECT_EQ(ms.swing_leg(), 0);
   EXPECT_EQ(ms.cop_target_m()[1], 0.1);
   EXPECT_EQ(ms.tick_compute_us(), 12.5);
+  // the balance-loss ellipse, for the monitor's top view, and back
+  EXPECT_EQ(ms.balance_mean_m()[1], -0.002);
+  EXPECT_EQ(ms.balance_covariance_m2()[0], 4e-5);
+  EXPECT_EQ(ms.balance_covariance_m2()[1], 1e-6);
+  EXPECT_EQ(ms.balance_covariance_m2()[2], 9e-5);
+  controller::ControllerStatus back;
+  from_msg(ms, back);
+  EXPECT_EQ(back.balance_mean_m, s.balance_mean_m);
+  EXPECT_EQ(back.balance_covariance_m2, s.balance_covariance_m2);
 }
 
 TEST(DdsDomain, ArgumentThenEnvironmentThenZero) {

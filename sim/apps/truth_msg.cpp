@@ -34,6 +34,7 @@ void to_msg(const sim::Truth& t, const sim::ExoCommand& applied, const msg::Tick
   out.foot_contact({t.foot_contact[0], t.foot_contact[1]});
   out.foot_centre_x_m({t.foot_centre_m[0].x(), t.foot_centre_m[1].x()});
   out.foot_centre_y_m({t.foot_centre_m[0].y(), t.foot_centre_m[1].y()});
+  out.origin_m({t.origin_m.x(), t.origin_m.y()});
   out.exo_positive_work_j(t.exo_positive_work_j);
   out.human_step_phase(t.human_step_phase);
   out.human_swing_leg(t.human_swing_leg);
@@ -72,6 +73,7 @@ void from_msg(const msg::SimTruth& in, sim::Truth& t, sim::ExoCommand& applied) 
   for (std::size_t f = 0; f < 2; ++f) {
     t.foot_centre_m[f] = Eigen::Vector2d(in.foot_centre_x_m()[f], in.foot_centre_y_m()[f]);
   }
+  t.origin_m = Eigen::Vector2d(in.origin_m()[0], in.origin_m()[1]);
   t.exo_positive_work_j = in.exo_positive_work_j();
   t.human_step_phase = in.human_step_phase();
   t.human_swing_leg = in.human_swing_leg();

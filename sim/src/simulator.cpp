@@ -850,6 +850,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   for (int f = 0; f < 2; ++f) {
     truth.foot_centre_m[f] = m.foot_centre(f) - m.origin;
   }
+  truth.origin_m = m.origin;
   truth.exo_positive_work_j = m.exo_work;
   truth.human_step_phase = static_cast<int>(m.phase);
   truth.human_swing_leg = m.swing;

@@ -35,3 +35,12 @@ target_link_libraries(exo_can_bench PRIVATE exo_hil exo_warnings)
 if(EXO_BUILD_TESTS)
   add_test(NAME exo_can_bench_smoke COMMAND exo_can_bench --cycles 200 --round-trips 50)
 endif()
+
+# what watching costs the loop: tests/bench/monitor_bench.sh BUILD_DIR MODELS_DIR NODE_DIR
+if(EXO_BUILD_TESTS)
+  add_test(NAME exo_monitor_bench_smoke
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/monitor_bench.sh ${CMAKE_BINARY_DIR} ${EXO_MODELS_DIR}
+                   ${CMAKE_SOURCE_DIR}/monitor/tests/node 1 3)
+  set_tests_properties(exo_monitor_bench_smoke PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                       SKIP_RETURN_CODE 77)
+endif()

@@ -47,6 +47,19 @@ for (const [id, n] of stats.channelMessageCounts)
 console.log(`ok: ${reader.chunkIndexes.length} chunks, ${stats.messageCount} messages, ` +
             `topics ${JSON.stringify(counts)}, schemas omgidl`);
 
+// TICKS_OF=topic: that topic's runs as the ticks in its messages (the first field of every exohil
+// message, a u64 after the 4-byte CDR header) show them: [first, last, messages] per run
+if (process.env.TICKS_OF) {
+  const runs = [];
+  for await (const m of reader.readMessages({ topics: [process.env.TICKS_OF] })) {
+    const tick = Number(new DataView(m.data.buffer, m.data.byteOffset, m.data.byteLength).getBigUint64(4, true));
+    const run = runs.at(-1);
+    if (!run || tick <= run[1]) runs.push([tick, tick, 1]);
+    else { run[1] = tick; run[2]++; }
+  }
+  console.log(`ticks of ${process.env.TICKS_OF}: ${JSON.stringify(runs)}`);
+}
+
 // whole file through the stream reader (it checks each chunk's CRC)
 const streamCount = (data) => {
   const r = new McapStreamReader({ validateCrcs: true });
@@ -64,10 +77,12 @@ const ends = reader.chunkIndexes.map((c) => [Number(c.chunkStartOffset + c.chunk
 for (let i = 0; i < 20; i++) {
   const cut = 16 + Math.floor(rand() * (bytes.length - 16));
   const n = streamCount(bytes.subarray(0, cut));
-  // at least the messages of every chunk that ends before the cut (log times increase)
+  // at least the messages of every chunk that ends before the cut: log times never go back, so
+  // every message older than the last finished chunk's newest is in one of them (messages with
+  // that very time may be in the next chunk: exo_monitor stamps a poll's samples alike)
   const done = ends.filter(([end]) => end <= cut);
   const lastTime = done.length ? done[done.length - 1][1] : -1n;
-  const expected = times.filter((t) => t <= lastTime).length;
+  const expected = times.filter((t) => t < lastTime).length;
   if (n < expected) fail(`cut at ${cut}: ${n} messages, the ${done.length} finished chunks hold ${expected}`);
   if (n > total) fail(`cut at ${cut}: ${n} messages`);
   if (i < 3) console.log(`cut at byte ${cut} of ${bytes.length}: ${n} messages (${done.length} chunks finished: ${expected})`);

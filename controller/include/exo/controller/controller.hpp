@@ -83,6 +83,10 @@ struct ControllerStatus {
   DetectorState detector = DetectorState::kCalibrating;
   double balance_distance2 = 0.0;  ///< squared Mahalanobis distance of the DCM
   double balance_threshold = 0.0;
+  /// the calibrated DCM sway relative to the support centre: mean and covariance (xx, xy, yy); the
+  /// balance-loss ellipse is (x - mean)^T cov^-1 (x - mean) = balance_threshold
+  Eigen::Vector2d balance_mean_m = Eigen::Vector2d::Zero();
+  Eigen::Vector3d balance_covariance_m2 = Eigen::Vector3d::Zero();
   bool step_active = false;
   StepPlan plan;
   Eigen::Vector3d swing_foot_desired_m = Eigen::Vector3d::Zero();  ///< x, y world; z clearance

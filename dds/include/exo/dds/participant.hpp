@@ -56,6 +56,9 @@ enum class Timing {
   /// lags; readers (both record kinds) keep every sample
   kRecordLockstep,
   kRecordRealtime,  ///< logged topics in real time: the writer keeps the last 512, never blocks
+  /// a watcher of a topic whose writer is best-effort (exo_monitor on exo/sensors, exo/command):
+  /// best-effort, keep-last 1024 (it takes every 20 ms); the writer side is kRealtime's
+  kMonitor,
 };
 
 /// The transports a participant uses.
@@ -63,6 +66,7 @@ enum class Transport {
   kDefault,  ///< the processes' own: UDPv4 (see the QoS file: shared memory and kill -9)
   kUdp,      ///< UDPv4 only
   kShm,      ///< shared memory only
+  kMonitor,  ///< UDPv4 with a 4 MiB receive buffer: exo_monitor, which does not run in real time
 };
 
 /// One DomainParticipant with its publisher and subscriber, on a domain, with the project's QoS

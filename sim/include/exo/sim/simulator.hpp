@@ -217,6 +217,7 @@ struct Truth {
   /// foot centres (CoP targets), horizontal, relative to the support centre at t = 0 (the frame
   /// of the controller's plans: x forward, y left)
   std::array<Eigen::Vector2d, 2> foot_centre_m{};
+  Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();  ///< that support centre at t = 0, world
   double exo_positive_work_j =
       0.0;  ///< cumulative sum over joints of max(0, motor torque x speed) dt
   /// the virtual human's stepping reflex: phase (0 standing, 1 reacting, 2 swinging), swing leg

@@ -1,0 +1,524 @@
+// exo_monitor: watches a running loop on DDS and keeps what it saw.
+//  - subscribes to every exohil topic; starts before or after the other processes and keeps
+//    going when they restart (a new run is told by the simulator's tick starting over);
+//  - serves the dashboard (monitor/web, bundled by the build) on http://127.0.0.1:8080 with every
+//    sample in batches every 20 ms over a WebSocket, and takes pushes from the page;
+//  - a Foxglove WebSocket server (foxglove.websocket.v1) on port 8765 with the same topics;
+//  - --mcap FILE: every sample of every topic as CDR with the IDL as omgidl schema;
+//  - --csv DIR: each run's logs in the CSV format of exo_scenario, in DIR/run_001, run_002, ...
+// The logged topics (truth, status, timing) are read reliably, as exo_record does; sensors and
+// commands best-effort, as they are written. Samples that do not arrive are counted from the ticks.
+// Exit 0 on Ctrl-C (or after --duration-s), 2 on bad input, 3 when a port cannot be opened.
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "cli.hpp"
+#include "exo/controller/controller.hpp"
+#include "exo/controller/step_qp.hpp"
+#include "exo/dds/participant.hpp"
+#include "exo/hil/master.hpp"
+#include "exo/monitor/recording.hpp"
+#include "exo/monitor/server.hpp"
+#include "exo/monitor/topics.hpp"
+#include "exo/sim/simulator.hpp"
+#include "exo_idl_text.hpp"
+#include "exo_msgsPubSubTypes.h"
+#include "run_log.hpp"
+#include "scenario.hpp"
+
+#ifndef EXO_MONITOR_WWW_DIR
+#define EXO_MONITOR_WWW_DIR "monitor/www"
+#endif
+
+namespace {
+
+namespace msg = exo::msg;
+namespace mon = exo::monitor;
+namespace xdds = exo::dds;
+using json = nlohmann::json;
+using exo::apps::g_stop;
+using mon::Topic;
+
+constexpr const char* kUsage =
+    "usage: exo_monitor [--port P] [--foxglove-port P] [--bind ADDR] [--domain D] [options]\n"
+    "  Watches the loop on DDS domain D: a live dashboard at http://ADDR:P (default\n"
+    "  127.0.0.1:8080), a Foxglove WebSocket server (foxglove.websocket.v1) on port 8765, and\n"
+    "  recordings. Start it before or after the loop; it follows restarts.\n"
+    "  --port P            dashboard port (default 8080; 0: any free port, printed)\n"
+    "  --foxglove-port P   Foxglove bridge port (default 8765; 0: any free port)\n"
+    "  --no-foxglove       no Foxglove bridge\n"
+    "  --bind ADDR         address of both (default 127.0.0.1; e.g. 0.0.0.0 for every\n"
+    "                      interface: anyone who reaches it can push the person)\n"
+    "  --domain D          DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
+    "  --mcap FILE         record every sample it gets of every topic to an MCAP file (CDR,\n"
+    "                      the IDL as omgidl schema; a killed monitor leaves a readable file)\n"
+    "  --csv DIR           each run's logs as exo_scenario writes them, in DIR/run_001, ...\n"
+    "  --scenario FILE     the scenario of the runs, for --csv's summary criteria (default: none)\n"
+    "  --www DIR           the dashboard files (default: the build's bundle)\n"
+    "  --client-queue-mb N unsent data per client before it is dropped as not reading (default 8)\n"
+    "  --duration-s S      stop after S seconds (default: run until Ctrl-C)\n"
+    "  --nice N            scheduling niceness (default 0)\n"
+    "Truth, status and timing are read reliably (as exo_record does), sensors and commands\n"
+    "best-effort; samples that do not arrive are counted from the ticks.\n"
+    "Exit 0 when stopped, 2 on bad input, 3 when a port cannot be opened.\n";
+
+/// The samples of one topic gathered over a 20 ms poll.
+class Batch {
+ public:
+  explicit Batch(Topic t) : topic_(t), signals_(mon::signal_names(t).size()) {}
+  template <class M>
+  void add(const M& m) {
+    rows_.resize(rows_.size() + signals_);
+    mon::flatten(m, rows_.data() + rows_.size() - signals_);
+  }
+  [[nodiscard]] std::size_t samples() const noexcept { return rows_.size() / signals_; }
+  /// Appends its section to a frame and empties the batch: u8 topic, 3 bytes 0, u32 sample
+  /// count, then the values signal by signal (float64, little endian; the section stays 8-aligned).
+  void append_to(std::string& frame) {
+    const std::size_t n = samples();
+    const std::size_t at = frame.size();
+    frame.resize(at + 8 + n * signals_ * 8, '\0');
+    char* p = frame.data() + at;
+    p[0] = static_cast<char>(topic_);
+    const auto n32 = static_cast<std::uint32_t>(n);
+    std::memcpy(p + 4, &n32, 4);
+    std::vector<double> column(n);
+    for (std::size_t s = 0; s < signals_; ++s) {
+      for (std::size_t i = 0; i < n; ++i) column[i] = rows_[i * signals_ + s];
+      std::memcpy(p + 8 + s * n * 8, column.data(), n * 8);
+    }
+    rows_.clear();
+  }
+
+ private:
+  Topic topic_;
+  std::size_t signals_;
+  std::vector<double> rows_;
+};
+
+std::string hello_json() {
+  json topics = json::array();
+  for (const Topic t : mon::kAllTopics)
+    topics.push_back({{"id", static_cast<int>(t)},
+                      {"name", mon::topic_name(t)},
+                      {"type", mon::type_name(t)},
+                      {"signals", mon::signal_names(t)}});
+  json modes = json::array(), reasons = json::array(), qp = json::array(), drive = json::array(),
+       faults = json::array();
+  for (int i = 0; i <= 2; ++i)
+    modes.push_back(exo::controller::to_string(static_cast<exo::controller::Mode>(i)));
+  for (int i = 0; i <= 6; ++i)
+    reasons.push_back(exo::controller::to_string(static_cast<exo::controller::Reason>(i)));
+  for (int i = 0; i <= 5; ++i)
+    qp.push_back(exo::controller::to_string(static_cast<exo::controller::QpStatus>(i)));
+  drive.push_back("sim");
+  for (int i = 0; i <= 6; ++i)
+    drive.push_back(exo::hil::to_string(static_cast<exo::hil::AxisState>(i)));
+  for (int i = 0; i <= 12; ++i)
+    faults.push_back(exo::hil::to_string(static_cast<exo::hil::AxisFault>(i)));
+  return json{{"op", "hello"},
+              {"version", 1},
+              {"topics", topics},
+              {"enums",
+               {{"mode", modes},
+                {"reason", reasons},
+                {"qp_status", qp},
+                {"drive_state", drive},
+                {"drive_fault", faults}}},
+              {"joints", exo::controller::kJointNames},
+              {"human_joints", exo::sim::kHumanJointNames},
+              {"cuffs", exo::sim::kCuffNames}}
+      .dump();
+}
+
+/// A push asked for by a dashboard client: {"op": "push", "force_n", "direction_deg",
+/// "duration_s", optional "profile" (half_sine | step | ramp), "height_m", "delay_s"}; the
+/// limits of exo_push.
+std::string push_command(const std::string& text,
+                         xdds::Writer<msg::PushRequest, msg::PushRequestPubSubType>& writer,
+                         int simulators, std::uint64_t& pushes) {
+  const auto fail = [](const std::string& why) {
+    return json{{"op", "push_result"}, {"ok", false}, {"message", why}}.dump();
+  };
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return fail("not a JSON object");
+  if (j.value("op", "") != "push")
+    return fail("unknown op (the dashboard sends {\"op\": \"push\", ...})");
+  const auto g = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
+  const auto number = [&](const char* key, double fallback, double lo, double hi) {
+    if (!j.contains(key)) return fallback;
+    if (!j[key].is_number()) throw std::invalid_argument(std::string(key) + ": not a number");
+    const double v = j[key].get<double>();
+    if (!(v >= lo && v <= hi))
+      throw std::invalid_argument(std::string(key) + " " + g(v) + ": expected [" + g(lo) + ", " +
+                                  g(hi) + "]");
+    return v;
+  };
+  msg::PushRequest push;
+  try {
+    push.force_n(number("force_n", 120.0, -5000.0, 5000.0));
+    push.direction_deg(number("direction_deg", 0.0, -360.0, 360.0));
+    push.duration_s(number("duration_s", 0.1, 1e-3, 10.0));
+    push.height_m(number("height_m", 0.3, -1.5, 1.5));
+    push.delay_s(number("delay_s", 0.0, 0.0, 3600.0));
+  } catch (const std::invalid_argument& e) {
+    return fail(e.what());
+  }
+  const std::string profile = j.value("profile", "half_sine");
+  if (profile != "half_sine" && profile != "step" && profile != "ramp")
+    return fail("profile " + profile + ": expected half_sine, step or ramp");
+  push.profile(profile == "step"   ? msg::PUSH_STEP
+               : profile == "ramp" ? msg::PUSH_RAMP
+                                   : msg::PUSH_HALF_SINE);
+  push.id((static_cast<std::uint64_t>(getpid()) << 32) | ++pushes);
+  if (simulators == 0) return fail("no simulator on this DDS domain");
+  if (!writer.write(push)) return fail("DDS refused the push");
+  char line[160];
+  std::snprintf(line, sizeof line, "push %llu sent: %.0f N at %.0f deg for %.3f s",
+                static_cast<unsigned long long>(push.id()), push.force_n(), push.direction_deg(),
+                push.duration_s());
+  std::fprintf(stderr, "exo_monitor: %s\n", line);
+  return json{{"op", "push_result"},
+              {"ok", true},
+              {"id", push.id()},
+              {"simulators", simulators},
+              {"message", line}}
+      .dump();
+}
+
+struct Options {
+  mon::ServerOptions server;
+  int domain = 0;
+  std::string mcap, csv;
+  std::optional<exo::apps::Scenario> scenario;
+  double duration_s = 0.0;
+  int nice = 0;
+};
+
+/// Every topic's reader, with what is done with each sample.
+class Watch {
+ public:
+  Watch(const Options& o, xdds::Participant& p, mon::Server& server)
+      : o_(o),
+        server_(server),
+        sensors_(p, xdds::kSensorsTopic, xdds::Timing::kMonitor),
+        command_(p, xdds::kCommandTopic, xdds::Timing::kMonitor),
+        // reliable, as exo_record reads them: a best-effort reader beside exo_record's reliable
+        // one on the same writer made Fast DDS 2.9's writer thread spin at the loop's real-time
+        // priority (seen twice in monitor_bench.sh: exo_sim and exo_controller at 95 % CPU,
+        // never ending)
+        status_(p, xdds::kStatusTopic, xdds::Timing::kRecordRealtime),
+        truth_(p, xdds::kTruthTopic, xdds::Timing::kRecordRealtime),
+        sim_timing_(p, xdds::kSimTimingTopic, xdds::Timing::kRecordRealtime),
+        ctl_timing_(p, xdds::kControllerTimingTopic, xdds::Timing::kRecordRealtime),
+        push_(p, xdds::kPushTopic, xdds::Timing::kEvent) {
+    for (const Topic t : mon::kAllTopics) batches_.emplace_back(t);
+    if (!o.mcap.empty()) mcap_.emplace(o.mcap, exo::apps::kIdlText, mon::kAllTopics);
+    fox_ = std::make_shared<mon::FoxgloveBatch>();
+  }
+
+  /// Takes every waiting sample and sends it on; once per poll.
+  void poll() {
+    const bool dashboard = server_.counters().dashboard_clients > 0;
+    const bool foxglove = server_.counters().foxglove_clients > 0;
+    now_ns_ = mon::wall_ns();
+    drain(sensors_, Topic::kSensors, s_, dashboard, foxglove);
+    drain(command_, Topic::kCommand, c_, dashboard, foxglove);
+    drain(status_, Topic::kStatus, st_, dashboard, foxglove);
+    drain(truth_, Topic::kTruth, t_, dashboard, foxglove);
+    drain(sim_timing_, Topic::kSimTiming, tm_, dashboard, foxglove);
+    drain(ctl_timing_, Topic::kControllerTiming, tm_, dashboard, foxglove);
+    drain(push_, Topic::kPush, p_, dashboard, foxglove);
+    if (dashboard) {
+      // one frame per poll with every topic's new samples: u8 kind (1), u8 sections, 6 bytes 0,
+      // then the sections (Batch::append_to)
+      auto frame = std::make_shared<std::string>(8, '\0');
+      for (Batch& b : batches_)
+        if (b.samples() > 0) {
+          b.append_to(*frame);
+          ++(*frame)[1];
+        }
+      (*frame)[0] = 1;
+      if ((*frame)[1] != 0) server_.broadcast_dashboard(std::move(frame), true);
+    }
+    if (!fox_->messages.empty()) {
+      server_.broadcast_foxglove(std::move(fox_));
+      fox_ = std::make_shared<mon::FoxgloveBatch>();
+    }
+    if (log_) log_->pair(false);
+    // the simulator has left: the run is over
+    if (log_ && truth_.matched() == 0) end_run();
+  }
+
+  /// Simulators seen (writers of sim/truth); from any thread.
+  [[nodiscard]] int simulators() const { return truth_.matched(); }
+
+  void progress(double elapsed_s) {
+    std::string rates;
+    json hz = json::object();
+    for (const Topic t : mon::kAllTopics) {
+      const auto i = static_cast<std::size_t>(t);
+      const double r = static_cast<double>(count_[i] - shown_[i]) / elapsed_s;
+      shown_[i] = count_[i];
+      hz[mon::topic_name(t)] = r;
+      if (t != Topic::kPush) {
+        char part[48];
+        std::snprintf(part, sizeof part, " %s %.0f/s", mon::topic_name(t), r);
+        rates += part;
+      }
+    }
+    const mon::ServerCounters& c = server_.counters();
+    std::fprintf(stderr, "exo_monitor: run %u,%s; %llu dashboard, %llu Foxglove clients; %s\n",
+                 run_, rates.c_str(), static_cast<unsigned long long>(c.dashboard_clients.load()),
+                 static_cast<unsigned long long>(c.foxglove_clients.load()), lost().c_str());
+    server_.set_sticky("stats", json{{"op", "stats"},
+                                     {"run", run_},
+                                     {"rates_hz", hz},
+                                     {"simulators", truth_.matched()},
+                                     {"controllers", status_.matched()},
+                                     {"dropped_slow_clients", c.dropped_slow.load()},
+                                     {"frames_skipped", c.frames_skipped.load()}}
+                                    .dump());
+  }
+
+  /// Samples of the per-tick topics that did not arrive, so far.
+  [[nodiscard]] std::string lost() const {
+    char b[160];
+    std::snprintf(b, sizeof b, "not received: %llu sensor frames, %llu truth, %llu sim timing",
+                  static_cast<unsigned long long>(lost_[0]),
+                  static_cast<unsigned long long>(lost_[3]),
+                  static_cast<unsigned long long>(lost_[4]));
+    return b;
+  }
+
+  void finish() {
+    poll();
+    end_run();
+    std::fprintf(stderr, "exo_monitor: %s\n", lost().c_str());
+    if (mcap_) {
+      mcap_->close();
+      std::fprintf(stderr, "exo_monitor: %llu samples in %u chunks to %s\n",
+                   static_cast<unsigned long long>(mcap_->messages()), mcap_->chunks(),
+                   o_.mcap.c_str());
+    }
+  }
+
+ private:
+  template <class R, class M>
+  void drain(R& reader, Topic t, M& m, bool dashboard, bool foxglove) {
+    const auto i = static_cast<std::size_t>(t);
+    while (reader.take(m)) {
+      ++count_[i];
+      if constexpr (!std::is_same_v<M, msg::PushRequest>) {
+        // the simulator publishes sensors, truth and its timing every tick: a gap in the ticks
+        // is samples that did not reach the monitor (best-effort: never resent)
+        const std::uint64_t k = m.header().tick();
+        if (t == Topic::kSensors || t == Topic::kTruth || t == Topic::kSimTiming) {
+          if (k > last_[i] + 1 && last_[i] != 0) lost_[i] += k - last_[i] - 1;
+          last_[i] = k;
+        }
+      }
+      on_sample(t, m);
+      if (dashboard) batches_[i].add(m);
+      if (mcap_ || foxglove) {
+        const std::span<const std::uint8_t> bytes = cdr_(m);
+        if (mcap_) mcap_->write(t, bytes, now_ns_);
+        if (foxglove && !bytes.empty()) {
+          fox_->messages.push_back({static_cast<std::uint32_t>(i) + 1, now_ns_,
+                                    static_cast<std::uint32_t>(fox_->data.size()),
+                                    static_cast<std::uint32_t>(bytes.size())});
+          fox_->data.append(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+        }
+      }
+    }
+  }
+
+  void on_sample(Topic, const msg::SimTruth& m) {
+    // a tick that goes back: the simulator started again
+    if (m.header().tick() <= last_tick_ || run_ == 0) {
+      new_run();
+      for (auto& l : last_) l = 0;
+    }
+    last_tick_ = m.header().tick();
+    if (log_) log_->truth(m);
+  }
+  void on_sample(Topic, const msg::ControllerStatus& m) {
+    if (log_) log_->status(m);
+  }
+  void on_sample(Topic t, const msg::LoopTiming& m) {
+    if (!log_) return;
+    if (t == Topic::kSimTiming)
+      log_->sim_timing(m);
+    else
+      log_->controller_timing(m);
+  }
+  template <class M>
+  void on_sample(Topic, const M&) {}
+
+  void new_run() {
+    end_run();
+    ++run_;
+    run_started_ = std::chrono::steady_clock::now();
+    std::fprintf(stderr, "exo_monitor: run %u started\n", run_);
+    server_.set_sticky("run", json{{"op", "run"}, {"run", run_}}.dump());
+    if (!o_.csv.empty() && !csv_failed_) {
+      char name[32];
+      std::snprintf(name, sizeof name, "run_%03u", run_);
+      log_dir_ = (std::filesystem::path(o_.csv) / name).string();
+      try {
+        log_.emplace("exo_monitor", o_.scenario.value_or(default_scenario()), log_dir_, true);
+      } catch (const std::exception& e) {
+        // the monitor goes on watching; the recording is what failed
+        std::fprintf(stderr, "exo_monitor: --csv %s: %s: no CSV logs from now on\n",
+                     log_dir_.c_str(), e.what());
+        csv_failed_ = true;
+      }
+    }
+  }
+
+  void end_run() {
+    if (!log_) return;
+    const exo::apps::RunOutcome outcome = log_->finish(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - run_started_).count());
+    std::fprintf(stderr, "exo_monitor: run %u: %llu ticks logged to %s\n%s", run_,
+                 static_cast<unsigned long long>(log_->recorded()), log_dir_.c_str(),
+                 outcome.report.c_str());
+    log_.reset();
+  }
+
+  static exo::apps::Scenario default_scenario() {
+    exo::apps::Scenario sc;
+    sc.name = "monitored";
+    sc.mode = exo::apps::ExoMode::kAssist;
+    sc.preset = "w1";
+    return sc;
+  }
+
+  const Options& o_;
+  mon::Server& server_;
+  xdds::Reader<msg::SensorFrame, msg::SensorFramePubSubType> sensors_;
+  xdds::Reader<msg::MotorCommand, msg::MotorCommandPubSubType> command_;
+  xdds::Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> status_;
+  xdds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_;
+  xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> sim_timing_;
+  xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> ctl_timing_;
+  xdds::Reader<msg::PushRequest, msg::PushRequestPubSubType> push_;
+  msg::SensorFrame s_;
+  msg::MotorCommand c_;
+  msg::ControllerStatus st_;
+  msg::SimTruth t_;
+  msg::LoopTiming tm_;
+  msg::PushRequest p_;
+  std::vector<Batch> batches_;
+  std::optional<mon::TopicMcap> mcap_;
+  mon::CdrSerializer cdr_;
+  std::shared_ptr<mon::FoxgloveBatch> fox_;
+  std::uint64_t now_ns_ = 0;
+  std::array<std::uint64_t, mon::kTopics> count_{}, shown_{}, last_{}, lost_{};
+  std::uint64_t last_tick_ = 0;
+  unsigned run_ = 0;
+  std::optional<exo::apps::RunLog> log_;
+  std::string log_dir_;
+  bool csv_failed_ = false;
+  std::chrono::steady_clock::time_point run_started_;
+};
+
+int run(const Options& o) {
+  // before any thread exists (Fast DDS's inherit it)
+  errno = 0;
+  if (o.nice != 0 && ::nice(o.nice) == -1 && errno != 0)
+    std::fprintf(stderr, "exo_monitor: --nice %d: %s (going on)\n", o.nice, std::strerror(errno));
+  xdds::Participant participant(o.domain, xdds::default_qos_path(), xdds::Transport::kMonitor);
+  xdds::Writer<msg::PushRequest, msg::PushRequestPubSubType> push_writer(
+      participant, xdds::kPushTopic, xdds::Timing::kEvent);
+  std::uint64_t pushes = 0;
+  std::vector<mon::FoxgloveChannel> channels;
+  channels.reserve(mon::kTopics);
+  for (const Topic t : mon::kAllTopics)
+    channels.push_back({static_cast<std::uint32_t>(t) + 1, mon::topic_name(t), mon::type_name(t),
+                        exo::apps::kIdlText});
+  std::optional<mon::Server> server;
+  std::atomic<const class Watch*> watch_ptr{nullptr};
+  try {
+    server.emplace(o.server, hello_json(), channels, [&](const std::string& text) {
+      const Watch* w = watch_ptr.load();
+      return push_command(text, push_writer, w != nullptr ? w->simulators() : 0, pushes);
+    });
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 3;
+  }
+  std::fprintf(stderr, "exo_monitor: dashboard at http://%s:%u/ (DDS domain %d)\n",
+               o.server.bind.c_str(), server->http_port(), o.domain);
+  if (o.server.foxglove)
+    std::fprintf(stderr, "exo_monitor: Foxglove bridge at ws://%s:%u (foxglove.websocket.v1)\n",
+                 o.server.bind.c_str(), server->foxglove_port());
+  if (o.server.bind != "127.0.0.1" && o.server.bind != "::1")
+    std::fprintf(stderr,
+                 "exo_monitor: listening on %s: whoever reaches this address can push the "
+                 "simulated person\n",
+                 o.server.bind.c_str());
+  Watch watch(o, participant, *server);
+  watch_ptr = &watch;
+  const auto started = std::chrono::steady_clock::now();
+  auto shown = started;
+  while (!g_stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    watch.poll();
+    const auto now = std::chrono::steady_clock::now();
+    if (now - shown >= std::chrono::seconds(5)) {
+      watch.progress(std::chrono::duration<double>(now - shown).count());
+      shown = now;
+    }
+    if (o.duration_s > 0.0 && now - started >= std::chrono::duration<double>(o.duration_s)) break;
+  }
+  watch.finish();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  return exo::apps::process_main(
+      "exo_monitor", kUsage, argc, argv,
+      [&] {
+        const exo::apps::Args a(
+            argc, argv, {"--no-foxglove"},
+            {"--port", "--foxglove-port", "--bind", "--domain", "--mcap", "--csv", "--scenario",
+             "--www", "--client-queue-mb", "--duration-s", "--nice"});
+        o.server.http_port = static_cast<std::uint16_t>(a.integer("--port", 8080, 0, 65535));
+        o.server.foxglove_port =
+            static_cast<std::uint16_t>(a.integer("--foxglove-port", 8765, 0, 65535));
+        o.server.foxglove = !a.flag("--no-foxglove");
+        o.server.bind = a.get("--bind").value_or("127.0.0.1");
+        o.server.www_dir = a.get("--www").value_or(EXO_MONITOR_WWW_DIR);
+        o.server.max_queue_bytes =
+            static_cast<std::size_t>(a.integer("--client-queue-mb", 8, 1, 1024)) << 20;
+        o.domain =
+            xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+        o.mcap = a.get("--mcap").value_or("");
+        o.csv = a.get("--csv").value_or("");
+        if (a.get("--scenario")) o.scenario = exo::apps::load_scenario(*a.get("--scenario"));
+        o.duration_s = a.number("--duration-s", 0.0, 0.0, 1e6);
+        o.nice = static_cast<int>(a.integer("--nice", 0, 0, 19));
+      },
+      [&] { return run(o); });
+}

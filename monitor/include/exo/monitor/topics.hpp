@@ -1,0 +1,48 @@
+// monitor/include/exo/monitor/topics.hpp: exohil's DDS topics as the monitor sees them: a name, a
+// type, and each numeric field of a sample as a named signal. Signal names are stable across runs
+// (a saved dashboard layout stays valid): "<topic>/<field>" for a scalar and
+// "<topic>/<field>/<element>" for an array, the element named after the joint, cuff or axis of
+// idl/exo_msgs.idl (e.g. "sim/truth/cuff_force_n/right_shank/x",
+// "exo/status/tau_desired_nm/right_knee_flex_ext").
+#pragma once
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "exo_msgs.h"
+
+namespace exo::monitor {
+
+enum class Topic : std::uint8_t {
+  kSensors = 0,
+  kCommand,
+  kStatus,
+  kTruth,
+  kSimTiming,
+  kControllerTiming,
+  kPush,
+};
+inline constexpr std::size_t kTopics = 7;
+inline constexpr std::array<Topic, kTopics> kAllTopics = {
+    Topic::kSensors,   Topic::kCommand,          Topic::kStatus, Topic::kTruth,
+    Topic::kSimTiming, Topic::kControllerTiming, Topic::kPush};
+
+/// The DDS topic name (exo::dds::k*Topic).
+[[nodiscard]] const char* topic_name(Topic t) noexcept;
+/// The IDL type's full name, as an omgidl schema names it ("exo::msg::SimTruth").
+[[nodiscard]] const char* type_name(Topic t) noexcept;
+
+/// The signals of a topic's samples, in the order flatten() writes their values.
+[[nodiscard]] const std::vector<std::string>& signal_names(Topic t);
+
+/// A sample's values in the order of signal_names (out: at least signal_names(t).size()).
+void flatten(const msg::SensorFrame& m, double* out) noexcept;
+void flatten(const msg::MotorCommand& m, double* out) noexcept;
+void flatten(const msg::ControllerStatus& m, double* out) noexcept;
+void flatten(const msg::SimTruth& m, double* out) noexcept;
+void flatten(const msg::LoopTiming& m, double* out) noexcept;
+void flatten(const msg::PushRequest& m, double* out) noexcept;
+
+}  // namespace exo::monitor

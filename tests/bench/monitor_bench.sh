@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# Benchmark of what watching costs the loop: the 1 kHz real-time loop (exo_sim, exo_controller and
+# exo_record, which logs both loops' timing) alone, against the same with exo_monitor attached
+# with everything on (--mcap and --csv recording, the dashboard open in Debian's chromium, a
+# Foxglove client subscribed to every topic); the two alternate, REPETITIONS times each, in one
+# run. Prints per configuration the medians over repetitions of the simulator's and the
+# controller's period jitter p99 and their overruns (deadline misses), the ratios, and the
+# monitor's CPU use per 1,000 samples/s it took.
+# MONITOR_ATTACH picks what is attached (words of "mcap csv dashboard foxglove"; "" for the
+# monitor with no client and no recording).
+# Usage: monitor_bench.sh BUILD_DIR MODELS_DIR NODE_DIR [REPETITIONS (default 3)] [SECONDS (default 10)]
+# Build with the release preset for figures worth quoting (build/release).
+set -euo pipefail
+build=$1 models=$2 node_dir=$3
+reps=${4:-3} secs=${5:-10}
+tmp=$(mktemp -d)
+pids=()
+trap 'for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done; [ -n "${MONITOR_BENCH_KEEP:-}" ] || rm -rf "$tmp"' EXIT
+scenario=$models/scenarios/quiet_standing_exo_zero_torque.yaml
+export EXO_DDS_DOMAIN=$((20 + ($$ + 29) % 90))
+# what is attached in the "with" runs (MONITOR_ATTACH): default everything
+attach=${MONITOR_ATTACH-mcap csv dashboard foxglove}
+rt=()
+if chrt -f 1 true 2>/dev/null; then rt=(--rt-priority 20); fi
+command -v node > /dev/null && [ -x /usr/bin/chromium ] || { echo "monitor_bench: needs Node.js and /usr/bin/chromium (scripts/setup.sh)" >&2; exit 77; }
+
+clk=$(getconf CLK_TCK)
+cpu_s() { awk -v t="$clk" '{print ($14 + $15) / t}' "/proc/$1/stat"; }
+
+one_run() {  # one_run DIR with|without
+  local d=$1 mode=$2
+  mkdir -p "$d"
+  if [ "$mode" = with ]; then
+    local rec_args=()
+    [[ " $attach " == *" mcap "* ]] && rec_args+=(--mcap "$d/mon.mcap")
+    [[ " $attach " == *" csv "* ]] && rec_args+=(--csv "$d/csv")
+    # shellcheck disable=SC2086
+    "$build/monitor/exo_monitor" --port 0 --foxglove-port 0 "${rec_args[@]}" ${MONITOR_ARGS:-} 2> "$d/mon.err" & mon=$!; pids+=($mon)
+    for _ in $(seq 100); do grep -q "Foxglove bridge at" "$d/mon.err" && break; sleep 0.1; done
+    http=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$d/mon.err")
+    fox=$(sed -n 's|.*Foxglove bridge at ws://127.0.0.1:\([0-9]*\) .*|\1|p' "$d/mon.err")
+    page=; fox_client=
+    echo "(no dashboard)" > "$d/page.out"; echo "(no Foxglove client)" > "$d/fox.out"
+    if [[ " $attach " == *" dashboard "* ]]; then
+      node "$node_dir/attach.mjs" dashboard "http://127.0.0.1:$http/" $((secs + 4)) > "$d/page.out" 2>&1 & page=$!; pids+=($page)
+    fi
+    if [[ " $attach " == *" foxglove "* ]]; then
+      node "$node_dir/attach.mjs" foxglove "ws://127.0.0.1:$fox" $((secs + 3)) > "$d/fox.out" 2>&1 & fox_client=$!; pids+=($fox_client)
+    fi
+    sleep 3   # chromium up and drawing before the loop starts
+  fi
+  "$build/sim/exo_record" --scenario "$scenario" --out "$d/rec" --realtime > /dev/null 2>&1 & rec=$!; pids+=($rec)
+  "$build/sim/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim "${rt[@]}" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
+  local c0=0
+  [ "$mode" = with ] && c0=$(cpu_s "$mon")
+  local w0; w0=$(date +%s.%N)
+  "$build/sim/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$secs" "${rt[@]}" 2> "$d/sim.err"
+  wait "$ctl" || true; wait "$rec" || true
+  if [ "$mode" = with ]; then
+    local c1 w1; c1=$(cpu_s "$mon"); w1=$(date +%s.%N)
+    echo "$c0 $c1 $w0 $w1" > "$d/cpu"
+    for p in $page $fox_client; do wait "$p" || true; done   # the clients' own time is up
+    kill -INT "$mon"; wait "$mon" || true
+  fi
+}
+
+for i in $(seq "$reps"); do
+  one_run "$tmp/without_$i" without
+  one_run "$tmp/with_$i" with
+  echo "repetition $i done" >&2
+done
+
+python3 - "$tmp" "$reps" "$secs" <<'PY'
+import csv, glob, os, re, statistics, sys
+tmp, reps, secs = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+
+def figures(d):
+    out = {}
+    for who in ("sim", "controller"):
+        rows = [r for r in csv.DictReader(open(f"{d}/rec/timing_{who}.csv")) if r["period_us"] != "0.00"]
+        j = sorted(float(r["jitter_us"]) for r in rows)
+        out[who] = (j[int(0.99 * (len(j) - 1))], int(rows[-1]["overruns"]), int(rows[-1]["inputs_missed"]))
+    return out
+
+res = {m: [figures(f"{tmp}/{m}_{i}") for i in range(1, reps + 1)] for m in ("without", "with")}
+print(f"monitor_bench: {reps} repetitions of {secs:.0f} s at 1 kHz, alternating; attached: {os.environ.get('MONITOR_ATTACH', 'mcap csv dashboard foxglove') or 'nothing'}; medians:")
+med = {}
+for m in ("without", "with"):
+    for who in ("sim", "controller"):
+        p99 = statistics.median(r[who][0] for r in res[m])
+        ovr = statistics.median(r[who][1] for r in res[m])
+        miss = statistics.median(r[who][2] for r in res[m])
+        med[(m, who)] = (p99, ovr)
+        print(f"  {m:8s} monitor: {who:10s} jitter p99 {p99:7.1f} us, overruns {ovr:5.0f}, inputs missed {miss:5.0f}"
+              f"   (runs: {', '.join(f'{r[who][0]:.0f} us/{r[who][1]}' for r in res[m])})")
+for who in ("sim", "controller"):
+    a, b = med[("without", who)], med[("with", who)]
+    print(f"  {who:10s}: jitter p99 with / without {b[0] / a[0]:.2f}; overruns {b[1] - a[1]:+.0f}")
+loads = []
+for i in range(1, reps + 1):
+    d = f"{tmp}/with_{i}"
+    c0, c1, w0, w1 = map(float, open(f"{d}/cpu").read().split())
+    err = open(f"{d}/mon.err").read()
+    rates = [sum(float(x) for x in re.findall(r" (\d+)/s", line)) for line in err.splitlines() if line.startswith("exo_monitor: run ") and "/s" in line]
+    rate = max(rates) if rates else 6000.0
+    cpu = 100.0 * (c1 - c0) / (w1 - w0)
+    loads.append((cpu, rate))
+    page = open(f"{d}/page.out").read().strip(); fox = open(f"{d}/fox.out").read().strip()
+    print(f"  with {i}: monitor CPU {cpu:.1f} % of a core at {rate:.0f} samples/s ({cpu / rate * 1000:.2f} % per 1,000 samples/s); {page}; {fox}")
+print(f"  monitor CPU per 1,000 samples/s (median): {statistics.median(c / r * 1000 for c, r in loads):.2f} % of a core")
+PY
