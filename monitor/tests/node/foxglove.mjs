@@ -59,7 +59,11 @@ for (const t of ["sim/truth", "exo/status", "exo/sensors"]) {
   const list = got.get(t) ?? [];
   if (list.length < 500) fail(`${t}: ${list.length} messages in 2 s`);
   const ticks = list.map((x) => Number(x.m.header.tick));
-  for (let i = 1; i < ticks.length; ++i) if (!(ticks[i] > ticks[i - 1])) fail(`${t}: tick ${ticks[i]} after ${ticks[i - 1]}`);
+  // the simulator's topics carry a new tick each; the controller repeats its last tick in the
+  // status it sends while it has no fresh sensor frame (its watchdog), so never back
+  const strict = t !== "exo/status";
+  for (let i = 1; i < ticks.length; ++i)
+    if (strict ? !(ticks[i] > ticks[i - 1]) : ticks[i] < ticks[i - 1]) fail(`${t}: tick ${ticks[i]} after ${ticks[i - 1]}`);
   const last = list[list.length - 1].m;
   if (Math.abs(last.header.sim_time_s - ticks[ticks.length - 1] / 1000) > 1e-6)
     fail(`${t}: sim_time_s ${last.header.sim_time_s} for tick ${ticks[ticks.length - 1]}`);
