@@ -31,7 +31,9 @@ try {
   const b = await truthCount();
   const samples = b.total - a.total, frames = b.frames - a.frames;
   console.log(`truth samples in 1 s: ${samples}; frames in 1 s (all topics): ${frames}`);
-  if (samples < 300) fail(`only ${samples} truth samples reached the page in 1 s`);
+  // a browser short of CPU (CI's 2 cores with the real-time loop) takes fewer: the monitor skips
+  // batches for it rather than fall behind; new data must still arrive
+  if (samples < 100) fail(`only ${samples} truth samples reached the page in 1 s`);
   // one frame per 20 ms poll of the monitor, every topic's samples in it
   if (frames > 60) fail(`${frames} frames in 1 s: the samples are not batched`);
   if (samples / frames < 5) fail(`${(samples / frames).toFixed(1)} truth samples per frame`);
