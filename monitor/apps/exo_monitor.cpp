@@ -341,7 +341,7 @@ class Watch {
         const std::span<const std::uint8_t> bytes = cdr_(m);
         if (mcap_) mcap_->write(t, bytes, now_ns_);
         if (foxglove && !bytes.empty()) {
-          fox_->messages.push_back({static_cast<std::uint32_t>(i) + 1, now_ns_,
+          fox_->messages.push_back({mon::channel_id(t), now_ns_,
                                     static_cast<std::uint32_t>(fox_->data.size()),
                                     static_cast<std::uint32_t>(bytes.size())});
           fox_->data.append(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -452,8 +452,8 @@ int run(const Options& o) {
   std::vector<mon::FoxgloveChannel> channels;
   channels.reserve(mon::kTopics);
   for (const Topic t : mon::kAllTopics)
-    channels.push_back({static_cast<std::uint32_t>(t) + 1, mon::topic_name(t), mon::type_name(t),
-                        exo::apps::kIdlText});
+    channels.push_back(
+        {mon::channel_id(t), mon::topic_name(t), mon::type_name(t), exo::apps::kIdlText});
   std::optional<mon::Server> server;
   std::atomic<const class Watch*> watch_ptr{nullptr};
   try {

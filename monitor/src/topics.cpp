@@ -232,29 +232,16 @@ const std::vector<std::string>& signal_names(Topic t) {
   return names[static_cast<std::size_t>(t)];
 }
 
-void flatten(const msg::SensorFrame& m, double* out) noexcept {
+template <class M>
+void flatten(const M& m, double* out) noexcept {
   Values v{out};
   visit(m, v);
 }
-void flatten(const msg::MotorCommand& m, double* out) noexcept {
-  Values v{out};
-  visit(m, v);
-}
-void flatten(const msg::ControllerStatus& m, double* out) noexcept {
-  Values v{out};
-  visit(m, v);
-}
-void flatten(const msg::SimTruth& m, double* out) noexcept {
-  Values v{out};
-  visit(m, v);
-}
-void flatten(const msg::LoopTiming& m, double* out) noexcept {
-  Values v{out};
-  visit(m, v);
-}
-void flatten(const msg::PushRequest& m, double* out) noexcept {
-  Values v{out};
-  visit(m, v);
-}
+template void flatten(const msg::SensorFrame&, double*) noexcept;
+template void flatten(const msg::MotorCommand&, double*) noexcept;
+template void flatten(const msg::ControllerStatus&, double*) noexcept;
+template void flatten(const msg::SimTruth&, double*) noexcept;
+template void flatten(const msg::LoopTiming&, double*) noexcept;
+template void flatten(const msg::PushRequest&, double*) noexcept;
 
 }  // namespace exo::monitor

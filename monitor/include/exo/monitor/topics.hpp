@@ -37,12 +37,14 @@ inline constexpr std::array<Topic, kTopics> kAllTopics = {
 /// The signals of a topic's samples, in the order flatten() writes their values.
 [[nodiscard]] const std::vector<std::string>& signal_names(Topic t);
 
-/// A sample's values in the order of signal_names (out: at least signal_names(t).size()).
-void flatten(const msg::SensorFrame& m, double* out) noexcept;
-void flatten(const msg::MotorCommand& m, double* out) noexcept;
-void flatten(const msg::ControllerStatus& m, double* out) noexcept;
-void flatten(const msg::SimTruth& m, double* out) noexcept;
-void flatten(const msg::LoopTiming& m, double* out) noexcept;
-void flatten(const msg::PushRequest& m, double* out) noexcept;
+/// A sample's values in the order of signal_names (out: at least signal_names(t).size()). M: one
+/// of the six message types (instantiated in topics.cpp).
+template <class M>
+void flatten(const M& m, double* out) noexcept;
+
+/// The topic's Foxglove channel id (1, 2, ...: the bridge and the samples sent on it agree).
+[[nodiscard]] constexpr std::uint32_t channel_id(Topic t) noexcept {
+  return static_cast<std::uint32_t>(t) + 1;
+}
 
 }  // namespace exo::monitor
