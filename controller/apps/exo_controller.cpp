@@ -62,8 +62,9 @@ constexpr const char* kUsage =
     "                         fresh sensor frame; publishes exo/timing each tick\n"
     "  --domain D             DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
     "  --wait-s S             lockstep: how long to wait for the simulator (default 60)\n"
-    "  --rt-priority P        real time: run the loop under SCHED_FIFO at priority P, memory\n"
-    "                         locked (needs root or CAP_SYS_NICE)\n"
+    "  --rt-priority P        real time: the loop thread under SCHED_FIFO at priority P,\n"
+    "                         the DDS receive threads at P - 1, DDS's other threads at\n"
+    "                         nice -10, memory locked (needs root or CAP_SYS_NICE)\n"
     "  --dds-deadline         real time: a 3 ms DDS deadline QoS on sensors and commands too\n"
     "                         (give it to exo_sim as well); its misses are reported\n"
     "  --exit-with-sim        real time: stop when the simulator leaves (default: wait for\n"
@@ -446,8 +447,9 @@ int main(int argc, char** argv) {
   return exo::apps::process_main(
       "exo_controller", kUsage, argc, argv, [&] { o = parse(argc, argv); },
       [&] {
-        if (!exo::apps::apply_rt_priority("exo_controller", o.rt_priority)) return 2;
+        if (!exo::apps::apply_loop_rt("exo_controller", o.rt_priority, true)) return 2;
         ControllerProcess p(o);
+        if (!exo::apps::apply_loop_rt("exo_controller", o.rt_priority, false)) return 2;
         return p.run();
       });
 }

@@ -1,12 +1,20 @@
 #include "exo/dds/loop.hpp"
 
+#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <vector>
 
 namespace exo::dds {
 
@@ -18,6 +26,60 @@ std::string set_realtime_priority(int priority) {
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
     return std::string("mlockall: ") + std::strerror(errno);
   return {};
+}
+
+std::string prepare_loop_realtime() {
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    return std::string("mlockall: ") + std::strerror(errno);
+  // PRIO_PROCESS with a thread id: this thread only (Linux); threads started later inherit it
+  const auto tid = static_cast<id_t>(syscall(SYS_gettid));
+  if (setpriority(PRIO_PROCESS, tid, kHelperNice) != 0)
+    return "nice " + std::to_string(kHelperNice) + ": " + std::strerror(errno);
+  return {};
+}
+
+namespace {
+
+/// The threads of this process other than the caller that are blocked in recvfrom, read from
+/// /proc/self/task/TID/syscall (its first field is the number of the system call the thread is
+/// in). Read a few times: a receive thread may be busy with a packet at one moment.
+std::vector<pid_t> threads_in_recvfrom() {
+  const auto self = static_cast<pid_t>(syscall(SYS_gettid));
+  std::vector<pid_t> found;
+  for (int round = 0; round < 5; ++round) {
+    for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+      const pid_t tid = std::atoi(entry.path().filename().c_str());
+      if (tid == self || std::find(found.begin(), found.end(), tid) != found.end()) continue;
+      std::ifstream in(entry.path() / "syscall");
+      long number = -1;
+      if (in >> number && number == SYS_recvfrom) found.push_back(tid);
+    }
+    timespec pause{0, 10'000'000};
+    (void)nanosleep(&pause, nullptr);
+  }
+  return found;
+}
+
+}  // namespace
+
+LoopRealtime enter_loop_realtime(int priority) {
+  LoopRealtime r;
+  sched_param p{};
+  p.sched_priority = priority;
+  if (const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p); err != 0) {
+    r.error = "SCHED_FIFO priority " + std::to_string(priority) + ": " + std::strerror(err);
+    return r;
+  }
+  sched_param below{};
+  below.sched_priority = priority > 1 ? priority - 1 : 1;
+  for (const pid_t tid : threads_in_recvfrom()) {
+    if (sched_setscheduler(tid, SCHED_FIFO, &below) != 0) {
+      r.error = "SCHED_FIFO for receive thread " + std::to_string(tid) + ": " + std::strerror(errno);
+      return r;
+    }
+    ++r.receive_threads;
+  }
+  return r;
 }
 
 std::int64_t monotonic_ns() noexcept {

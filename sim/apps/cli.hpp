@@ -129,11 +129,33 @@ int process_main(const char* name, const char* usage, int argc, char** argv, Par
   }
 }
 
-/// --rt-priority P (0: the normal scheduler): SCHED_FIFO for the loop; false, said on stderr, when
-/// the system refuses it.
+/// --rt-priority P (0: the normal scheduler) of a process without DDS: SCHED_FIFO for it and the
+/// threads it starts; false, said on stderr, when the system refuses it.
 inline bool apply_rt_priority(const char* name, long priority) {
   if (priority <= 0) return true;
   const std::string err = dds::set_realtime_priority(static_cast<int>(priority));
+  if (err.empty()) return true;
+  std::cerr << name << ": --rt-priority: " << err << '\n';
+  return false;
+}
+
+/// --rt-priority P of a DDS loop process, in two steps: `before` ahead of the participant
+/// (dds::prepare_loop_realtime), then after it (dds::enter_loop_realtime), said on stderr. false,
+/// said on stderr, when the system refuses either.
+inline bool apply_loop_rt(const char* name, long priority, bool before) {
+  if (priority <= 0) return true;
+  std::string err;
+  if (before) {
+    err = dds::prepare_loop_realtime();
+  } else {
+    const dds::LoopRealtime r = dds::enter_loop_realtime(static_cast<int>(priority));
+    err = r.error;
+    if (err.empty())
+      std::cerr << name << ": real time: loop thread SCHED_FIFO " << priority << ", "
+                << r.receive_threads << " receive threads SCHED_FIFO "
+                << (priority > 1 ? priority - 1 : 1) << ", other DDS threads nice "
+                << dds::kHelperNice << '\n';
+  }
   if (err.empty()) return true;
   std::cerr << name << ": --rt-priority: " << err << '\n';
   return false;

@@ -53,8 +53,9 @@ constexpr const char* kUsage =
     "                         (default 30)\n"
     "  --wait-recorder        do not start before a recorder (exo_record) listens\n"
     "  --wait-controller      real time: do not start before a controller listens\n"
-    "  --rt-priority P        real time: run the loop under SCHED_FIFO at priority P, memory\n"
-    "                         locked (needs root or CAP_SYS_NICE)\n"
+    "  --rt-priority P        real time: the loop thread under SCHED_FIFO at priority P,\n"
+    "                         the DDS receive threads at P - 1, DDS's other threads at\n"
+    "                         nice -10, memory locked (needs root or CAP_SYS_NICE)\n"
     "  --progress             print the simulated time every second (default: when a terminal)\n"
     "  --dds-deadline         real time: a 3 ms DDS deadline QoS on sensors and commands too\n"
     "                         (give it to exo_controller as well); its misses are reported\n"
@@ -393,8 +394,9 @@ int main(int argc, char** argv) {
         sc = exo::apps::load_scenario(o.scenario);
       },
       [&] {
-        if (!exo::apps::apply_rt_priority("exo_sim", o.rt_priority)) return 2;
+        if (!exo::apps::apply_loop_rt("exo_sim", o.rt_priority, true)) return 2;
         SimProcess p(o, *sc);
+        if (!exo::apps::apply_loop_rt("exo_sim", o.rt_priority, false)) return 2;
         return p.run();
       });
 }

@@ -163,12 +163,25 @@ next_domain
 d=$tmp/first; mkdir -p "$d"
 "$bin/exo_controller" --hardware dds --scenario "$assist" --realtime --exit-with-sim "${rt[@]}" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
 sleep 1
+# under --rt-priority 20: the loop thread SCHED_FIFO 20, DDS's receive threads 19, the others
+# (events, the flow controller that busy-waits for a writer's mutex) normal at nice -10
+if [ ${#rt[@]} -gt 0 ]; then
+  ps -L -o tid=,cls=,rtprio=,ni= -p "$ctl" > "$d/threads"
+  read -r tid0 cls0 prio0 _ < "$d/threads"
+  [ "$tid0" = "$ctl" ] && [ "$cls0" = FF ] && [ "$prio0" = 20 ] || fail "first: loop thread $(head -1 "$d/threads")"
+  n_recv=$(awk '$2 == "FF" && $3 == 19' "$d/threads" | wc -l)
+  n_norm=$(awk '$2 == "TS" && $4 == -10' "$d/threads" | wc -l)
+  [ "$n_recv" -ge 1 ] && [ "$n_norm" -ge 1 ] && [ $((1 + n_recv + n_norm)) -eq "$(wc -l < "$d/threads")" ] ||
+    fail "first: thread scheduling: $(tr '\n' ';' < "$d/threads")"
+  grep -q "real time: loop thread SCHED_FIFO 20, $n_recv receive threads SCHED_FIFO 19" "$d/ctl.err" ||
+    fail "first: no real-time line in $(cat "$d/ctl.err")"
+fi
 "$bin/exo_sim" --scenario "$assist" --realtime --duration-s 3 "${rt[@]}" 2> "$d/sim.err" || fail "first: exo_sim exit $?"
 wait "$ctl" || fail "first: exo_controller exit $?"
 applied=$(sed -n 's/.*commands: \([0-9]*\) applied.*/\1/p' "$d/sim.err")
 # (the simulator does not wait here: discovering the controller took 0.1-0.75 s in these runs)
 [ "${applied:-0}" -ge 1800 ] || fail "first: only ${applied:-0} of 3000 commands applied"
-echo "ok 7: controller started before the simulator: $applied of 3000 commands applied"
+echo "ok 7: controller started before the simulator: $applied of 3000 commands applied${rt:+; threads: loop FIFO 20, $n_recv receive FIFO 19, $n_norm normal at nice -10}"
 
 # 8. a restarted controller resumes from the measured state without a torque jump
 next_domain

@@ -22,6 +22,16 @@ export EXO_DDS_DOMAIN=$((20 + ($$ + 29) % 90))
 attach=${MONITOR_ATTACH-mcap csv dashboard foxglove}
 rt=()
 if chrt -f 1 true 2>/dev/null; then rt=(--rt-priority 20); fi
+# MONITOR_BENCH_PIN=1: the loop (exo_sim, exo_controller) on the last CPU, everything that watches
+# it (exo_record, exo_monitor, chromium, node) on the others, in both configurations: what a bench
+# machine without a PREEMPT_RT kernel does. 0 (the default): no affinity set.
+pin=${MONITOR_BENCH_PIN:-0}
+loop_cpu=(); watch_cpu=()
+if [ "$pin" = 1 ]; then
+  n=$(nproc)
+  [ "$n" -ge 2 ] || { echo "monitor_bench: MONITOR_BENCH_PIN=1 needs 2 CPUs or more" >&2; exit 2; }
+  loop_cpu=(taskset -c $((n - 1))); watch_cpu=(taskset -c 0-$((n - 2)))
+fi
 command -v node > /dev/null && [ -x /usr/bin/chromium ] || { echo "monitor_bench: needs Node.js and /usr/bin/chromium (scripts/setup.sh)" >&2; exit 77; }
 
 clk=$(getconf CLK_TCK)
@@ -35,26 +45,26 @@ one_run() {  # one_run DIR with|without
     [[ " $attach " == *" mcap "* ]] && rec_args+=(--mcap "$d/mon.mcap")
     [[ " $attach " == *" csv "* ]] && rec_args+=(--csv "$d/csv")
     # shellcheck disable=SC2086
-    "$build/monitor/exo_monitor" --port 0 --foxglove-port 0 "${rec_args[@]}" ${MONITOR_ARGS:-} 2> "$d/mon.err" & mon=$!; pids+=($mon)
+    "${watch_cpu[@]}" "$build/monitor/exo_monitor" --port 0 --foxglove-port 0 "${rec_args[@]}" ${MONITOR_ARGS:-} 2> "$d/mon.err" & mon=$!; pids+=($mon)
     for _ in $(seq 100); do grep -q "Foxglove bridge at" "$d/mon.err" && break; sleep 0.1; done
     http=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$d/mon.err")
     fox=$(sed -n 's|.*Foxglove bridge at ws://127.0.0.1:\([0-9]*\) .*|\1|p' "$d/mon.err")
     page=; fox_client=
     echo "(no dashboard)" > "$d/page.out"; echo "(no Foxglove client)" > "$d/fox.out"
     if [[ " $attach " == *" dashboard "* ]]; then
-      node "$node_dir/attach.mjs" dashboard "http://127.0.0.1:$http/" $((secs + 4)) > "$d/page.out" 2>&1 & page=$!; pids+=($page)
+      "${watch_cpu[@]}" node "$node_dir/attach.mjs" dashboard "http://127.0.0.1:$http/" $((secs + 4)) > "$d/page.out" 2>&1 & page=$!; pids+=($page)
     fi
     if [[ " $attach " == *" foxglove "* ]]; then
-      node "$node_dir/attach.mjs" foxglove "ws://127.0.0.1:$fox" $((secs + 3)) > "$d/fox.out" 2>&1 & fox_client=$!; pids+=($fox_client)
+      "${watch_cpu[@]}" node "$node_dir/attach.mjs" foxglove "ws://127.0.0.1:$fox" $((secs + 3)) > "$d/fox.out" 2>&1 & fox_client=$!; pids+=($fox_client)
     fi
     sleep 3   # chromium up and drawing before the loop starts
   fi
-  "$build/sim/exo_record" --scenario "$scenario" --out "$d/rec" --realtime > /dev/null 2>&1 & rec=$!; pids+=($rec)
-  "$build/sim/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim "${rt[@]}" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
+  "${watch_cpu[@]}" "$build/sim/exo_record" --scenario "$scenario" --out "$d/rec" --realtime > /dev/null 2>&1 & rec=$!; pids+=($rec)
+  "${loop_cpu[@]}" "$build/sim/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim "${rt[@]}" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
   local c0=0
   [ "$mode" = with ] && c0=$(cpu_s "$mon")
   local w0; w0=$(date +%s.%N)
-  "$build/sim/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$secs" "${rt[@]}" 2> "$d/sim.err"
+  "${loop_cpu[@]}" "$build/sim/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$secs" "${rt[@]}" 2> "$d/sim.err"
   wait "$ctl" || true; wait "$rec" || true
   if [ "$mode" = with ]; then
     local c1 w1; c1=$(cpu_s "$mon"); w1=$(date +%s.%N)
@@ -83,7 +93,8 @@ def figures(d):
     return out
 
 res = {m: [figures(f"{tmp}/{m}_{i}") for i in range(1, reps + 1)] for m in ("without", "with")}
-print(f"monitor_bench: {reps} repetitions of {secs:.0f} s at 1 kHz, alternating; attached: {os.environ.get('MONITOR_ATTACH', 'mcap csv dashboard foxglove') or 'nothing'}; medians:")
+print(f"monitor_bench: {reps} repetitions of {secs:.0f} s at 1 kHz, alternating; attached: {os.environ.get('MONITOR_ATTACH', 'mcap csv dashboard foxglove') or 'nothing'}; "
+      f"{'loop pinned to the last CPU, watchers to the others' if os.environ.get('MONITOR_BENCH_PIN') == '1' else 'no CPU pinning'}; medians:")
 med = {}
 for m in ("without", "with"):
     for who in ("sim", "controller"):

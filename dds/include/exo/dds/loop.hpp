@@ -62,11 +62,35 @@ class Pacer {
   std::uint64_t overruns_ = 0;
 };
 
-/// Runs the calling thread, and the threads it starts afterwards (DDS's among them), under
-/// SCHED_FIFO at this priority (1-99), with every page of the process locked in memory. Call before
-/// creating the DDS participant. Returns an empty string, or why it failed (no permission: run as
-/// root or with CAP_SYS_NICE, or raise the rtprio limit).
+/// Runs the calling thread, and the threads it starts afterwards, under SCHED_FIFO at this priority
+/// (1-99), with every page of the process locked in memory. For a process without DDS (a drive
+/// emulator, whose bus threads should be real time too). Returns an empty string, or why it
+/// failed (no permission: run as root or with CAP_SYS_NICE, or raise the rtprio limit).
 [[nodiscard]] std::string set_realtime_priority(int priority);
+
+/// Real time for a process with DDS, step 1 of 2, before the participant is created: every page
+/// locked in memory, and the calling thread at nice kHelperNice under the normal scheduler, which
+/// the threads DDS starts (receive, events, flow control) inherit. Not all of them may be
+/// SCHED_FIFO: Fast DDS 2.9's asynchronous flow-controller thread busy-waits (try_lock in a loop)
+/// for a writer's mutex, and at one FIFO priority on 2 CPUs it kept the thread holding that mutex
+/// from running: with a monitor attached, exo_sim and exo_controller took 862 s for 10 s of loop.
+[[nodiscard]] std::string prepare_loop_realtime();
+
+/// What enter_loop_realtime did.
+struct LoopRealtime {
+  std::string error;         ///< empty when it worked
+  int receive_threads = 0;   ///< threads found waiting in recvfrom and raised
+};
+
+/// Step 2, once the participant exists: the calling thread (the loop) under SCHED_FIFO at this
+/// priority (1-99), and the process's threads that wait in recvfrom (DDS's UDP receive threads,
+/// which deliver the loop's inputs; a bus's receive thread) at one below, so that the loop
+/// preempts them. DDS's other threads (events and resends, flow control) stay at nice
+/// kHelperNice: ahead of every normal process, behind the loop.
+[[nodiscard]] LoopRealtime enter_loop_realtime(int priority);
+
+/// The nice value of a real-time process's other DDS threads.
+inline constexpr int kHelperNice = -10;
 
 /// Monotonic nanoseconds (CLOCK_MONOTONIC, the clock Pacer sleeps on).
 [[nodiscard]] std::int64_t monotonic_ns() noexcept;
