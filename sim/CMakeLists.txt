@@ -23,7 +23,8 @@ add_executable(exo_model apps/exo_model.cpp)
 target_link_libraries(exo_model PRIVATE exo_sim exo_warnings)
 
 # the scenario file and the run's logs and summary: shared by exo_scenario and the DDS processes
-add_library(exo_scenario_support STATIC apps/scenario.cpp apps/recorder.cpp)
+add_library(exo_scenario_support STATIC apps/scenario.cpp apps/recorder.cpp apps/step_metrics.cpp
+                                        apps/scenario_run.cpp apps/sweep.cpp)
 target_include_directories(exo_scenario_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 target_link_libraries(exo_scenario_support PUBLIC exo_sim exo_controller exo_common
                       nlohmann_json::nlohmann_json PRIVATE exo_warnings)
@@ -75,6 +76,16 @@ if(EXO_BUILD_TESTS)
                         GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_recorder_msg_test PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_recorder_msg_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  add_executable(exo_sweep_tests tests/sweep_test.cpp)
+  target_link_libraries(exo_sweep_tests PRIVATE exo_scenario_support GTest::gtest GTest::gtest_main
+                        exo_warnings)
+  target_compile_definitions(exo_sweep_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+  gtest_discover_tests(exo_sweep_tests DISCOVERY_TIMEOUT 60)
+  # sweep, resume, shards and merge, capturability map and its plot (ctest name: sweep)
+  add_test(NAME exo_scenario_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep_test.sh
+                                           $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
+                                           ${CMAKE_SOURCE_DIR}/scripts)
+  set_tests_properties(exo_scenario_sweep PROPERTIES TIMEOUT 600)
   add_test(NAME exo_scenario_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_scenario_test.sh
                                          $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})
   set_tests_properties(exo_scenario_cli PROPERTIES TIMEOUT 600)

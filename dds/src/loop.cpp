@@ -74,7 +74,8 @@ LoopRealtime enter_loop_realtime(int priority) {
   below.sched_priority = priority > 1 ? priority - 1 : 1;
   for (const pid_t tid : threads_in_recvfrom()) {
     if (sched_setscheduler(tid, SCHED_FIFO, &below) != 0) {
-      r.error = "SCHED_FIFO for receive thread " + std::to_string(tid) + ": " + std::strerror(errno);
+      r.error =
+          "SCHED_FIFO for receive thread " + std::to_string(tid) + ": " + std::strerror(errno);
       return r;
     }
     ++r.receive_threads;

@@ -1,88 +1,131 @@
 // exo_scenario: the simulator and the ExoRecovery controller in one process, deterministic and
-// faster than real time.
+// faster than real time; one scenario, a sweep of many, or a capturability map.
 //   exo_scenario run models/scenarios/NAME.yaml --out DIR
-// Exit 0 when the scenario's pass criteria hold, 1 when they do not, 2 on bad input.
+//   exo_scenario sweep SPEC.yaml --out DIR [-j N] [--shard I/N]
+//   exo_scenario merge --out FILE.csv DIR...
+//   exo_scenario capture SPEC.yaml --out DIR [-j N]
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <optional>
 #include <string>
+#include <thread>
+#include <vector>
 
-#include "exo/controller/controller.hpp"
-#include "exo/sim/simulator.hpp"
-#include "hardware_bridge.hpp"
-#include "recorder.hpp"
+#include "exo/common/yaml_reader.hpp"
 #include "scenario.hpp"
+#include "scenario_run.hpp"
+#include "sweep.hpp"
 
 namespace {
-
-namespace ctl = exo::controller;
-namespace sim = exo::sim;
-using exo::apps::ExoMode;
-
-int run(const std::string& scenario_path, const std::filesystem::path& out_dir) {
-  const exo::apps::Scenario sc = exo::apps::load_scenario(scenario_path);
-  const ctl::ControllerConfig cc = exo::apps::controller_config_for(sc);
-  sim::Simulator simulator(sc.sim);
-  for (const auto& p : sc.pushes) simulator.add_push(p);
-  std::optional<ctl::Controller> controller;
-  if (sc.mode != ExoMode::kNone) controller.emplace(cc);
-  exo::apps::Recorder recorder(sc, out_dir,
-                               controller ? std::optional(cc.com_model) : std::nullopt);
-
-  sim::ExoCommand command;
-  sim::ExoSensors sensors;
-  sim::Truth truth;
-  ctl::SensorFrame frame;
-  ctl::JointCommand joint_command;
-  ctl::ControllerStatus status;
-  const double dt = 1.0 / sc.sim.control_rate_hz;
-  const long ticks = std::lround(sc.duration_s / dt);
-  const auto wall0 = std::chrono::steady_clock::now();
-  for (long k = 0; k < ticks && !recorder.done(); ++k) {
-    simulator.step(command, sensors, truth);
-    const sim::ExoCommand applied = command;  // what the actuators were given during this tick
-    if (controller) {
-      exo::apps::to_frame(sensors, frame);
-      (void)controller->tick(frame, joint_command, status);
-      exo::apps::to_command(joint_command, command);
-    }
-    recorder.record(truth, applied, controller ? &status : nullptr);
-    if ((k + 1) % static_cast<long>(sc.sim.control_rate_hz * 5) == 0 && isatty(2)) {
-      std::fprintf(stderr, "\r%s: %.0f / %.0f s simulated", sc.name.c_str(), truth.time_s,
-                   sc.duration_s);
-    }
-  }
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const exo::apps::RunOutcome outcome = recorder.finish(wall);
-  if (isatty(2)) std::fprintf(stderr, "\r");
-  std::fputs(outcome.report.c_str(), stdout);
-  return outcome.passed ? 0 : 1;
-}
 
 constexpr const char* kUsage =
     "usage: exo_scenario run SCENARIO.yaml --out DIR\n"
     "  Runs the simulator and the controller in one process (deterministic, faster than real\n"
-    "  time) and writes DIR/summary.json and CSV logs (truth, human, cuffs, exo, controller).\n"
-    "  Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input.\n";
+    "  time) and writes DIR/summary.json, DIR/eurobench/*.yaml and CSV logs (truth, human, cuffs,\n"
+    "  exo, controller). Exit 0 when the scenario's criteria hold, 1 when they do not.\n"
+    "usage: exo_scenario sweep SPEC.yaml --out DIR [-j N] [--shard I/N]\n"
+    "  Runs a grid or a random sample of variations of a scenario (SPEC: README, section\n"
+    "  'Sweeps'), N at a time (default: the number of CPUs), each in DIR/runs/NNNNNN; runs "
+    "already\n"
+    "  there are not run again (resume). --shard I/N: only the runs with number % N == I\n"
+    "  (0 <= I < N; e.g. a Slurm array task id). Writes DIR/results.csv, one row per run found.\n"
+    "  Exit 0, or 1 when a run failed (its log kept in DIR/runs/NNNNNN.failed).\n"
+    "usage: exo_scenario merge --out FILE.csv DIR...\n"
+    "  One results.csv from the DIRs of a sweep's shards. Exit 1 and the missing runs named when\n"
+    "  some are in none of them.\n"
+    "usage: exo_scenario capture SPEC.yaml --out DIR [-j N]\n"
+    "  Capturability map: per user, exo condition and push direction, the largest push impulse\n"
+    "  recovered from (bisection), in DIR/capture.csv and DIR/capture.json; resumes like sweep.\n"
+    "  Plot it with scripts/plot_capture.py DIR.\n"
+    "Exit 2 on bad input, with a message naming what is wrong.\n";
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+int default_jobs() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+int parse_int(const std::string& what, const std::string& v, int lo, int hi) {
+  char* end = nullptr;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || n < lo || n > hi)
+    throw UsageError(what + ": '" + v + "': expected an integer in [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "]");
+  return static_cast<int>(n);
+}
+
+int run_one(const std::string& scenario_path, const std::filesystem::path& out_dir) {
+  const exo::apps::Scenario sc = exo::apps::load_scenario(scenario_path);
+  exo::apps::RunOptions o;
+  o.progress = isatty(2) != 0;
+  const exo::apps::RunOutcome outcome = exo::apps::run_scenario(sc, out_dir, o);
+  std::fputs(outcome.report.c_str(), stdout);
+  return outcome.passed ? 0 : 1;
+}
+
+int dispatch(const std::vector<std::string>& args) {
+  if (args.empty()) throw UsageError("a command is required: run, sweep, merge or capture");
+  const std::string& cmd = args[0];
+  std::vector<std::string> positional;
+  std::string out;
+  int jobs = default_jobs(), shard = 0, shards = 1;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+      return args[++i];
+    };
+    if (a == "--out") {
+      out = value();
+    } else if ((a == "-j" || a == "--jobs") && cmd != "run" && cmd != "merge") {
+      jobs = parse_int(a, value(), 1, 256);
+    } else if (a.size() > 2 && a.rfind("-j", 0) == 0 && cmd != "run" && cmd != "merge") {
+      jobs = parse_int("-j", a.substr(2), 1, 256);
+    } else if (a == "--shard" && cmd == "sweep") {
+      const std::string& v = value();
+      const auto slash = v.find('/');
+      if (slash == std::string::npos) throw UsageError("--shard: '" + v + "': expected I/N");
+      shards = parse_int("--shard N", v.substr(slash + 1), 1, 100000);
+      shard = parse_int("--shard I", v.substr(0, slash), 0, shards - 1);
+    } else if (!a.empty() && a[0] == '-') {
+      std::string m = "unknown option '";
+      m.append(a).append("' for ").append(cmd);
+      throw UsageError(m);
+    } else {
+      positional.push_back(a);
+    }
+  }
+  if (out.empty()) throw UsageError(cmd + ": --out is required");
+  if (cmd == "merge") {
+    if (positional.empty()) throw UsageError("merge: the directories of the shards are required");
+    std::vector<std::filesystem::path> dirs(positional.begin(), positional.end());
+    return exo::apps::merge_sweeps(dirs, out);
+  }
+  if (positional.size() != 1) throw UsageError(cmd + ": one spec or scenario file is required");
+  if (cmd == "run") return run_one(positional[0], out);
+  if (cmd == "sweep") return exo::apps::run_sweep(positional[0], out, jobs, shard, shards);
+  if (cmd == "capture") return exo::apps::run_capture(positional[0], out, jobs);
+  throw UsageError("unknown command '" + cmd + "' (run, sweep, merge or capture)");
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() == 1 && (args[0] == "--help" || args[0] == "-h")) {
     std::cout << kUsage;
     return 0;
   }
-  if (argc != 5 || std::string(argv[1]) != "run" || std::string(argv[3]) != "--out") {
-    std::cerr << kUsage;
-    return 2;
-  }
   try {
-    return run(argv[2], argv[4]);
+    return dispatch(args);
+  } catch (const UsageError& e) {
+    std::cerr << "exo_scenario: " << e.what() << '\n' << kUsage;
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "exo_scenario: " << e.what() << '\n';
     return 2;

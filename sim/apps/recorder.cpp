@@ -1,5 +1,7 @@
 #include "recorder.hpp"
 
+#include "step_metrics.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -84,6 +86,8 @@ struct Recorder::Impl {
   // landed steps: a foot off the ground for at least kMinSwingS, then back on it
   static constexpr double kMinSwingS = 0.03;
   json landed = json::array();
+  std::vector<LandedStep> landed_steps;      // the same, for the step metrics
+  std::array<Eigen::Vector2d, 2> feet0_m{};  // the feet at t = 0
   std::array<double, 2> off_since{-1.0, -1.0};
   std::array<Eigen::Vector2d, 2> lift_position{};
   std::array<json, 2> plan_during{json(nullptr), json(nullptr)};
@@ -206,6 +210,7 @@ struct Recorder::Impl {
                                 {"landed_position_m", {p.x(), p.y()}},
                                 {"planned_position_m", plan_during[f]},
                                 {"human_target_m", human_target_during[f]}});
+          landed_steps.push_back(LandedStep{f, off_since[f], truth.time_s, p});
         }
         off_since[f] = -1.0;
       }
@@ -213,6 +218,7 @@ struct Recorder::Impl {
     if (ticks == 0) {
       com0 = truth.com_m.head<2>();
       dcm0 = truth.dcm_m;
+      feet0_m = truth.foot_centre_m;
     }
     if (!truth.fell) {
       max_drift = std::max(max_drift, (truth.com_m.head<2>() - com0).norm());
@@ -357,6 +363,15 @@ struct Recorder::Impl {
     const int n_steps = static_cast<int>(steps.size());
     count("steps", n_landed, cr.min_steps, cr.max_steps);
     count("controller steps", n_steps, cr.min_controller_steps, cr.max_controller_steps);
+    // the Eurobench push-recovery indicators of the steps after the first push
+    const StepMetrics metrics =
+        step_metrics(landed_steps, feet0_m, sc.pushes.empty() ? 0.0 : error_from);
+    summary["step_metrics"] = {{"after_s", metrics.after_s},
+                               {"count", metrics.length_m.size()},
+                               {"length_m", metrics.length_m},
+                               {"width_m", metrics.width_m},
+                               {"time_s", metrics.time_s}};
+    write_eurobench(out_dir / "eurobench", metrics);
     summary["passed"] = failures.empty();
     summary["failures"] = failures;
     {

@@ -78,8 +78,8 @@ class Pacer {
 
 /// What enter_loop_realtime did.
 struct LoopRealtime {
-  std::string error;         ///< empty when it worked
-  int receive_threads = 0;   ///< threads found waiting in recvfrom and raised
+  std::string error;        ///< empty when it worked
+  int receive_threads = 0;  ///< threads found waiting in recvfrom and raised
 };
 
 /// Step 2, once the participant exists: the calling thread (the loop) under SCHED_FIFO at this

@@ -1,0 +1,154 @@
+// The parts of sweeps that are arithmetic: the grid's order, the random sample's determinism and
+// range, the parameters' checks and effects, and the Eurobench step metrics.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+
+#include "exo/common/yaml_reader.hpp"
+#include "step_metrics.hpp"
+#include "sweep.hpp"
+
+namespace exo::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kModels = EXO_MODELS_DIR;
+
+fs::path write_spec(const std::string& name, const std::string& body) {
+  const fs::path dir = fs::temp_directory_path() / "exo_sweep_tests";
+  fs::create_directories(dir);
+  fs::path p = dir / name;
+  std::ofstream(p) << "base: " << kModels << "/scenarios/forward_push_200n_exo_assist.yaml\n"
+                   << body;
+  return p;
+}
+
+TEST(Sweep, GridHasEveryCombinationWithTheLastParameterFastest) {
+  const SweepSpec spec = load_sweep(write_spec("grid.yaml",
+                                               "name: g\nparameters:\n"
+                                               "  push.force_n: {min: 100, max: 300, count: 3}\n"
+                                               "  exo.mode: [zero_torque, assist]\n"));
+  ASSERT_EQ(spec.runs, 6);
+  const auto pts = expand(spec);
+  ASSERT_EQ(pts.size(), 6U);
+  EXPECT_EQ(pts[0].values[0].second, "100");
+  EXPECT_EQ(pts[0].values[1].second, "zero_torque");
+  EXPECT_EQ(pts[1].values[1].second, "assist");
+  EXPECT_EQ(pts[2].values[0].second, "200");
+  EXPECT_EQ(pts[5].values[0].second, "300");
+  std::set<std::string> all;
+  for (const auto& p : pts) all.insert(p.values[0].second + "/" + p.values[1].second);
+  EXPECT_EQ(all.size(), 6U);
+}
+
+TEST(Sweep, RandomSampleIsInRangeAndTheSameForTheSameSeed) {
+  const std::string body =
+      "name: r\nsampling: random\nruns: 200\nseed: SEED\nparameters:\n"
+      "  push.direction_deg: {min: -90, max: 90}\n  exo.preset: [w1, w2, w3]\n";
+  auto with_seed = [&](const std::string& seed) {
+    std::string b = body;
+    b.replace(b.find("SEED"), 4, seed);
+    return expand(load_sweep(write_spec("random_" + seed + ".yaml", b)));
+  };
+  const auto a = with_seed("7"), b = with_seed("7"), c = with_seed("8");
+  ASSERT_EQ(a.size(), 200U);
+  std::set<std::string> presets;
+  double lo = 1e9, hi = -1e9;
+  int differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].values, b[i].values);
+    differ += a[i].values != c[i].values ? 1 : 0;
+    const double d = std::stod(a[i].values[0].second);
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+    presets.insert(a[i].values[1].second);
+  }
+  EXPECT_GE(lo, -90.0);
+  EXPECT_LE(hi, 90.0);
+  EXPECT_LT(lo, -80.0);  // 200 uniform draws reach near both ends
+  EXPECT_GT(hi, 80.0);
+  EXPECT_EQ(presets.size(), 3U);
+  EXPECT_GT(differ, 190);
+}
+
+TEST(Sweep, BadSpecsNameTheKeyAndTheValue) {
+  const auto message = [](const std::string& name, const std::string& body) {
+    try {
+      (void)load_sweep(write_spec(name, body));
+    } catch (const common::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("b1.yaml", "name: b\nparameters: {push.speed: [1]}\n")
+                .find("unknown parameter 'push.speed'"),
+            std::string::npos);
+  EXPECT_NE(message("b2.yaml", "name: b\nparameters: {push.force_n: [100, 9000]}\n")
+                .find("value '9000': expected a number in [0, 5000]"),
+            std::string::npos);
+  EXPECT_NE(message("b3.yaml", "name: b\nparameters: {exo.mode: [fast]}\n")
+                .find("expected one of none, zero_torque, assist"),
+            std::string::npos);
+  EXPECT_NE(message("b4.yaml", "name: b\nparameters: {push.force_n: {min: 1, max: 2}}\n")
+                .find("a grid range needs count"),
+            std::string::npos);
+  EXPECT_NE(message("b5.yaml", "name: b\nsampling: random\nparameters: {push.force_n: [1]}\n")
+                .find("sampling random needs runs"),
+            std::string::npos);
+  EXPECT_NE(message("b6.yaml", "name: b\nparameters: {push.force_n: [1]}\nspeed: 2\n")
+                .find("unknown key 'speed'"),
+            std::string::npos);
+}
+
+TEST(Sweep, ParametersChangeTheScenario) {
+  Scenario sc = load_scenario(kModels + "/scenarios/forward_push_200n_exo_assist.yaml");
+  apply_param(sc, "push.impulse_ns", "20", "test");
+  // half-sine over 0.1 s: impulse = F T 2 / pi
+  EXPECT_NEAR(sc.pushes[0].force_n * 0.1 * 2.0 / M_PI, 20.0, 1e-9);
+  apply_param(sc, "exo.mode", "none", "test");
+  EXPECT_EQ(sc.mode, ExoMode::kNone);
+  EXPECT_FALSE(sc.sim.with_exo);
+  const double k0 = sc.sim.cuffs[1].k_translation_n_per_m;
+  const double d0 = sc.sim.cuffs[1].d_translation_n_s_per_m;
+  apply_param(sc, "cuffs.stiffness_scale", "4", "test");
+  EXPECT_NEAR(sc.sim.cuffs[1].k_translation_n_per_m, 4 * k0, 1e-9);
+  EXPECT_NEAR(sc.sim.cuffs[1].d_translation_n_s_per_m, 2 * d0, 1e-9);  // same damping ratio
+  apply_param(sc, "human.stepping", "false", "test");
+  EXPECT_FALSE(sc.sim.human.stepping);
+  EXPECT_THROW(apply_param(sc, "human.stepping", "maybe", "test"), common::ConfigError);
+  EXPECT_THROW(apply_param(sc, "push.impulse_ns", "1000", "test"), common::ConfigError);  // > 5 kN
+}
+
+TEST(StepMetrics, LengthWidthAndTimeAfterThePush) {
+  const std::array<Eigen::Vector2d, 2> feet0 = {Eigen::Vector2d(0.0, 0.09),
+                                                Eigen::Vector2d(0.0, -0.09)};
+  std::vector<LandedStep> steps = {
+      {1, 1.0, 1.2, Eigen::Vector2d(0.05, -0.09)},  // before the push: not counted, moves the foot
+      {1, 3.1, 3.5, Eigen::Vector2d(0.35, -0.20)},  // right foot ahead of the left
+      {0, 3.6, 3.9, Eigen::Vector2d(0.40, 0.10)},   // left foot, ahead of the right's new place
+  };
+  const StepMetrics m = step_metrics(steps, feet0, 3.0);
+  ASSERT_EQ(m.length_m.size(), 2U);
+  EXPECT_NEAR(m.length_m[0], 0.35, 1e-12);
+  EXPECT_NEAR(m.width_m[0], 0.29, 1e-12);
+  EXPECT_NEAR(m.time_s[0], 0.5, 1e-12);
+  EXPECT_NEAR(m.length_m[1], 0.05, 1e-12);
+  EXPECT_NEAR(m.width_m[1], 0.30, 1e-12);
+  EXPECT_NEAR(m.time_s[1], 0.4, 1e-12);
+
+  const fs::path dir = fs::temp_directory_path() / "exo_sweep_tests" / "eurobench";
+  write_eurobench(dir, m);
+  std::ifstream n(dir / "pi_number_of_steps.yaml"), l(dir / "pi_step_length.yaml");
+  std::string ns((std::istreambuf_iterator<char>(n)), {}),
+      ls((std::istreambuf_iterator<char>(l)), {});
+  EXPECT_EQ(ns, "type: 'scalar'\nvalue: 2\n");
+  EXPECT_EQ(ls, "type: 'vector'\nvalue: [0.35, 0.05]\n");
+}
+
+}  // namespace
+}  // namespace exo::apps
