@@ -106,7 +106,7 @@ struct Recorder::Impl {
   double error_sq = 0.0, error_max = 0.0;
 
   Impl(const Scenario& scenario, const std::filesystem::path& dir,
-       std::optional<ctl::ComModel> model)
+       std::optional<ctl::ComModel> model, bool csv_logs)
       : sc(scenario), out_dir(dir), com_model(model), dt(1.0 / scenario.sim.control_rate_hz) {
     std::filesystem::create_directories(out_dir);
     for (const auto& p : sc.pushes)
@@ -114,6 +114,7 @@ struct Recorder::Impl {
     error_from = sc.pushes.empty() ? 0.0 : sc.duration_s;
     for (const auto& p : sc.pushes) error_from = std::min(error_from, p.start_s);
     error_to = sc.pushes.empty() ? sc.duration_s : std::min(sc.duration_s, last_push_end + 1.0);
+    if (!csv_logs) return;
     const char* const axes[] = {"x", "y", "z"};
     truth_csv.emplace(
         out_dir / "truth.csv",
@@ -145,6 +146,52 @@ struct Recorder::Impl {
                         "time_s", "mode", "reason", "dcm_x_m", "dcm_y_m", "com_x_m", "com_y_m",
                         "balance_distance2", "step_active", "swing_leg", "cop_target_x_m",
                         "cop_target_y_m", "step_duration_s", "step_elapsed_s", "qp_status"});
+  }
+
+  /// One row of each CSV log.
+  void write_logs(const sim::Truth& truth, const sim::ExoCommand& applied,
+                  const ctl::ControllerStatus& status, bool controller) {
+    (*truth_csv) << truth.time_s;
+    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.com_m[i];
+    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.com_velocity_mps[i];
+    (*truth_csv) << truth.dcm_m.x() << truth.dcm_m.y() << truth.cop_m.x() << truth.cop_m.y()
+                 << truth.pelvis_height_m << truth.pelvis_rpy_rad.x() << truth.pelvis_rpy_rad.y()
+                 << truth.pelvis_rpy_rad.z();
+    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.push_force_n[i];
+    (*truth_csv) << (truth.fell ? 1.0 : 0.0);
+    for (const auto& c : truth.foot_centre_m) (*truth_csv) << c.x() << c.y();
+    for (bool c : truth.foot_contact) (*truth_csv) << (c ? 1.0 : 0.0);
+    (*truth_csv) << static_cast<double>(truth.human_step_phase)
+                 << static_cast<double>(truth.human_swing_leg) << truth.human_step_target_m.x()
+                 << truth.human_step_target_m.y();
+    (*truth_csv).end();
+    (*human_csv) << truth.time_s;
+    for (double q : truth.human_q_rad) (*human_csv) << q;
+    for (double t : truth.muscle_torque_nm) (*human_csv) << t;
+    (*human_csv).end();
+    (*cuff_csv) << truth.time_s;
+    for (const auto& w : truth.cuff_on_human) {
+      for (int i = 0; i < 3; ++i) (*cuff_csv) << w.force_n[i];
+      for (int i = 0; i < 3; ++i) (*cuff_csv) << w.torque_nm[i];
+    }
+    (*cuff_csv).end();
+    (*exo_csv) << truth.time_s;
+    for (double q : truth.exo_q_rad) (*exo_csv) << q;
+    for (int i = 0; i < 6; ++i) (*exo_csv) << (controller ? status.q_desired_rad[i] : 0.0);
+    for (double t : applied.torque_nm) (*exo_csv) << t;
+    for (double t : truth.exo_torque_nm) (*exo_csv) << t;
+    (*exo_csv).end();
+    if (controller) {
+      (*ctl_csv) << truth.time_s;
+      (*ctl_csv).text(ctl::to_string(status.mode)).text(ctl::to_string(status.reason));
+      (*ctl_csv) << status.dcm_m.x() << status.dcm_m.y() << status.com_m.x() << status.com_m.y()
+                 << status.balance_distance2 << (status.step_active ? 1.0 : 0.0);
+      (*ctl_csv).text(ctl::leg_name(status.plan.swing_leg));
+      (*ctl_csv) << status.plan.cop_target_m.x() << status.plan.cop_target_m.y()
+                 << status.plan.duration_s << status.plan.elapsed_s;
+      (*ctl_csv).text(ctl::to_string(status.plan.qp_status));
+      (*ctl_csv).end();
+    }
   }
 
   void record(const sim::Truth& truth, const sim::ExoCommand& applied,
@@ -238,48 +285,7 @@ struct Recorder::Impl {
         still_since = -1.0;
       }
     }
-    // logs
-    (*truth_csv) << truth.time_s;
-    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.com_m[i];
-    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.com_velocity_mps[i];
-    (*truth_csv) << truth.dcm_m.x() << truth.dcm_m.y() << truth.cop_m.x() << truth.cop_m.y()
-                 << truth.pelvis_height_m << truth.pelvis_rpy_rad.x() << truth.pelvis_rpy_rad.y()
-                 << truth.pelvis_rpy_rad.z();
-    for (int i = 0; i < 3; ++i) (*truth_csv) << truth.push_force_n[i];
-    (*truth_csv) << (truth.fell ? 1.0 : 0.0);
-    for (const auto& c : truth.foot_centre_m) (*truth_csv) << c.x() << c.y();
-    for (bool c : truth.foot_contact) (*truth_csv) << (c ? 1.0 : 0.0);
-    (*truth_csv) << static_cast<double>(truth.human_step_phase)
-                 << static_cast<double>(truth.human_swing_leg) << truth.human_step_target_m.x()
-                 << truth.human_step_target_m.y();
-    (*truth_csv).end();
-    (*human_csv) << truth.time_s;
-    for (double q : truth.human_q_rad) (*human_csv) << q;
-    for (double t : truth.muscle_torque_nm) (*human_csv) << t;
-    (*human_csv).end();
-    (*cuff_csv) << truth.time_s;
-    for (const auto& w : truth.cuff_on_human) {
-      for (int i = 0; i < 3; ++i) (*cuff_csv) << w.force_n[i];
-      for (int i = 0; i < 3; ++i) (*cuff_csv) << w.torque_nm[i];
-    }
-    (*cuff_csv).end();
-    (*exo_csv) << truth.time_s;
-    for (double q : truth.exo_q_rad) (*exo_csv) << q;
-    for (int i = 0; i < 6; ++i) (*exo_csv) << (controller ? status.q_desired_rad[i] : 0.0);
-    for (double t : applied.torque_nm) (*exo_csv) << t;
-    for (double t : truth.exo_torque_nm) (*exo_csv) << t;
-    (*exo_csv).end();
-    if (controller) {
-      (*ctl_csv) << truth.time_s;
-      (*ctl_csv).text(ctl::to_string(status.mode)).text(ctl::to_string(status.reason));
-      (*ctl_csv) << status.dcm_m.x() << status.dcm_m.y() << status.com_m.x() << status.com_m.y()
-                 << status.balance_distance2 << (status.step_active ? 1.0 : 0.0);
-      (*ctl_csv).text(ctl::leg_name(status.plan.swing_leg));
-      (*ctl_csv) << status.plan.cop_target_m.x() << status.plan.cop_target_m.y()
-                 << status.plan.duration_s << status.plan.elapsed_s;
-      (*ctl_csv).text(ctl::to_string(status.plan.qp_status));
-      (*ctl_csv).end();
-    }
+    if (truth_csv) write_logs(truth, applied, status, controller);
     done = end.update(truth);
     fall_time = end.fall_time_s();
     diverged = truth.diverged;
@@ -401,8 +407,8 @@ struct Recorder::Impl {
 };
 
 Recorder::Recorder(const Scenario& scenario, const std::filesystem::path& out_dir,
-                   std::optional<controller::ComModel> com_model)
-    : impl_(std::make_unique<Impl>(scenario, out_dir, com_model)) {}
+                   std::optional<controller::ComModel> com_model, bool csv_logs)
+    : impl_(std::make_unique<Impl>(scenario, out_dir, com_model, csv_logs)) {}
 
 Recorder::~Recorder() = default;
 

@@ -35,11 +35,11 @@ class RunEnd {
 
 class Recorder {
  public:
-  /// Opens the CSV logs in out_dir (created if missing). com_model: the controller's CoM model, or
-  /// nullopt without a controller (mode none). Throws std::runtime_error if a file cannot be
-  /// written.
+  /// Opens the CSV logs in out_dir (created if missing; none when csv_logs is false: a sweep's
+  /// runs keep their summaries only). com_model: the controller's CoM model, or nullopt without a
+  /// controller (mode none). Throws std::runtime_error if a file cannot be written.
   Recorder(const Scenario& scenario, const std::filesystem::path& out_dir,
-           std::optional<controller::ComModel> com_model);
+           std::optional<controller::ComModel> com_model, bool csv_logs = true);
   ~Recorder();
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;

@@ -7,7 +7,16 @@ namespace exo::apps {
 namespace {
 using common::kInf;
 using common::Section;
+
+double num(Section& s, const std::string& key, const Range& r) {
+  return s.number(key, r.lo, r.hi, r.lo_open);
+}
 }  // namespace
+
+ExoMode parse_exo_mode(const std::string& name) {
+  return name == "none" ? ExoMode::kNone
+                        : (name == "zero_torque" ? ExoMode::kZeroTorque : ExoMode::kAssist);
+}
 
 Scenario load_scenario(const std::string& path) {
   Scenario sc;
@@ -15,29 +24,28 @@ Scenario load_scenario(const std::string& path) {
   Section root = Section::load(path);
   sc.name = root.text("name");
   sc.description = root.text("description");
-  sc.duration_s = root.number("duration_s", 0.0, 600.0, true);
-  sc.seed = static_cast<std::uint64_t>(root.integer("seed", 0, 2147483647));
+  sc.duration_s = num(root, "duration_s", limits::kDurationS);
+  sc.seed = static_cast<std::uint64_t>(root.integer("seed", 0, static_cast<int>(limits::kSeed.hi)));
   {
     Section h = root.section("human");
-    sc.sim.subject.height_m = h.number("height_m", 1.0, 2.3);
-    sc.sim.subject.mass_kg = h.number("mass_kg", 25.0, 200.0);
-    sc.sim.human.strength_scale = h.number("strength_scale", 0.0, 2.0, true);
-    sc.sim.human.reflex_delay_s = h.number("reflex_delay_s", 0.0, 0.5);
-    sc.sim.human.cns_delay_s = h.number("cns_delay_s", 0.0, 0.5);
+    sc.sim.subject.height_m = num(h, "height_m", limits::kHeightM);
+    sc.sim.subject.mass_kg = num(h, "mass_kg", limits::kMassKg);
+    sc.sim.human.strength_scale = num(h, "strength_scale", limits::kStrengthScale);
+    sc.sim.human.reflex_delay_s = num(h, "reflex_delay_s", limits::kReflexDelayS);
+    sc.sim.human.cns_delay_s = num(h, "cns_delay_s", limits::kCnsDelayS);
     // the stepping reflex's knobs default to models/sim.yaml
     if (h.has("stepping")) sc.sim.human.stepping = h.boolean("stepping");
     sc.sim.human.step_reaction_delay_s =
-        h.number_or("step_reaction_delay_s", sc.sim.human.step_reaction_delay_s, 0.0, 1.0);
+        h.number_or("step_reaction_delay_s", sc.sim.human.step_reaction_delay_s,
+                    limits::kStepReactionDelayS.lo, limits::kStepReactionDelayS.hi);
     sc.sim.human.swing_duration_s =
         h.number_or("swing_duration_s", sc.sim.human.swing_duration_s, 0.1, 2.0);
     h.done();
   }
   {
     Section e = root.section("exo");
-    const std::string mode = e.choice("mode", {"none", "zero_torque", "assist"});
-    sc.mode = mode == "none" ? ExoMode::kNone
-                             : (mode == "zero_torque" ? ExoMode::kZeroTorque : ExoMode::kAssist);
-    sc.preset = e.choice("preset", {"w1", "w2", "w3"});
+    sc.mode = parse_exo_mode(e.choice("mode", kExoModeNames));
+    sc.preset = e.choice("preset", kPresetNames);
     if (e.has("com_model"))
       sc.com_model = e.choice("com_model", {"trunk_pendulum", "leg_kinematics"});
     e.done();
@@ -47,9 +55,9 @@ Scenario load_scenario(const std::string& path) {
   for (Section p : root.list("pushes")) {
     sim::Push push;
     push.start_s = p.number("start_s", 0.0, sc.duration_s);
-    push.duration_s = p.number("duration_s", 0.0, 5.0, true);
-    push.force_n = p.number("force_n", 0.0, 5000.0);
-    push.direction_deg = p.number("direction_deg", -360.0, 360.0);
+    push.duration_s = num(p, "duration_s", limits::kPushDurationS);
+    push.force_n = num(p, "force_n", limits::kPushForceN);
+    push.direction_deg = num(p, "direction_deg", limits::kPushDirectionDeg);
     push.height_m = p.number_or("height_m", 0.3, 0.0, 1.0);
     const std::string profile = p.choice("profile", {"step", "ramp", "half_sine"});
     push.profile = profile == "step" ? sim::PushProfile::kStep

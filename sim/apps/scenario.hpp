@@ -13,6 +13,34 @@ namespace exo::apps {
 
 enum class ExoMode { kNone, kZeroTorque, kAssist };
 
+/// The range of a number in a scenario: [lo, hi], or (lo, hi] when lo_open. One table for the
+/// scenario files (load_scenario) and for the sweeps that vary them (apply_param).
+struct Range {
+  double lo = 0.0;
+  double hi = 0.0;
+  bool lo_open = false;
+};
+namespace limits {
+inline constexpr Range kDurationS{0.0, 600.0, true};
+inline constexpr Range kSeed{0.0, 2147483647.0};
+inline constexpr Range kHeightM{1.0, 2.3};
+inline constexpr Range kMassKg{25.0, 200.0};
+inline constexpr Range kStrengthScale{0.0, 2.0, true};
+inline constexpr Range kReflexDelayS{0.0, 0.5};
+inline constexpr Range kCnsDelayS{0.0, 0.5};
+inline constexpr Range kStepReactionDelayS{0.0, 1.0};
+inline constexpr Range kPushDurationS{0.0, 5.0, true};
+inline constexpr Range kPushForceN{0.0, 5000.0};
+inline constexpr Range kPushDirectionDeg{-360.0, 360.0};
+}  // namespace limits
+
+/// The names of the exo modes (exo.mode) and of the weight presets (exo.preset).
+inline const std::vector<std::string> kExoModeNames = {"none", "zero_torque", "assist"};
+inline const std::vector<std::string> kPresetNames = {"w1", "w2", "w3"};
+
+/// An exo mode by name (one of kExoModeNames).
+[[nodiscard]] ExoMode parse_exo_mode(const std::string& name);
+
 struct Criteria {
   std::optional<bool> fell;
   std::optional<double> max_com_drift_m;

@@ -23,7 +23,8 @@ RunOutcome run_scenario(const Scenario& sc, const std::filesystem::path& out_dir
   for (const auto& p : sc.pushes) simulator.add_push(p);
   std::optional<ctl::Controller> controller;
   if (sc.mode != ExoMode::kNone) controller.emplace(cc);
-  Recorder recorder(sc, out_dir, controller ? std::optional(cc.com_model) : std::nullopt);
+  Recorder recorder(sc, out_dir, controller ? std::optional(cc.com_model) : std::nullopt,
+                    options.keep_logs);
 
   sim::ExoCommand command;
   sim::ExoSensors sensors;
@@ -61,10 +62,6 @@ RunOutcome run_scenario(const Scenario& sc, const std::filesystem::path& out_dir
   }
   RunOutcome outcome = recorder.finish(wall);
   if (options.progress) std::fprintf(stderr, "\r");
-  if (!options.keep_logs) {
-    for (const char* f : {"truth.csv", "human.csv", "cuffs.csv", "exo.csv", "controller.csv"})
-      std::filesystem::remove(out_dir / f);
-  }
   return outcome;
 }
 

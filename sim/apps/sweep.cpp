@@ -76,13 +76,19 @@ double to_double(const std::string& where, const std::string& key, const std::st
   return d;
 }
 
+double in_range(const std::string& where, const std::string& key, const std::string& v,
+                const Range& r) {
+  const double d = to_double(where, key, v);
+  if ((r.lo_open ? d <= r.lo : d < r.lo) || d > r.hi)
+    throw ConfigError(where + ": key '" + key + "': value '" + v + "': expected a number in " +
+                      (r.lo_open ? "(" : "[") + format_number(r.lo) + ", " + format_number(r.hi) +
+                      "]");
+  return d;
+}
+
 double in_range(const std::string& where, const std::string& key, const std::string& v, double lo,
                 double hi) {
-  const double d = to_double(where, key, v);
-  if (d < lo || d > hi)
-    throw ConfigError(where + ": key '" + key + "': value '" + v + "': expected a number in [" +
-                      format_number(lo) + ", " + format_number(hi) + "]");
-  return d;
+  return in_range(where, key, v, Range{lo, hi});
 }
 
 std::string scalar_text(const std::string& where, const std::string& key, const YAML::Node& n) {
@@ -132,6 +138,7 @@ std::vector<std::pair<std::string, std::string>> overrides(const std::string& wh
 }
 
 json read_json(const fs::path& path);
+void write_json(const fs::path& path, const json& j);
 
 // --- processes ----------------------------------------------------------------------------------
 
@@ -139,7 +146,7 @@ json read_json(const fs::path& path);
 struct Job {
   fs::path dir;
   Scenario scenario;
-  std::string label;
+  json point;  ///< what the run is (a sweep's point.json), written beside its results
 };
 
 /// How a run ended.
@@ -168,6 +175,7 @@ class Pool {
     const fs::path tmp = job.dir.string() + ".tmp";
     fs::remove_all(tmp);
     fs::create_directories(tmp);
+    if (!job.point.is_null()) write_json(tmp / "point.json", job.point);
     std::fflush(stdout);
     std::fflush(stderr);
     const pid_t pid = fork();
@@ -305,63 +313,63 @@ std::string csv_cell(const json& v) {
   return s;
 }
 
-/// The outcome columns of a run's results row, from its summary.
-const std::vector<std::string>& outcome_columns() {
-  static const std::vector<std::string> cols = {"status",
-                                                "fell",
-                                                "fall_time_s",
-                                                "recovery_time_s",
-                                                "balance_loss_time_s",
-                                                "steps_after_push",
-                                                "first_step_length_m",
-                                                "first_step_width_m",
-                                                "first_step_time_s",
-                                                "controller_steps",
-                                                "max_com_drift_m",
-                                                "max_dcm_excursion_m",
-                                                "human_effort_nm_s",
-                                                "exo_positive_work_j",
-                                                "peak_cuff_force_n",
-                                                "peak_cuff_torque_nm",
-                                                "error"};
+/// The first element of a step metric, or null.
+json first_of(const json& s, const char* key) {
+  const json& m = s["step_metrics"];
+  return m.contains(key) && !m[key].empty() ? m[key][0] : json(nullptr);
+}
+
+/// The largest peak over the cuffs of a summary's field (force_n or torque_nm); null without an
+/// exo.
+json peak_over_cuffs(const json& s, const char* field) {
+  if (s["exo_mode"] == "none") return nullptr;
+  double peak = 0.0;
+  for (const auto& [cuff, w] : s["peak_interaction"].items())
+    peak = std::max(peak, w[field].get<double>());
+  return peak;
+}
+
+/// The outcome columns of a results row: a name and how it is read from a run's summary.
+struct OutcomeColumn {
+  const char* name;
+  json (*get)(const json& summary);
+};
+const std::vector<OutcomeColumn>& outcome_columns() {
+  static const std::vector<OutcomeColumn> cols = {
+      {"status",
+       [](const json& s) { return json(s.value("diverged", false) ? "diverged" : "ok"); }},
+      {"fell", [](const json& s) { return s["fell"]; }},
+      {"fall_time_s", [](const json& s) { return s["fall_time_s"]; }},
+      {"recovery_time_s", [](const json& s) { return s["recovery_time_s"]; }},
+      {"balance_loss_time_s", [](const json& s) { return s["balance_loss_time_s"]; }},
+      {"steps_after_push", [](const json& s) { return json(s["step_metrics"].value("count", 0)); }},
+      {"first_step_length_m", [](const json& s) { return first_of(s, "length_m"); }},
+      {"first_step_width_m", [](const json& s) { return first_of(s, "width_m"); }},
+      {"first_step_time_s", [](const json& s) { return first_of(s, "time_s"); }},
+      {"controller_steps", [](const json& s) { return json(s["controller_steps"].size()); }},
+      {"max_com_drift_m", [](const json& s) { return s["max_com_drift_m"]; }},
+      {"max_dcm_excursion_m", [](const json& s) { return s["max_dcm_excursion_m"]; }},
+      {"human_effort_nm_s", [](const json& s) { return s["human_effort_nm_s"]; }},
+      {"exo_positive_work_j", [](const json& s) { return s["exo_positive_work_j"]; }},
+      {"peak_cuff_force_n", [](const json& s) { return peak_over_cuffs(s, "force_n"); }},
+      {"peak_cuff_torque_nm", [](const json& s) { return peak_over_cuffs(s, "torque_nm"); }},
+  };
   return cols;
 }
 
+/// The outcome cells of a run, then its error ("" when it ran).
 std::vector<json> outcome_row(const fs::path& run_dir, const std::string& error) {
+  std::vector<json> row;
   if (!error.empty() || !fs::exists(run_dir / "summary.json")) {
-    std::vector<json> row(outcome_columns().size(), nullptr);
+    row.assign(outcome_columns().size(), nullptr);
     row.front() = "error";
-    row.back() = error.empty() ? "no summary.json" : error;
+    row.emplace_back(error.empty() ? "no summary.json" : error);
     return row;
   }
   const json s = read_json(run_dir / "summary.json");
-  const json& m = s["step_metrics"];
-  const auto first = [&m](const char* k) {
-    return m.contains(k) && !m[k].empty() ? m[k][0] : json(nullptr);
-  };
-  double peak_f = 0.0, peak_t = 0.0;
-  for (const auto& [cuff, w] : s["peak_interaction"].items()) {
-    peak_f = std::max(peak_f, w["force_n"].get<double>());
-    peak_t = std::max(peak_t, w["torque_nm"].get<double>());
-  }
-  const bool exo = s["exo_mode"] != "none";
-  return {s.value("diverged", false) ? "diverged" : "ok",
-          s["fell"],
-          s["fall_time_s"],
-          s["recovery_time_s"],
-          s["balance_loss_time_s"],
-          m.value("count", 0),
-          first("length_m"),
-          first("width_m"),
-          first("time_s"),
-          s["controller_steps"].size(),
-          s["max_com_drift_m"],
-          s["max_dcm_excursion_m"],
-          s["human_effort_nm_s"],
-          s["exo_positive_work_j"],
-          exo ? json(peak_f) : json(nullptr),
-          exo ? json(peak_t) : json(nullptr),
-          ""};
+  for (const auto& c : outcome_columns()) row.push_back(c.get(s));
+  row.emplace_back("");
+  return row;
 }
 
 std::string run_name(int index) {
@@ -380,7 +388,8 @@ std::vector<int> write_results(const json& meta, const std::vector<fs::path>& di
   std::ostringstream csv;
   csv << "run";
   for (const auto& k : keys) csv << ',' << k;
-  for (const auto& c : outcome_columns()) csv << ',' << c;
+  for (const auto& c : outcome_columns()) csv << ',' << c.name;
+  csv << ",error";
   csv << '\n';
   for (int i = 0; i < total; ++i) {
     std::optional<fs::path> found;
@@ -420,10 +429,9 @@ std::vector<int> write_results(const json& meta, const std::vector<fs::path>& di
 
 /// Says once on stderr when a push of an exo run falls in the controller's quiet-standing
 /// calibration: it cannot detect that push.
-void warn_calibration(const Scenario& sc, const std::string& what) {
+void warn_calibration(const Scenario& sc, const std::string& what, double cal) {
   static bool said = false;
   if (said || sc.mode == ExoMode::kNone) return;
-  const double cal = controller_config_for(sc).calibration_s;
   for (const auto& p : sc.pushes) {
     if (p.start_s < cal) {
       std::fprintf(stderr,
@@ -442,7 +450,7 @@ void warn_calibration(const Scenario& sc, const std::string& what) {
 
 void apply_param(Scenario& sc, const std::string& key, const std::string& value,
                  const std::string& where) {
-  const auto num = [&](double lo, double hi) { return in_range(where, key, value, lo, hi); };
+  const auto num = [&](const Range& r) { return in_range(where, key, value, r); };
   const auto each_push = [&](const std::function<void(sim::Push&)>& f) {
     if (sc.pushes.empty())
       throw ConfigError(where + ": key '" + key + "': the base scenario has no push to vary");
@@ -458,51 +466,51 @@ void apply_param(Scenario& sc, const std::string& key, const std::string& value,
     return value;
   };
   if (key == "duration_s") {
-    sc.duration_s = num(0.01, 600.0);
+    sc.duration_s = num(limits::kDurationS);
   } else if (key == "seed") {
-    sc.seed = static_cast<std::uint64_t>(num(0.0, 2147483647.0));
+    sc.seed = static_cast<std::uint64_t>(num(limits::kSeed));
     sc.sim.seed = sc.seed;
   } else if (key == "push.force_n") {
-    const double f = num(0.0, 5000.0);
+    const double f = num(limits::kPushForceN);
     each_push([f](sim::Push& p) { p.force_n = f; });
   } else if (key == "push.impulse_ns") {
     // the peak force of a push of this impulse: half-sine F T 2 / pi, ramp F T / 2, step F T
-    const double j = num(0.0, 2000.0);
+    const double j = num(Range{0.0, 2000.0});
     each_push([&](sim::Push& p) {
       const double shape = p.profile == sim::PushProfile::kHalfSine ? 2.0 / M_PI
                            : p.profile == sim::PushProfile::kRamp   ? 0.5
                                                                     : 1.0;
       p.force_n = j / (shape * p.duration_s);
-      if (p.force_n > 5000.0)
-        throw ConfigError(where + ": key '" + key + "': value '" + value +
-                          "': " + format_number(p.force_n) + " N over " +
-                          format_number(p.duration_s) + " s is more than 5000 N");
+      if (p.force_n > limits::kPushForceN.hi)
+        throw ConfigError(where + ": key '" + key + "': value '" + value + "': " +
+                          format_number(p.force_n) + " N over " + format_number(p.duration_s) +
+                          " s is more than " + format_number(limits::kPushForceN.hi) + " N");
     });
   } else if (key == "push.direction_deg") {
-    const double d = num(-360.0, 360.0);
+    const double d = num(limits::kPushDirectionDeg);
     each_push([d](sim::Push& p) { p.direction_deg = d; });
   } else if (key == "push.duration_s") {
-    const double d = num(0.001, 5.0);
+    const double d = num(limits::kPushDurationS);
     each_push([d](sim::Push& p) { p.duration_s = d; });
   } else if (key == "push.start_s") {
-    const double t = num(0.0, 600.0);
+    const double t = num(Range{0.0, sc.duration_s});  // within the run, as in a scenario file
     each_push([t](sim::Push& p) { p.start_s = t; });
   } else if (key == "human.height_m") {
-    sc.sim.subject.height_m = num(1.0, 2.3);
+    sc.sim.subject.height_m = num(limits::kHeightM);
   } else if (key == "human.mass_kg") {
-    sc.sim.subject.mass_kg = num(25.0, 200.0);
+    sc.sim.subject.mass_kg = num(limits::kMassKg);
   } else if (key == "human.strength_scale") {
-    sc.sim.human.strength_scale = num(0.01, 2.0);
+    sc.sim.human.strength_scale = num(limits::kStrengthScale);
   } else if (key == "human.reflex_delay_s") {
-    sc.sim.human.reflex_delay_s = num(0.0, 0.5);
+    sc.sim.human.reflex_delay_s = num(limits::kReflexDelayS);
   } else if (key == "human.cns_delay_s") {
-    sc.sim.human.cns_delay_s = num(0.0, 0.5);
+    sc.sim.human.cns_delay_s = num(limits::kCnsDelayS);
   } else if (key == "human.step_reaction_delay_s") {
-    sc.sim.human.step_reaction_delay_s = num(0.0, 1.0);
+    sc.sim.human.step_reaction_delay_s = num(limits::kStepReactionDelayS);
   } else if (key == "human.stepping") {
     sc.sim.human.stepping = choice({"true", "false"}) == "true";
   } else if (key == "cuffs.stiffness_scale") {
-    const double k = num(0.01, 100.0);
+    const double k = num(Range{0.0, 100.0, true});
     const auto defaults = sim::default_cuffs();
     for (std::size_t c = 0; c < sc.sim.cuffs.size(); ++c) {
       sc.sim.cuffs[c].k_translation_n_per_m = defaults[c].k_translation_n_per_m * k;
@@ -512,12 +520,10 @@ void apply_param(Scenario& sc, const std::string& key, const std::string& value,
       sc.sim.cuffs[c].d_rotation_nm_s_per_rad = defaults[c].d_rotation_nm_s_per_rad * std::sqrt(k);
     }
   } else if (key == "exo.mode") {
-    const std::string m = choice({"none", "zero_torque", "assist"});
-    sc.mode = m == "none" ? ExoMode::kNone
-                          : (m == "zero_torque" ? ExoMode::kZeroTorque : ExoMode::kAssist);
+    sc.mode = parse_exo_mode(choice(kExoModeNames));
     sc.sim.with_exo = sc.mode != ExoMode::kNone;
   } else if (key == "exo.preset") {
-    sc.preset = choice({"w1", "w2", "w3"});
+    sc.preset = choice(kPresetNames);
   } else {
     throw ConfigError(where + ": unknown parameter '" + key +
                       "' (known: duration_s, seed, push.force_n, push.impulse_ns, "
@@ -541,7 +547,8 @@ SweepSpec load_sweep(const fs::path& path) {
     throw ConfigError(where + ": needs name, base (a scenario file) and parameters");
   spec.name = root["name"].as<std::string>();
   spec.base = path.parent_path() / root["base"].as<std::string>();
-  const Scenario base = load_scenario(spec.base.string());
+  spec.base_scenario = load_scenario(spec.base.string());
+  const Scenario& base = spec.base_scenario;
   const std::string sampling = root["sampling"] ? root["sampling"].as<std::string>() : "grid";
   if (sampling != "grid" && sampling != "random")
     throw ConfigError(where + ": key 'sampling': value '" + sampling +
@@ -551,7 +558,7 @@ SweepSpec load_sweep(const fs::path& path) {
     if (!root["runs"]) throw ConfigError(where + ": sampling random needs runs: N");
     spec.runs = static_cast<int>(in_range(where, "runs", root["runs"].Scalar(), 1, 1e6));
     spec.seed = root["seed"] ? static_cast<std::uint64_t>(
-                                   in_range(where, "seed", root["seed"].Scalar(), 0, 2147483647.0))
+                                   in_range(where, "seed", root["seed"].Scalar(), limits::kSeed))
                              : 1;
   } else if (root["runs"] || root["seed"]) {
     throw ConfigError(where + ": runs and seed are for sampling: random");
@@ -644,7 +651,8 @@ std::vector<SweepPoint> expand(const SweepSpec& spec) {
 int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int shard,
               int shard_count) {
   const SweepSpec spec = load_sweep(spec_path);
-  const Scenario base = load_scenario(spec.base.string());
+  const Scenario& base = spec.base_scenario;
+  const double calibration_s = controller_config_for(base).calibration_s;
   fs::create_directories(out_dir / "runs");
   json meta = {{"name", spec.name},
                {"hash", spec.hash},
@@ -688,13 +696,9 @@ int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int 
     }
     job.scenario.name = spec.name + "_" + run_name(pt.index);
     job.scenario.criteria = Criteria{};  // a sweep measures; the base's pass criteria do not apply
-    warn_calibration(job.scenario, spec.name);
-    job.label = job.scenario.name;
+    warn_calibration(job.scenario, spec.name, calibration_s);
+    job.point = {{"index", pt.index}, {"values", values}, {"hash", spec.hash}};
     todo.push_back(std::move(job));
-    // what the run is, before it runs (the pool moves it into place with its results)
-    fs::create_directories(dir.string() + ".point");
-    write_json(fs::path(dir.string() + ".point") / "point.json",
-               {{"index", pt.index}, {"values", values}, {"hash", spec.hash}});
   }
   std::fprintf(stderr,
                "exo_scenario sweep %s: %d runs in all, %d in shard %d/%d, %d done before, "
@@ -709,18 +713,16 @@ int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int 
   while (next < todo.size() || !pool.idle()) {
     while (next < todo.size() && !pool.full()) pool.start(todo[next++]);
     const Finished f = pool.wait_one();
-    const fs::path point_dir = f.dir.string() + ".point";
-    const fs::path into = f.ok ? f.dir : fs::path(f.dir.string() + ".failed");
-    json point = read_json(point_dir / "point.json");
     if (!f.ok) {
+      const fs::path failed_dir = f.dir.string() + ".failed";
+      json point = read_json(failed_dir / "point.json");
       point["error"] = f.error;
+      write_json(failed_dir / "point.json", point);
       ++failed;
       std::fprintf(stderr, "exo_scenario sweep %s: run %s failed: %s (log: %s)\n",
                    spec.name.c_str(), f.dir.filename().c_str(), f.error.c_str(),
-                   (into / "log.txt").c_str());
+                   (failed_dir / "log.txt").c_str());
     }
-    write_json(into / "point.json", point);
-    fs::remove_all(point_dir);
     ++done;
     progress.update(done, failed, done == mine);
   }
@@ -813,6 +815,7 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
   const std::string name = root["name"].as<std::string>();
   const fs::path base_path = spec_path.parent_path() / root["base"].as<std::string>();
   const Scenario base = load_scenario(base_path.string());
+  const controller::ControllerConfig cc = controller_config_for(base);
   if (base.pushes.size() != 1)
     throw ConfigError(where + ": the base scenario must have exactly one push (it has " +
                       std::to_string(base.pushes.size()) + ")");
@@ -884,7 +887,7 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
         apply_param(b.scenario, "exo.mode", cond, where);
         apply_param(b.scenario, "push.direction_deg", format_number(dir), where);
         b.scenario.criteria = Criteria{};
-        warn_calibration(b.scenario, name);
+        warn_calibration(b.scenario, name, cc.calibration_s);
         all.push_back(std::move(b));
       }
     }
@@ -991,7 +994,6 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
     f << csv.str();
     if (!f) throw std::runtime_error("cannot write " + (out_dir / "capture.csv").string());
   }
-  const controller::ControllerConfig cc = controller_config_for(base);
   const sim::Push& push = base.pushes.front();
   json meta = {{"name", name},
                {"hash", hash},

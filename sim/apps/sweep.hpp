@@ -26,6 +26,7 @@ struct SweepParam {
 struct SweepSpec {
   std::string name;
   std::filesystem::path base;  ///< the scenario every run starts from
+  Scenario base_scenario;      ///< ... as loaded
   bool random = false;         ///< sampling: grid (every combination) or random
   int runs = 0;                ///< random: how many
   std::uint64_t seed = 1;      ///< random: the sample's seed
