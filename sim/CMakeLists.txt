@@ -86,6 +86,11 @@ if(EXO_BUILD_TESTS)
                                            $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
                                            ${CMAKE_SOURCE_DIR}/scripts)
   set_tests_properties(exo_scenario_sweep PROPERTIES TIMEOUT 600)
+  # the paper's reproductions (scripts/plot_paper.py, scripts/reproduce.sh) on small sweeps
+  add_test(NAME exo_paper_reproduction COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/paper_test.sh
+                                               $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
+                                               ${CMAKE_SOURCE_DIR}/scripts)
+  set_tests_properties(exo_paper_reproduction PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
   add_test(NAME exo_scenario_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_scenario_test.sh
                                          $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})
   set_tests_properties(exo_scenario_cli PROPERTIES TIMEOUT 600)

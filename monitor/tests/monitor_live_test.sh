@@ -50,8 +50,9 @@ start_monitor() {
 # run N: controller and simulator in real time for S seconds (in the background: $sim)
 start_loop() {
   local n=$1 s=$2
+  shift 2
   "$build/sim/exo_controller" --hardware dds --scenario "$standing" --realtime --exit-with-sim "${rt[@]}" 2> "$tmp/ctl$n.err" & pids+=($!)
-  "$build/sim/exo_sim" --scenario "$standing" --realtime --wait-controller --duration-s "$s" "${rt[@]}" 2> "$tmp/sim$n.err" & sim=$!; pids+=($sim)
+  "$build/sim/exo_sim" --scenario "$standing" --realtime --wait-controller --duration-s "$s" "${rt[@]}" "$@" 2> "$tmp/sim$n.err" & sim=$!; pids+=($sim)
 }
 stop_monitor() {
   kill -INT "$mon"
@@ -62,7 +63,10 @@ stop_monitor() {
 case "$mode" in
 browser)
   start_monitor --csv "$tmp/csv" --mcap "$tmp/mon.mcap"
-  start_loop 1 0   # until Ctrl-C: once the page has pushed and taken its screenshot
+  # until Ctrl-C: once the page has pushed and taken its screenshot. --wait-recorder: the run
+  # starts once the monitor is matched; without it the monitor, started first, missed the first
+  # 0.85-0.96 s of a run in 5 of 34 tries here (discovery of the new participant), with it 0 of 10
+  start_loop 1 0 --wait-recorder
   node "$node_dir/browser.mjs" "http://127.0.0.1:$http/" "$artifacts/dashboard.png" > "$tmp/browser.out" 2>&1 & page=$!; pids+=($page)
   for _ in $(seq 900); do
     grep -q "^screenshot" "$tmp/browser.out" && break
@@ -72,7 +76,7 @@ browser)
   kill -INT "$sim"
   wait "$sim" || fail "run 1: exo_sim exit $? after Ctrl-C"
   sleep 1
-  start_loop 2 5
+  start_loop 2 5 --wait-recorder
   rc=0; wait "$page" || rc=$?
   cat "$tmp/browser.out"
   [ "$rc" -eq 0 ] || fail "the browser test failed"

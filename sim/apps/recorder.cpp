@@ -94,6 +94,7 @@ struct Recorder::Impl {
   std::array<json, 2> human_target_during{json(nullptr), json(nullptr)};
   bool in_step = false;
   json current_step;
+  double step_push_end = 0.0;  // the end of the push the current recovery step answers
   double last_push_end = 0.0;
   std::optional<double> recovery_time;
   double still_since = -1.0;
@@ -212,13 +213,27 @@ struct Recorder::Impl {
       if (status.mode == ctl::Mode::kRecoveryStep && !in_step) {
         in_step = true;
         if (!balance_loss_time) balance_loss_time = truth.time_s;
+        const int sw = status.plan.swing_leg == ctl::Leg::kLeft ? 0 : 1;
+        // the swing foot where the step starts: the reference of the step's direction
         current_step =
-            json{{"leg", ctl::leg_name(status.plan.swing_leg)}, {"lift_off_time_s", truth.time_s}};
+            json{{"leg", ctl::leg_name(status.plan.swing_leg)},
+                 {"lift_off_time_s", truth.time_s},
+                 {"swing_from_m", {truth.foot_centre_m[sw].x(), truth.foot_centre_m[sw].y()}}};
+        step_push_end = 0.0;
+        for (const auto& p : sc.pushes)
+          if (p.start_s <= truth.time_s)
+            step_push_end = std::max(step_push_end, p.start_s + p.duration_s);
       }
       if (in_step) {
-        current_step["planned_position_m"] = {status.plan.cop_target_m.x(),
-                                              status.plan.cop_target_m.y()};
+        const json position = {status.plan.cop_target_m.x(), status.plan.cop_target_m.y()};
+        current_step["planned_position_m"] = position;
         current_step["planned_duration_s"] = status.plan.duration_s;
+        // the plan once the whole impulse is in (the DCM estimate moves most during the push)
+        if (!current_step.contains("plan_after_push") && truth.time_s >= step_push_end) {
+          current_step["plan_after_push"] = {{"time_s", truth.time_s},
+                                             {"position_m", position},
+                                             {"duration_s", status.plan.duration_s}};
+        }
       }
       if (in_step && status.mode != ctl::Mode::kRecoveryStep) {
         in_step = false;
@@ -314,6 +329,18 @@ struct Recorder::Impl {
     summary["exo_mode"] = to_string(sc.mode);
     summary["preset"] = sc.preset;
     summary["seed"] = sc.seed;
+    // what was run, so that a run directory describes itself (a sweep's fixed values included)
+    summary["subject"] = {{"height_m", sc.sim.subject.height_m},
+                          {"mass_kg", sc.sim.subject.mass_kg},
+                          {"strength_scale", sc.sim.human.strength_scale},
+                          {"stepping", sc.sim.human.stepping}};
+    summary["pushes"] = json::array();
+    for (const auto& p : sc.pushes) {
+      summary["pushes"].push_back({{"start_s", p.start_s},
+                                   {"duration_s", p.duration_s},
+                                   {"force_n", p.force_n},
+                                   {"direction_deg", p.direction_deg}});
+    }
     summary["simulated_s"] = static_cast<double>(ticks) * dt;
     summary["fell"] = fall_time.has_value();
     summary["diverged"] = diverged;

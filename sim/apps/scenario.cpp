@@ -46,8 +46,7 @@ Scenario load_scenario(const std::string& path) {
     Section e = root.section("exo");
     sc.mode = parse_exo_mode(e.choice("mode", kExoModeNames));
     sc.preset = e.choice("preset", kPresetNames);
-    if (e.has("com_model"))
-      sc.com_model = e.choice("com_model", {"trunk_pendulum", "leg_kinematics"});
+    if (e.has("com_model")) sc.com_model = e.choice("com_model", kComModelNames);
     e.done();
   }
   sc.sim.with_exo = sc.mode != ExoMode::kNone;

@@ -37,6 +37,7 @@ inline constexpr Range kPushDirectionDeg{-360.0, 360.0};
 /// The names of the exo modes (exo.mode) and of the weight presets (exo.preset).
 inline const std::vector<std::string> kExoModeNames = {"none", "zero_torque", "assist"};
 inline const std::vector<std::string> kPresetNames = {"w1", "w2", "w3"};
+inline const std::vector<std::string> kComModelNames = {"trunk_pendulum", "leg_kinematics"};
 
 /// An exo mode by name (one of kExoModeNames).
 [[nodiscard]] ExoMode parse_exo_mode(const std::string& name);

@@ -319,6 +319,17 @@ json first_of(const json& s, const char* key) {
   return m.contains(key) && !m[key].empty() ? m[key][0] : json(nullptr);
 }
 
+/// A field of the controller's first recovery step as planned once the push had ended, or null.
+json first_plan(const json& s, const char* key, int axis = -1) {
+  const json& steps = s["controller_steps"];
+  if (steps.empty()) return nullptr;
+  const json& step = steps[0];
+  const json& v = key == std::string("leg") || key == std::string("end_reason")
+                      ? step[key]
+                      : (step.contains("plan_after_push") ? step["plan_after_push"][key] : json());
+  return axis < 0 || v.is_null() ? v : v[static_cast<std::size_t>(axis)];
+}
+
 /// The largest peak over the cuffs of a summary's field (force_n or torque_nm); null without an
 /// exo.
 json peak_over_cuffs(const json& s, const char* field) {
@@ -347,6 +358,11 @@ const std::vector<OutcomeColumn>& outcome_columns() {
       {"first_step_width_m", [](const json& s) { return first_of(s, "width_m"); }},
       {"first_step_time_s", [](const json& s) { return first_of(s, "time_s"); }},
       {"controller_steps", [](const json& s) { return json(s["controller_steps"].size()); }},
+      {"plan_leg", [](const json& s) { return first_plan(s, "leg"); }},
+      {"plan_x_m", [](const json& s) { return first_plan(s, "position_m", 0); }},
+      {"plan_y_m", [](const json& s) { return first_plan(s, "position_m", 1); }},
+      {"plan_duration_s", [](const json& s) { return first_plan(s, "duration_s"); }},
+      {"plan_end_reason", [](const json& s) { return first_plan(s, "end_reason"); }},
       {"max_com_drift_m", [](const json& s) { return s["max_com_drift_m"]; }},
       {"max_dcm_excursion_m", [](const json& s) { return s["max_dcm_excursion_m"]; }},
       {"human_effort_nm_s", [](const json& s) { return s["human_effort_nm_s"]; }},
@@ -524,24 +540,43 @@ void apply_param(Scenario& sc, const std::string& key, const std::string& value,
     sc.sim.with_exo = sc.mode != ExoMode::kNone;
   } else if (key == "exo.preset") {
     sc.preset = choice(kPresetNames);
+  } else if (key == "exo.com_model") {
+    sc.com_model = choice(kComModelNames);
   } else {
     throw ConfigError(where + ": unknown parameter '" + key +
                       "' (known: duration_s, seed, push.force_n, push.impulse_ns, "
                       "push.direction_deg, push.duration_s, push.start_s, human.height_m, "
                       "human.mass_kg, human.strength_scale, human.reflex_delay_s, "
                       "human.cns_delay_s, human.step_reaction_delay_s, human.stepping, "
-                      "cuffs.stiffness_scale, exo.mode, exo.preset)");
+                      "cuffs.stiffness_scale, exo.mode, exo.preset, exo.com_model)");
   }
 }
 
 // --- sweeps -------------------------------------------------------------------------------------
 
+void apply_point(const SweepSpec& spec, Scenario& sc, const SweepPoint& point,
+                 const std::string& where) {
+  for (const auto& [k, v] : point.values) {
+    if (k != "case") {
+      apply_param(sc, k, v, where);
+      continue;
+    }
+    const auto c = std::find_if(spec.cases.begin(), spec.cases.end(),
+                                [&v = v](const auto& named) { return named.first == v; });
+    std::string at = where;
+    if (c == spec.cases.end()) throw ConfigError(at.append(": no case named '").append(v) + "'");
+    at.append(": cases.").append(v);
+    for (const auto& [ck, cv] : c->second) apply_param(sc, ck, cv, at);
+  }
+}
+
 SweepSpec load_sweep(const fs::path& path) {
   const std::string text = read_text(path);
   const YAML::Node root = load_yaml(path, text);
   const std::string where = path.string();
-  reject_unknown(where, root,
-                 {"name", "base", "sampling", "runs", "seed", "keep_logs", "fixed", "parameters"});
+  reject_unknown(
+      where, root,
+      {"name", "base", "sampling", "runs", "seed", "keep_logs", "fixed", "cases", "parameters"});
   SweepSpec spec;
   if (!root["name"] || !root["base"] || !root["parameters"])
     throw ConfigError(where + ": needs name, base (a scenario file) and parameters");
@@ -608,6 +643,20 @@ SweepSpec load_sweep(const fs::path& path) {
       apply_param(check, p.key, v, pw);
     }
     spec.params.push_back(std::move(p));
+  }
+  if (const YAML::Node cases = root["cases"]) {
+    if (!cases.IsMap() || cases.size() == 0)
+      throw ConfigError(where + ": cases: expected a map of name: {parameter: value}");
+    SweepParam p;
+    p.key = "case";
+    for (const auto& kv : cases) {
+      const std::string name = kv.first.as<std::string>();
+      std::string at = where;
+      at.append(": cases.").append(name);
+      spec.cases.emplace_back(name, overrides(at, kv.second, probe));
+      p.values.push_back(name);
+    }
+    spec.params.insert(spec.params.begin(), std::move(p));
   }
   if (!spec.random) {
     double n = 1;
@@ -689,11 +738,9 @@ int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int 
     job.dir = dir;
     job.scenario = base;
     for (const auto& [k, v] : spec.fixed) apply_param(job.scenario, k, v, spec_path.string());
+    apply_point(spec, job.scenario, pt, spec_path.string());
     json values = json::object();
-    for (const auto& [k, v] : pt.values) {
-      apply_param(job.scenario, k, v, spec_path.string());
-      values[k] = v;
-    }
+    for (const auto& [k, v] : pt.values) values[k] = v;
     job.scenario.name = spec.name + "_" + run_name(pt.index);
     job.scenario.criteria = Criteria{};  // a sweep measures; the base's pass criteria do not apply
     warn_calibration(job.scenario, spec.name, calibration_s);

@@ -32,6 +32,10 @@ struct SweepSpec {
   std::uint64_t seed = 1;      ///< random: the sample's seed
   bool keep_logs = false;      ///< keep each run's CSV logs (summary and Eurobench files always)
   std::vector<std::pair<std::string, std::string>> fixed;  ///< overrides of every run
+  using Overrides = std::vector<std::pair<std::string, std::string>>;
+  /// named sets of overrides (e.g. subjects: height and mass together), varied as the parameter
+  /// "case" (the first parameter of a grid; a uniform pick in a random sample)
+  std::vector<std::pair<std::string, Overrides>> cases;
   std::vector<SweepParam> params;
   std::string hash;  ///< of the spec and base texts: a resumed sweep must be the same sweep
 };
@@ -53,8 +57,13 @@ struct SweepPoint {
 /// human.height_m, human.mass_kg, human.strength_scale, human.reflex_delay_s, human.cns_delay_s,
 /// human.step_reaction_delay_s, human.stepping (true / false), cuffs.stiffness_scale (every cuff,
 /// translation and rotation, damping alike), exo.mode (none / zero_torque / assist), exo.preset
-/// (w1 / w2 / w3). Throws common::ConfigError naming `where`, the key and the value.
+/// (w1 / w2 / w3), exo.com_model (trunk_pendulum / leg_kinematics). Throws common::ConfigError
+/// naming `where`, the key and the value.
 void apply_param(Scenario& sc, const std::string& key, const std::string& value,
+                 const std::string& where);
+
+/// Sets every value of a run: its case's overrides for "case", apply_param for the others.
+void apply_point(const SweepSpec& spec, Scenario& sc, const SweepPoint& point,
                  const std::string& where);
 
 struct PoolOptions {

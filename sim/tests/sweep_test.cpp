@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -122,6 +123,40 @@ TEST(Sweep, ParametersChangeTheScenario) {
   EXPECT_FALSE(sc.sim.human.stepping);
   EXPECT_THROW(apply_param(sc, "human.stepping", "maybe", "test"), common::ConfigError);
   EXPECT_THROW(apply_param(sc, "push.impulse_ns", "1000", "test"), common::ConfigError);  // > 5 kN
+  apply_param(sc, "exo.com_model", "leg_kinematics", "test");
+  EXPECT_EQ(sc.com_model, std::optional<std::string>("leg_kinematics"));
+  EXPECT_EQ(controller_config_for(sc).com_model, controller::ComModel::kLegKinematics);
+  EXPECT_THROW(apply_param(sc, "exo.com_model", "imu", "test"), common::ConfigError);
+}
+
+TEST(Sweep, CasesVaryTheirParametersTogetherAsTheFirstParameter) {
+  const SweepSpec spec =
+      load_sweep(write_spec("cases.yaml",
+                            "name: c\ncases:\n"
+                            "  small: {human.height_m: 1.60, human.mass_kg: 55}\n"
+                            "  tall: {human.height_m: 1.80, human.mass_kg: 80}\n"
+                            "parameters:\n  push.direction_deg: [-20, 20]\n"));
+  ASSERT_EQ(spec.runs, 4);
+  const auto pts = expand(spec);
+  EXPECT_EQ(pts[0].values[0], std::make_pair(std::string("case"), std::string("small")));
+  EXPECT_EQ(pts[1].values[0].second, "small");
+  EXPECT_EQ(pts[2].values[0].second, "tall");
+  EXPECT_EQ(pts[3].values[1].second, "20");
+  Scenario sc = spec.base_scenario;
+  apply_point(spec, sc, pts[3], "test");
+  EXPECT_DOUBLE_EQ(sc.sim.subject.height_m, 1.80);
+  EXPECT_DOUBLE_EQ(sc.sim.subject.mass_kg, 80.0);
+  EXPECT_DOUBLE_EQ(sc.pushes[0].direction_deg, 20.0);
+  // a case's values are checked like any parameter
+  try {
+    (void)load_sweep(write_spec("bad_case.yaml",
+                                "name: c\ncases:\n  giant: {human.height_m: 3.5}\n"
+                                "parameters:\n  push.force_n: [100]\n"));
+    ADD_FAILURE() << "a 3.5 m subject was accepted";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cases.giant"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'3.5'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(StepMetrics, LengthWidthAndTimeAfterThePush) {

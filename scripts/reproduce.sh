@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The paper's experiments in simulation (issue 7): each NAME runs its sweep (resumed if it was
+# interrupted) and writes a report folder with PNG figures, the CSV of the numbers behind them and
+# findings.md.
+# Usage: scripts/reproduce.sh [-j N] [--out DIR] NAME...
+#   weights      models/sweeps/paper_weights.yaml      -> DIR/weights/      (Fig. optWeights)
+#   zero_torque  models/sweeps/paper_zero_torque.yaml  -> DIR/zero_torque/  (Fig. experimentCond)
+#   assist       models/sweeps/paper_assist.yaml       -> DIR/assist/       (Figs. jointTrajectories-
+#                                                         ZTandK04, desiredTorquesRightK04)
+#   interaction  models/sweeps/paper_assist.yaml       -> DIR/interaction/  (cuff torques, effort)
+#   capture      models/sweeps/capture_map.yaml        -> DIR/capture/      (capturability maps)
+#   all          every one of them (about 10 minutes with -j 2, most of it the capture map)
+# DIR defaults to reports/paper (EXO_REPORTS/paper); the sweeps' runs go to DIR/sweeps/. -j
+# defaults to the number of CPUs. EXO_BIN: a folder with exo_scenario already built (no build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+usage() { echo "usage: scripts/reproduce.sh [-j N] [--out DIR] weights|zero_torque|assist|interaction|capture|all ..." >&2; exit 2; }
+jobs=$(nproc)
+out="${EXO_REPORTS:-reports}/paper"
+names=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -j) [ $# -ge 2 ] || usage; jobs=$2; shift 2 ;;
+    --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
+    weights|zero_torque|assist|interaction|capture) names+=("$1"); shift ;;
+    all) names+=(weights zero_torque assist interaction capture); shift ;;
+    *) echo "reproduce.sh: unknown argument '$1'" >&2; usage ;;
+  esac
+done
+[ ${#names[@]} -gt 0 ] || usage
+case "$jobs" in ''|*[!0-9]*|0) echo "reproduce.sh: -j needs a positive number, not '$jobs'" >&2; exit 2 ;; esac
+
+if [ -n "${EXO_BIN:-}" ]; then
+  bin=$EXO_BIN
+else
+  scripts/setup.sh
+  export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/exohil-ccache}"
+  echo "building exo_scenario (release) ..."
+  cmake --preset release > /dev/null
+  cmake --build --preset release -j2 --target exo_scenario > /dev/null
+  bin=build/release/sim
+fi
+mkdir -p "$out/sweeps"
+
+for name in "${names[@]}"; do
+  echo "== $name -> $out/$name"
+  if [ "$name" = capture ]; then
+    "$bin/exo_scenario" capture models/sweeps/capture_map.yaml --out "$out/capture" -j "$jobs"
+    /usr/bin/python3 scripts/plot_capture.py "$out/capture"
+    continue
+  fi
+  spec=$name
+  [ "$name" = interaction ] && spec=assist
+  "$bin/exo_scenario" sweep "models/sweeps/paper_$spec.yaml" --out "$out/sweeps/$spec" -j "$jobs"
+  /usr/bin/python3 scripts/plot_paper.py "$name" "$out/sweeps/$spec" "$out/$name"
+done
+echo "reproduce.sh: reports in $out: ${names[*]}"

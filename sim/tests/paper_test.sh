@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# ctest exo_paper_reproduction: scripts/plot_paper.py and scripts/reproduce.sh on small sweeps
+# (the full reproductions run from scripts/reproduce.sh, not in CI).
+# usage: paper_test.sh EXO_SCENARIO MODELS_DIR SCRIPTS_DIR
+set -euo pipefail
+bin=$1
+models=$2
+scripts=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+if ! /usr/bin/python3 -c "import matplotlib, numpy" 2> /dev/null; then
+  echo "SKIP: no matplotlib / numpy for /usr/bin/python3 (scripts/setup.sh installs them)"
+  exit 77
+fi
+plot() { /usr/bin/python3 "$scripts/plot_paper.py" "$@" > "$tmp/plot.out" 2>&1 || fail "plot_paper $*: $(tail -5 "$tmp/plot.out")"; }
+
+# 1. weight sets; trajectories and interaction from a small sweep with its logs
+"$bin" sweep "$models/sweeps/ci_paper_weights.yaml" --out "$tmp/w" -j 2 2> "$tmp/w.err" || fail "sweep: $(tail -3 "$tmp/w.err")"
+"$bin" sweep "$models/sweeps/ci_paper.yaml" --out "$tmp/s" -j 2 2> "$tmp/s.err" || fail "sweep: $(tail -3 "$tmp/s.err")"
+plot weights "$tmp/w" "$tmp/weights"
+plot assist "$tmp/s" "$tmp/assist"
+plot interaction "$tmp/s" "$tmp/interaction"
+for f in weights/weights.png weights/weights_top.png weights/weights.csv weights/findings.md \
+         assist/assist_trajectories.png assist/assist_torques.png assist/assist.csv \
+         assist/assist_trajectories.csv interaction/interaction.png interaction/interaction.csv; do
+  [ -s "$tmp/$f" ] || fail "$f not written"
+done
+python3 - "$tmp" <<'PY' || fail "the numbers of the reports"
+import csv, sys
+d = sys.argv[1]
+w = list(csv.DictReader(open(f"{d}/weights/weights.csv")))
+assert len(w) == 2, w
+by = {}
+for r in w:
+    by.setdefault(r["preset"], []).append(r)
+# w3 (the paper's choice): shorter steps and longer durations than w1 after a 350 N push
+for a in by["w3"]:
+    for b in by["w1"]:
+        assert float(a["planned_step_length_m"]) < float(b["planned_step_length_m"]) - 0.05, (a, b)
+        assert float(a["planned_duration_s"]) > float(b["planned_duration_s"]) + 0.05, (a, b)
+x = {r["mode"]: r for r in csv.DictReader(open(f"{d}/interaction/interaction.csv"))}
+# assistance lowers the person's effort and pushes the knee the way the person does
+assert float(x["assist"]["effort_mean_nm_s"]) < 0.95 * float(x["zero_torque"]["effort_mean_nm_s"]), x
+assert float(x["assist"]["agreement_right_knee"]) > float(x["zero_torque"]["agreement_right_knee"]) + 0.3, x
+a = {(r["mode"], r["joint"]): r for r in csv.DictReader(open(f"{d}/assist/assist.csv"))}
+for j in ("right_hip_flex_ext", "right_knee_flex_ext"):
+    za, aa = float(a[("zero_torque", j)]["peak_abs_torque_command_nm"]), float(a[("assist", j)]["peak_abs_torque_command_nm"])
+    assert aa > 5 * za and aa > 5.0, (j, za, aa)   # zero-torque commands (almost) nothing
+rows = list(csv.DictReader(open(f"{d}/assist/assist_trajectories.csv")))
+assert len(rows) == 2 * 2 * 181, len(rows)            # 2 modes x 2 joints x 0.9 s / 5 ms + 1
+print("weights, assist, interaction:", {k: v["effort_mean_nm_s"] for k, v in x.items()})
+PY
+echo "ok 1: weights, assist and interaction reports; w3 plans shorter, slower steps than w1 (350 N); assist lowers the effort (550 N)"
+
+# 2. zero-torque angles: the model is left-right symmetric, so the two sides mirror
+"$bin" sweep "$models/sweeps/ci_paper_zero_torque.yaml" --out "$tmp/z" -j 2 2> "$tmp/z.err" || fail "sweep: $(tail -3 "$tmp/z.err")"
+plot zero_torque "$tmp/z" "$tmp/zt"
+[ -s "$tmp/zt/zero_torque.png" ] || fail "zero_torque.png not written"
+python3 - "$tmp/zt/zero_torque_steps.csv" <<'PY' || fail "zero_torque_steps.csv"
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["used"] == "1"]
+assert len(rows) == 4, rows
+for s in ("short", "tall"):
+    side = {r["leg"]: float(r["angle_diff_deg"]) for r in rows if r["subject"] == s}
+    assert set(side) == {"left", "right"}, side
+    assert abs(side["left"] + side["right"]) < 1.0, side     # mirrored
+    assert 0.0 < abs(side["left"]) < 45.0, side
+print("zero-torque angles:", [(r["subject"], r["leg"], r["angle_diff_deg"]) for r in rows])
+PY
+echo "ok 2: zero-torque step angles of 2 subjects, mirrored left and right"
+
+# 3. bad input
+set +e
+/usr/bin/python3 "$scripts/plot_paper.py" assist "$tmp" "$tmp/x" > /dev/null 2> "$tmp/e1"; r1=$?
+/usr/bin/python3 "$scripts/plot_paper.py" bogus "$tmp/s" "$tmp/x" > /dev/null 2> "$tmp/e2"; r2=$?
+/usr/bin/python3 "$scripts/plot_paper.py" assist "$tmp/z" "$tmp/x" > /dev/null 2> "$tmp/e3"; r3=$?
+EXO_BIN=/nonexistent "$scripts/reproduce.sh" nonsense > /dev/null 2> "$tmp/e4"; r4=$?
+set -e
+[ $r1 -eq 2 ] && grep -q "not a sweep directory" "$tmp/e1" || fail "not a sweep dir: $r1 $(cat "$tmp/e1")"
+[ $r2 -eq 2 ] && grep -q "usage" "$tmp/e2" || fail "unknown name: $r2"
+[ $r3 -ne 0 ] && grep -q "keep_logs: true" "$tmp/e3" || fail "no logs: $r3 $(cat "$tmp/e3")"
+[ $r4 -eq 2 ] && grep -q "unknown argument 'nonsense'" "$tmp/e4" || fail "reproduce.sh: $r4 $(cat "$tmp/e4")"
+echo "ok 3: bad input named"
+echo "all paper reproduction tests passed"
