@@ -13,8 +13,10 @@ weights      (Fig. optWeights) per weight set w1, w2, w3: the controller's first
              (the planned positions from above), weights.csv.
 zero_torque  (Fig. experimentCond) per virtual subject and side: the angle between the step the
              person landed and the step the controller computed, both from the swing foot's
-             lift-off position, counter-clockwise positive (as seen from above): zero_torque.png,
-             zero_torque_steps.csv. Per subject and push direction the step of the weakest push
+             lift-off position, positive when the landed step points further to the swing leg's
+             side (outward: counter-clockwise for a left step, clockwise for a right one, so
+             that the two sides of a symmetric body compare; the CSV also has the plain
+             counter-clockwise angle): zero_torque.png, zero_torque_steps.csv. Per subject and push direction the step of the weakest push
              after which the person stepped with the leg the controller chose (the paper did not
              record trials with another strategy).
 assist       (Figs. jointTrajectoriesZTandK04, desiredTorquesRightK04) right hip and knee flexion,
@@ -42,6 +44,8 @@ import numpy as np  # noqa: E402
 
 PAPER_ANGLE_RANGE_DEG = (-5.0, 10.0)  # paper Sec. V: mean angle differences within [-5, 10] deg
 VALID_STEP_M = 0.10                   # a landed step shorter than this is a shuffle, not a step
+MIN_COMPUTED_M = 0.05                 # a computed step shorter than this has no direction to speak of
+MIN_EXO_RMS_NM = 1.0                  # below this RMS exo torque at a joint, no agreement index
 WINDOW_S = (-0.1, 0.8)                # around the balance-loss detection
 EFFORT_WINDOW_S = 1.0                 # human effort from the detection over this long
 MODE_COLOURS = {"zero_torque": "tab:blue", "assist": "tab:red"}
@@ -66,8 +70,18 @@ def runs(sweep_dir):
 
 def push_of(s):
     """(force N, direction deg) of a run's first push, from its summary."""
+    if not s.get("pushes"):
+        raise SystemExit(f"plot_paper: run {s.get('scenario')}: no pushes in its summary.json "
+                         "(a run without a push, or made before exohil recorded them: run the "
+                         "sweep again into a new directory)")
     p = s["pushes"][0]
     return float(p["force_n"]), float(p["direction_deg"])
+
+
+def mean_of(values, digits=1):
+    """The mean of the values that are not None, as text; empty without any."""
+    v = [x for x in values if x is not None]
+    return f"{np.mean(v):.{digits}f}" if v else ""
 
 
 def write_csv(path, header, rows):
@@ -92,10 +106,11 @@ def heading_deg(v):
 # --- 1. weight sets ------------------------------------------------------------------------------
 
 def weights(sweep_dir, out_dir):
-    rows = []
+    rows, unplanned = [], 0
     for values, s, _ in runs(sweep_dir):
         steps = s["controller_steps"]
         if not steps or "plan_after_push" not in steps[0]:
+            unplanned += 1  # no recovery step, or one that had ended before the push did
             continue
         st = steps[0]
         plan = st["plan_after_push"]
@@ -105,6 +120,9 @@ def weights(sweep_dir, out_dir):
         rows.append({"preset": s["preset"], "force": force, "direction": direction, "leg": st["leg"],
                      "x": p[0], "y": p[1], "length": length, "duration": plan["duration_s"],
                      "end": st["end_reason"], "fell": s["fell"]})
+    if not rows:
+        raise SystemExit(f"plot_paper: {sweep_dir}: no run has a recovery step planned after its "
+                         f"push ({unplanned} runs without)")
     presets = sorted({r["preset"] for r in rows})
     directions = sorted({r["direction"] for r in rows})
     write_csv(os.path.join(out_dir, "weights.csv"),
@@ -158,7 +176,9 @@ def weights(sweep_dir, out_dir):
     lines = ["# Weight sets (paper Fig. optWeights)", "",
              f"{len(rows)} runs: presets {', '.join(presets)}; push forces "
              f"{min(r['force'] for r in rows):.0f}-{max(r['force'] for r in rows):.0f} N; "
-             f"directions {', '.join(f'{d:.0f}' for d in directions)} deg.", ""]
+             f"directions {', '.join(f'{d:.0f}' for d in directions)} deg"
+             + (f"; {unplanned} runs without a step planned after the push, left out." if unplanned
+                else "."), ""]
     lines.append("| preset | mean planned step length (m) | mean planned duration (s) | "
                  "duration range (s) |")
     lines.append("|---|---|---|---|")
@@ -213,12 +233,19 @@ def zero_torque(sweep_dir, out_dir):
                 final = [c["planned_position_m"][i] - lf[i] for i in range(2)]
                 early = [c["plan_after_push"]["position_m"][i] - lf[i] for i in range(2)] \
                     if "plan_after_push" in c else None
-                rec.update(status="ok", computed=c["planned_position_m"],
-                           delay=h["lift_off_time_s"] - c["lift_off_time_s"],
-                           angle=wrap_deg(heading_deg(landed) - heading_deg(final)),
-                           angle_early=wrap_deg(heading_deg(landed) - heading_deg(early))
-                           if early else None,
-                           landed_len=math.hypot(*landed), computed_len=math.hypot(*final))
+                side = 1.0 if h["leg"] == "left" else -1.0
+                if math.hypot(*final) < MIN_COMPUTED_M:
+                    rec["status"] = "computed step too short"
+                else:
+                    ccw = wrap_deg(heading_deg(landed) - heading_deg(final))
+                    rec.update(status="ok", computed=c["planned_position_m"],
+                               delay=h["lift_off_time_s"] - c["lift_off_time_s"],
+                               ended_before_lift_off=c["touchdown_time_s"] is not None
+                               and c["touchdown_time_s"] <= h["lift_off_time_s"],
+                               angle_ccw=ccw, angle=side * ccw,
+                               angle_early=side * wrap_deg(heading_deg(landed) - heading_deg(early))
+                               if early and math.hypot(*early) >= MIN_COMPUTED_M else None,
+                               landed_len=math.hypot(*landed), computed_len=math.hypot(*final))
         candidates.setdefault((subject, direction), []).append(rec)
     # per subject and direction: the weakest push with a usable step
     chosen, all_rows = [], []
@@ -231,15 +258,18 @@ def zero_torque(sweep_dir, out_dir):
     write_csv(os.path.join(out_dir, "zero_torque_steps.csv"),
               ["subject", "push_direction_deg", "push_force_n", "status", "used", "leg",
                "lifted_x_m", "lifted_y_m", "landed_x_m", "landed_y_m", "computed_x_m",
-               "computed_y_m", "angle_diff_deg", "angle_diff_plan_after_push_deg",
-               "landed_length_m", "computed_length_m", "lift_off_after_detection_s", "fell"],
+               "computed_y_m", "angle_diff_outward_deg", "angle_diff_ccw_deg",
+               "angle_diff_plan_after_push_outward_deg", "landed_length_m", "computed_length_m",
+               "lift_off_after_detection_s", "controller_step_ended_before_lift_off", "fell"],
               [[r["subject"], fmt(r["direction"], 1), fmt(r["force"], 1), r["status"],
                 int(r in chosen), r.get("leg", ""),
                 *(fmt(v) for v in (r.get("lifted") or [None, None])),
                 *(fmt(v) for v in (r.get("landed") or [None, None])),
                 *(fmt(v) for v in (r.get("computed") or [None, None])),
-                fmt(r.get("angle"), 2), fmt(r.get("angle_early"), 2), fmt(r.get("landed_len")),
-                fmt(r.get("computed_len")), fmt(r.get("delay"), 3), int(r["fell"])]
+                fmt(r.get("angle"), 2), fmt(r.get("angle_ccw"), 2), fmt(r.get("angle_early"), 2),
+                fmt(r.get("landed_len")), fmt(r.get("computed_len")), fmt(r.get("delay"), 3),
+                "" if "ended_before_lift_off" not in r else int(r["ended_before_lift_off"]),
+                int(r["fell"])]
                for r in all_rows])
     subjects = sorted({r["subject"] for r in all_rows})
 
@@ -281,7 +311,7 @@ def zero_torque(sweep_dir, out_dir):
     ax_box.set_xticks(pos)
     ax_box.set_xticklabels(labels)
     ax_box.axhline(0, color="k", lw=0.6)
-    ax_box.set_ylabel("landed minus computed step direction (deg, + = counter-clockwise)")
+    ax_box.set_ylabel("landed minus computed step direction (deg, + = outward)")
     ax_box.grid(alpha=0.3)
     ax_box.legend(fontsize=8)
     ax_box.set_title("(C) angle difference per subject and swing leg (zero-torque)", fontsize=10)
@@ -292,26 +322,42 @@ def zero_torque(sweep_dir, out_dir):
     lines = ["# Zero-torque: landed vs computed step (paper Sec. IV-B-1, Fig. experimentCond)", "",
              f"{len(all_rows)} runs; {len(chosen)} steps used (status per run in "
              "zero_torque_steps.csv).", "",
+             "Computed step: the controller's last plan of the recovery step the person's step "
+             "answers (its plan once the push had ended in the last column).", "",
              "| subject | leg | steps | mean (deg) | SD (deg) | min | max | mean landed / computed "
-             "length (m) |", "|---|---|---|---|---|---|---|---|"]
+             "length (m) | mean, plan after the push (deg) |", "|---|---|---|---|---|---|---|---|---|"]
     for sub in subjects:
         for leg in ("left", "right"):
             rs = [r for r in chosen if r["subject"] == sub and r["leg"] == leg]
             if not rs:
-                lines.append(f"| {sub} | {leg} | 0 | | | | | |")
+                lines.append(f"| {sub} | {leg} | 0 | | | | | | |")
                 continue
             a = [r["angle"] for r in rs]
-            lines.append(f"| {sub} | {leg} | {len(rs)} | {np.mean(a):.1f} | {np.std(a):.1f} | "
+            sd = np.std(a, ddof=1) if len(a) > 1 else float("nan")
+            lines.append(f"| {sub} | {leg} | {len(rs)} | {np.mean(a):.1f} | {sd:.1f} | "
                          f"{min(a):.1f} | {max(a):.1f} | "
                          f"{np.mean([r['landed_len'] for r in rs]):.2f} / "
-                         f"{np.mean([r['computed_len'] for r in rs]):.2f} |")
+                         f"{np.mean([r['computed_len'] for r in rs]):.2f} | "
+                         f"{mean_of([r['angle_early'] for r in rs])} |")
     if chosen:
-        out = [r["angle"] if r["leg"] == "left" else -r["angle"] for r in chosen]
-        inside = sum(PAPER_ANGLE_RANGE_DEG[0] <= r["angle"] <= PAPER_ANGLE_RANGE_DEG[1] for r in chosen)
-        lines += ["", f"All steps: mean |angle| {np.mean([abs(r['angle']) for r in chosen]):.1f} deg; "
-                  f"outward (to the swing leg's side) positive: mean {np.mean(out):.1f}, SD "
-                  f"{np.std(out):.1f} deg; {inside} of {len(chosen)} single steps inside [-5, 10] deg. "
-                  f"Lift-off {np.mean([r['delay'] for r in chosen]):.3f} s after the detection (mean)."]
+        a = [r["angle"] for r in chosen]
+        inside = sum(PAPER_ANGLE_RANGE_DEG[0] <= x <= PAPER_ANGLE_RANGE_DEG[1] for x in a)
+        means = {(r["subject"], r["leg"]) for r in chosen}
+        means_inside = sum(
+            PAPER_ANGLE_RANGE_DEG[0]
+            <= np.mean([r["angle"] for r in chosen if (r["subject"], r["leg"]) == k])
+            <= PAPER_ANGLE_RANGE_DEG[1] for k in means)
+        lines += ["", f"All {len(chosen)} steps: mean {np.mean(a):.1f} deg, SD "
+                  f"{np.std(a, ddof=1) if len(a) > 1 else float('nan'):.1f} deg, mean |angle| "
+                  f"{np.mean(np.abs(a)):.1f} deg; {means_inside} of {len(means)} subject-and-side "
+                  f"means and {inside} of {len(chosen)} single steps inside [-5, 10] deg. "
+                  f"Lift-off {np.mean([r['delay'] for r in chosen]):.3f} s after the detection "
+                  f"(mean); {sum(r['ended_before_lift_off'] for r in chosen)} of the controller's "
+                  f"steps had ended before the person lifted the foot; "
+                  f"{sum(bool(r['fell']) for r in chosen)} of the steps are from runs in which "
+                  "the person fell later; forces used: "
+                  + ", ".join(f"{f:.0f} N x {sum(r['force'] == f for r in chosen)}"
+                              for f in sorted({r['force'] for r in chosen})) + "."]
     skipped = {}
     for r in all_rows:
         if r["status"] != "ok":
@@ -475,9 +521,12 @@ def interaction(sweep_dir, out_dir):
             header = next(reader)
             mt = [i for i, n in enumerate(header) if n.startswith("muscle_torque_")]
             total, prev = 0.0, None
+            end = t0 + EFFORT_WINDOW_S
+            if s["fall_time_s"] is not None:
+                end = min(end, s["fall_time_s"])  # as the trajectories: nothing after a fall
             for row in reader:
                 tt = float(row[0])
-                if t0 <= tt <= t0 + EFFORT_WINDOW_S:
+                if t0 <= tt <= end:
                     if prev is not None:
                         total += sum(abs(float(row[i])) for i in mt) * (tt - prev)
                     prev = tt
@@ -516,27 +565,36 @@ def interaction(sweep_dir, out_dir):
                        f"Effort: the integral of |muscle torque| over every joint for "
                        f"{EFFORT_WINDOW_S} s from the detection. Agreement at a joint: "
                        "int(tau_exo * tau_muscle) / int(|tau_exo| |tau_muscle|) over the window "
-                       "(+1: the exo always pushes the way the person does, -1: always against).", "",
-                       "| mode | pushes | effort mean (N m s) | effort SD | agreement right hip | "
-                       "agreement right knee | peak right thigh / shank cuff torque (N m) |",
+                       "(+1: the exo always pushes the way the person does, -1: always against; "
+                       f"none where the exo's RMS torque at the joint is below {MIN_EXO_RMS_NM} N m, "
+                       "as in zero-torque, where the sign of a transparency torque says nothing).",
+                       "",
+                       "| mode | pushes | effort mean (N m s) | effort SD | right hip: exo RMS torque "
+                       "(N m), agreement | right knee: exo RMS torque (N m), agreement | peak right "
+                       "thigh / shank cuff torque (N m) |",
                        "|---|---|---|---|---|---|---|"]
     for mode in modes:
         rs = per_mode[mode]
-        agree = []
+        agree, rms = [], []
         for joint, _ in ASSIST_JOINTS:
             a = np.array([r[f"tau_applied_{joint}_nm"] for r in rs])
             b = np.array([r[f"muscle_torque_{joint}_nm"] for r in rs])
             num, den = np.nansum(a * b), np.nansum(np.abs(a * b))
-            agree.append(num / den if den > 0 else float("nan"))
+            rms.append(float(np.sqrt(np.nanmean(a * a))))
+            agree.append(num / den if den > 0 and rms[-1] >= MIN_EXO_RMS_NM else float("nan"))
         peaks = [np.nanmax(np.abs([r[f"{c}_torque_y_nm"] for r in rs])) for c, _ in INTERACTION_CUFFS]
         e = effort.get(mode, [])
-        rows.append([mode, len(rs), fmt(float(np.mean(e)), 2), fmt(float(np.std(e)), 2),
-                     fmt(agree[0], 3), fmt(agree[1], 3), fmt(peaks[0], 2), fmt(peaks[1], 2)])
-        lines.append(f"| {mode} | {len(rs)} | {np.mean(e):.1f} | {np.std(e):.1f} | {agree[0]:.2f} | "
-                     f"{agree[1]:.2f} | {peaks[0]:.1f} / {peaks[1]:.1f} |")
+        esd = float(np.std(e, ddof=1)) if len(e) > 1 else float("nan")
+        rows.append([mode, len(rs), fmt(float(np.mean(e)), 2), fmt(esd, 2), fmt(rms[0], 3),
+                     fmt(agree[0], 3), fmt(rms[1], 3), fmt(agree[1], 3), fmt(peaks[0], 2),
+                     fmt(peaks[1], 2)])
+        lines.append(f"| {mode} | {len(rs)} | {np.mean(e):.1f} | {esd:.1f} | {rms[0]:.2f}, "
+                     f"{fmt(agree[0], 2) or 'none'} | {rms[1]:.2f}, {fmt(agree[1], 2) or 'none'} | "
+                     f"{peaks[0]:.1f} / {peaks[1]:.1f} |")
     write_csv(os.path.join(out_dir, "interaction.csv"),
-              ["mode", "pushes", "effort_mean_nm_s", "effort_sd_nm_s", "agreement_right_hip",
-               "agreement_right_knee", "peak_right_thigh_cuff_torque_y_nm",
+              ["mode", "pushes", "effort_mean_nm_s", "effort_sd_nm_s", "exo_rms_torque_right_hip_nm",
+               "agreement_right_hip", "exo_rms_torque_right_knee_nm", "agreement_right_knee",
+               "peak_right_thigh_cuff_torque_y_nm",
                "peak_right_shank_cuff_torque_y_nm"], rows)
     if "assist" in effort and "zero_torque" in effort:
         ratio = np.mean(effort["assist"]) / np.mean(effort["zero_torque"])

@@ -13,11 +13,11 @@
 # DIR defaults to reports/paper (EXO_REPORTS/paper); the sweeps' runs go to DIR/sweeps/. -j
 # defaults to the number of CPUs. EXO_BIN: a folder with exo_scenario already built (no build).
 set -euo pipefail
-cd "$(dirname "$0")/.."
 
 usage() { echo "usage: scripts/reproduce.sh [-j N] [--out DIR] weights|zero_torque|assist|interaction|capture|all ..." >&2; exit 2; }
 jobs=$(nproc)
-out="${EXO_REPORTS:-reports}/paper"
+root=$(cd "$(dirname "$0")/.." && pwd)
+out="${EXO_REPORTS:-$root/reports}/paper"
 names=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -30,6 +30,10 @@ while [ $# -gt 0 ]; do
 done
 [ ${#names[@]} -gt 0 ] || usage
 case "$jobs" in ''|*[!0-9]*|0) echo "reproduce.sh: -j needs a positive number, not '$jobs'" >&2; exit 2 ;; esac
+# the caller's relative paths, before going to the repository
+out=$(realpath -m "$out")
+[ -n "${EXO_BIN:-}" ] && EXO_BIN=$(realpath -m "$EXO_BIN")
+cd "$root"
 
 if [ -n "${EXO_BIN:-}" ]; then
   bin=$EXO_BIN
@@ -53,6 +57,7 @@ for name in "${names[@]}"; do
   spec=$name
   [ "$name" = interaction ] && spec=assist
   "$bin/exo_scenario" sweep "models/sweeps/paper_$spec.yaml" --out "$out/sweeps/$spec" -j "$jobs"
+  rm -rf "${out:?}/$name"  # the report as this call makes it, nothing left from an earlier one
   /usr/bin/python3 scripts/plot_paper.py "$name" "$out/sweeps/$spec" "$out/$name"
 done
 echo "reproduce.sh: reports in $out: ${names[*]}"

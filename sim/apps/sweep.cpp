@@ -655,6 +655,28 @@ SweepSpec load_sweep(const fs::path& path) {
       at.append(": cases.").append(name);
       spec.cases.emplace_back(name, overrides(at, kv.second, probe));
       p.values.push_back(name);
+      // a key in a case and among the parameters: which one wins would be a silent choice
+      for (const auto& [k, v] : spec.cases.back().second) {
+        for (const auto& q : spec.params) {
+          if (q.key == k) {
+            std::string m = at;
+            m.append(": key '").append(k).append("' is also a parameter of the sweep");
+            throw ConfigError(m);
+          }
+        }
+      }
+      // every grid value or range end with this case's values: a combination out of range (an
+      // impulse too large for a short push, say) is found now, not in the middle of the sweep
+      Scenario with_case = probe;
+      for (const auto& [k, v] : spec.cases.back().second) apply_param(with_case, k, v, at);
+      for (const auto& q : spec.params) {
+        std::vector<std::string> vals = q.values;
+        if (q.range) vals = {format_number(q.lo), format_number(q.hi)};
+        for (const auto& v : vals) {
+          Scenario check = with_case;
+          apply_param(check, q.key, v, at + " with parameters");
+        }
+      }
     }
     spec.params.insert(spec.params.begin(), std::move(p));
   }
@@ -664,7 +686,8 @@ SweepSpec load_sweep(const fs::path& path) {
     if (n > 1e6) throw ConfigError(where + ": the grid has more than 1000000 runs");
     spec.runs = static_cast<int>(n);
   }
-  spec.hash = fnv1a(text + "\n--- base ---\n" + read_text(spec.base));
+  // the run directories' format is part of the sweep: runs of an older exohil are not resumed
+  spec.hash = fnv1a(text + "\n--- base ---\n" + read_text(spec.base) + "\n--- summary v2 ---\n");
   return spec;
 }
 
@@ -716,7 +739,8 @@ int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int 
     if (old.value("hash", std::string()) != spec.hash) {
       std::cerr << "exo_scenario: " << out_dir.string() << " holds the runs of another sweep ("
                 << old.value("name", std::string("?"))
-                << ", or this spec or its base scenario changed since): use another --out\n";
+                << ", or this spec or its base scenario changed since, or an older exohil made "
+                   "them): use another --out\n";
       return 2;
     }
   }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# ctest exo_paper_reproduction: scripts/plot_paper.py and scripts/reproduce.sh on small sweeps
-# (the full reproductions run from scripts/reproduce.sh, not in CI).
+# ctest exo_paper_reproduction: scripts/plot_paper.py on small sweeps and on a hand-made run with
+# a known angle, and scripts/reproduce.sh's argument checks (the full reproductions run from
+# scripts/reproduce.sh, not in CI).
 # usage: paper_test.sh EXO_SCENARIO MODELS_DIR SCRIPTS_DIR
 set -euo pipefail
 bin=$1
@@ -42,7 +43,9 @@ for a in by["w3"]:
 x = {r["mode"]: r for r in csv.DictReader(open(f"{d}/interaction/interaction.csv"))}
 # assistance lowers the person's effort and pushes the knee the way the person does
 assert float(x["assist"]["effort_mean_nm_s"]) < 0.95 * float(x["zero_torque"]["effort_mean_nm_s"]), x
-assert float(x["assist"]["agreement_right_knee"]) > float(x["zero_torque"]["agreement_right_knee"]) + 0.3, x
+assert float(x["assist"]["agreement_right_knee"]) > 0.5, x
+# zero-torque: the exo's torque at the knee a small fraction of what assist applies
+assert float(x["zero_torque"]["exo_rms_torque_right_knee_nm"]) < 0.25 * float(x["assist"]["exo_rms_torque_right_knee_nm"]), x
 a = {(r["mode"], r["joint"]): r for r in csv.DictReader(open(f"{d}/assist/assist.csv"))}
 for j in ("right_hip_flex_ext", "right_knee_flex_ext"):
     za, aa = float(a[("zero_torque", j)]["peak_abs_torque_command_nm"]), float(a[("assist", j)]["peak_abs_torque_command_nm"])
@@ -51,7 +54,7 @@ rows = list(csv.DictReader(open(f"{d}/assist/assist_trajectories.csv")))
 assert len(rows) == 2 * 2 * 181, len(rows)            # 2 modes x 2 joints x 0.9 s / 5 ms + 1
 print("weights, assist, interaction:", {k: v["effort_mean_nm_s"] for k, v in x.items()})
 PY
-echo "ok 1: weights, assist and interaction reports; w3 plans shorter, slower steps than w1 (350 N); assist lowers the effort (550 N)"
+echo "ok 1: weights, assist and interaction reports; w3 plans shorter, slower steps than w1 (350 N); assist lowers the effort and pushes with the knee (550 N)"
 
 # 2. zero-torque angles: the model is left-right symmetric, so the two sides mirror
 "$bin" sweep "$models/sweeps/ci_paper_zero_torque.yaml" --out "$tmp/z" -j 2 2> "$tmp/z.err" || fail "sweep: $(tail -3 "$tmp/z.err")"
@@ -62,15 +65,46 @@ import csv, sys
 rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["used"] == "1"]
 assert len(rows) == 4, rows
 for s in ("short", "tall"):
-    side = {r["leg"]: float(r["angle_diff_deg"]) for r in rows if r["subject"] == s}
+    side = {r["leg"]: float(r["angle_diff_ccw_deg"]) for r in rows if r["subject"] == s}
+    out = {r["leg"]: float(r["angle_diff_outward_deg"]) for r in rows if r["subject"] == s}
     assert set(side) == {"left", "right"}, side
     assert abs(side["left"] + side["right"]) < 1.0, side     # mirrored
+    assert abs(out["left"] - out["right"]) < 1.0, out         # the same, outward
     assert 0.0 < abs(side["left"]) < 45.0, side
-print("zero-torque angles:", [(r["subject"], r["leg"], r["angle_diff_deg"]) for r in rows])
+print("zero-torque angles:", [(r["subject"], r["leg"], r["angle_diff_outward_deg"]) for r in rows])
 PY
 echo "ok 2: zero-torque step angles of 2 subjects, mirrored left and right"
 
-# 3. bad input
+# 3. a hand-made run of known geometry: the right foot lifts at (0, -0.09) and lands 0.30 m away
+# 10 deg to the right of straight ahead; the controller computed 0.35 m straight ahead. Outward
+# (to the right for a right step) the landed step is +10 deg off; counter-clockwise -10 deg
+mkdir -p "$tmp/known/runs/000000"
+echo '{"index": 0, "values": {"case": "k"}, "hash": "x"}' > "$tmp/known/runs/000000/point.json"
+python3 - "$tmp/known/runs/000000/summary.json" <<'PY'
+import json, math, sys
+a = math.radians(-10.0)
+landed = [0.30 * math.cos(a), -0.09 + 0.30 * math.sin(a)]
+json.dump({"scenario": "known", "fell": False, "pushes": [{"force_n": 600, "direction_deg": 20}],
+           "steps": [{"leg": "right", "lift_off_time_s": 3.3, "touchdown_time_s": 3.6,
+                      "lifted_from_m": [0.0, -0.09], "landed_position_m": landed}],
+           "controller_steps": [{"leg": "right", "lift_off_time_s": 3.05, "touchdown_time_s": 3.28,
+                                 "planned_position_m": [0.35, -0.09],
+                                 "plan_after_push": {"position_m": [0.35, -0.09 + 0.35 * math.tan(math.radians(5))]}}]},
+          open(sys.argv[1], "w"))
+PY
+plot zero_torque "$tmp/known" "$tmp/known_out"
+python3 - "$tmp/known_out/zero_torque_steps.csv" <<'PY' || fail "the angle of the hand-made run"
+import csv, sys
+(r,) = list(csv.DictReader(open(sys.argv[1])))
+assert r["status"] == "ok" and r["used"] == "1", r
+assert abs(float(r["angle_diff_outward_deg"]) - 10.0) < 1e-6, r
+assert abs(float(r["angle_diff_ccw_deg"]) + 10.0) < 1e-6, r
+assert abs(float(r["angle_diff_plan_after_push_outward_deg"]) - 15.0) < 1e-6, r  # plan 5 deg left
+assert r["controller_step_ended_before_lift_off"] == "1", r
+PY
+echo "ok 3: a hand-made step of known angle: +10 deg outward, -10 deg counter-clockwise"
+
+# 4. bad input
 set +e
 /usr/bin/python3 "$scripts/plot_paper.py" assist "$tmp" "$tmp/x" > /dev/null 2> "$tmp/e1"; r1=$?
 /usr/bin/python3 "$scripts/plot_paper.py" bogus "$tmp/s" "$tmp/x" > /dev/null 2> "$tmp/e2"; r2=$?
@@ -81,5 +115,5 @@ set -e
 [ $r2 -eq 2 ] && grep -q "usage" "$tmp/e2" || fail "unknown name: $r2"
 [ $r3 -ne 0 ] && grep -q "keep_logs: true" "$tmp/e3" || fail "no logs: $r3 $(cat "$tmp/e3")"
 [ $r4 -eq 2 ] && grep -q "unknown argument 'nonsense'" "$tmp/e4" || fail "reproduce.sh: $r4 $(cat "$tmp/e4")"
-echo "ok 3: bad input named"
+echo "ok 4: bad input named"
 echo "all paper reproduction tests passed"

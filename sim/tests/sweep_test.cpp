@@ -157,6 +157,27 @@ TEST(Sweep, CasesVaryTheirParametersTogetherAsTheFirstParameter) {
     EXPECT_NE(std::string(e.what()).find("cases.giant"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("'3.5'"), std::string::npos) << e.what();
   }
+  const auto message = [](const std::string& name, const std::string& body) {
+    try {
+      (void)load_sweep(write_spec(name, body));
+    } catch (const common::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // a key in a case and among the parameters
+  EXPECT_NE(message("case_overlap.yaml",
+                    "name: c\ncases:\n  a: {push.force_n: 100}\nparameters:\n"
+                    "  push.force_n: [200]\n")
+                .find("cases.a: key 'push.force_n' is also a parameter"),
+            std::string::npos);
+  // a combination out of range: 100 N s in a 0.02 s half-sine is 7854 N (> 5 kN)
+  const std::string m = message("case_combination.yaml",
+                                "name: c\ncases:\n  short: {push.duration_s: 0.02}\n"
+                                "  long: {push.duration_s: 0.2}\nparameters:\n"
+                                "  push.impulse_ns: [10, 100]\n");
+  EXPECT_NE(m.find("cases.short with parameters"), std::string::npos) << m;
+  EXPECT_NE(m.find("push.impulse_ns"), std::string::npos) << m;
 }
 
 TEST(StepMetrics, LengthWidthAndTimeAfterThePush) {
