@@ -32,8 +32,11 @@
     </transport_descriptors>
 
     <!-- discovery: 10 announcements 50 ms apart at start (Fast DDS: 5, 100 ms apart), then every
-         second (3 s): a process that joins a running loop (exo_push, a restarted controller) is
-         seen within a fraction of a second even when a first announcement is missed; a process
+         0.25 s (3 s): a process that joins a running loop (exo_push, a restarted controller, a
+         simulator started after exo_monitor) is seen within a fraction of a second. About one
+         start in four here completed its match only on a periodic announcement: with them 1 s
+         apart, exo_monitor missed the first 0.85-0.96 s of a run in 5 of 34 starts; 0.25 s
+         apart, the first 146-202 ticks in 4 of 12 (the others from within 20 ticks). A process
          that dies (kill -9) is dropped after 5 s without news (20 s).
          exohil_participant, the one the processes use: UDPv4 only. Fast DDS's shared-memory
          transport was as fast here (exo_dds_bench) but does not survive a peer killed with
@@ -54,7 +57,7 @@
               <count>10</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
             </initialAnnouncements>
-            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
             <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
           </discovery_config>
         </builtin>
@@ -71,7 +74,7 @@
               <count>10</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
             </initialAnnouncements>
-            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
             <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
           </discovery_config>
         </builtin>
@@ -86,7 +89,7 @@
               <count>10</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
             </initialAnnouncements>
-            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
             <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
           </discovery_config>
         </builtin>
@@ -103,7 +106,7 @@
               <count>10</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
             </initialAnnouncements>
-            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
             <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
           </discovery_config>
         </builtin>
