@@ -84,6 +84,22 @@ def mean_of(values, digits=1):
     return f"{np.mean(v):.{digits}f}" if v else ""
 
 
+def top_view(ax):
+    """Axes seen from above facing forward: +y (left) to the left, the feet at t = 0."""
+    ax.scatter([0.09, -0.09], [0, 0], marker="s", s=120, color="k", label="feet at t = 0")
+    ax.invert_xaxis()
+    ax.set_xlabel("y (m, + = left)")
+    ax.set_ylabel("x (m, forward)")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+
+
+def save(fig, out_dir, name):
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, name), dpi=110)
+    plt.close(fig)
+
+
 def write_csv(path, header, rows):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
@@ -151,26 +167,17 @@ def weights(sweep_dir, out_dir):
         ax.grid(alpha=0.3)
     fig.suptitle("Weight sets (Fig. optWeights): the first recovery step as planned once the push "
                  "has ended (exo assist, default user)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "weights.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out_dir, "weights.png")
 
     fig, ax = plt.subplots(figsize=(6.5, 6))
     for p in presets:
         rs = [r for r in rows if r["preset"] == p]
         ax.scatter([r["y"] for r in rs], [r["x"] for r in rs], s=[r["force"] / 12 for r in rs],
                    color=PRESET_COLOURS.get(p), alpha=0.6, label=p)
-    ax.scatter([0.09, -0.09], [0, 0], marker="s", s=120, color="k", label="feet at t = 0")
-    ax.invert_xaxis()  # +y (left) to the left, as seen from above facing forward
-    ax.set_xlabel("y (m, + = left)")
-    ax.set_ylabel("x (m, forward)")
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
+    top_view(ax)
     ax.legend(fontsize=8)
     ax.set_title("Planned next step positions (marker size: push force)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "weights_top.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out_dir, "weights_top.png")
 
     # w3 against the others, per push: shorter step and longer duration?
     lines = ["# Weight sets (paper Fig. optWeights)", "",
@@ -285,12 +292,7 @@ def zero_torque(sweep_dir, out_dir):
         ax_top.plot(r["computed"][1], r["computed"][0], "x", color="tab:red")
     ax_top.plot([], [], "-o", color="tab:green", label="landed (virtual human)")
     ax_top.plot([], [], "--x", color="tab:red", label="computed (controller)")
-    ax_top.scatter([0.09, -0.09], [0, 0], marker="s", s=120, color="k", label="feet at t = 0")
-    ax_top.invert_xaxis()
-    ax_top.set_aspect("equal")
-    ax_top.set_xlabel("y (m, + = left)")
-    ax_top.set_ylabel("x (m, forward)")
-    ax_top.grid(alpha=0.3)
+    top_view(ax_top)
     ax_top.legend(fontsize=8, loc="upper center")
     ax_top.set_title(f"(B) subject {mid}: steps from the swing foot", fontsize=10)
     # (C) angle differences per subject and side
@@ -315,9 +317,7 @@ def zero_torque(sweep_dir, out_dir):
     ax_box.grid(alpha=0.3)
     ax_box.legend(fontsize=8)
     ax_box.set_title("(C) angle difference per subject and swing leg (zero-torque)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "zero_torque.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out_dir, "zero_torque.png")
 
     lines = ["# Zero-torque: landed vs computed step (paper Sec. IV-B-1, Fig. experimentCond)", "",
              f"{len(all_rows)} runs; {len(chosen)} steps used (status per run in "
@@ -452,9 +452,7 @@ def assist(sweep_dir, out_dir):
     axes[0][0].legend(fontsize=8)
     fig.suptitle("Joint trajectories, zero-torque vs assist (Fig. jointTrajectoriesZTandK04): mean "
                  "+- SD over the pushes", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "assist_trajectories.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out_dir, "assist_trajectories.png")
 
     fig, axes = plt.subplots(1, len(ASSIST_JOINTS), figsize=(12, 4.2), squeeze=False)
     for j, (joint, label) in enumerate(ASSIST_JOINTS):
@@ -470,9 +468,7 @@ def assist(sweep_dir, out_dir):
         ax.legend(fontsize=8)
     fig.suptitle("Desired torques of the impedance controller (Fig. desiredTorquesRightK04): mean "
                  "+- SD", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "assist_torques.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out_dir, "assist_torques.png")
     write_csv(os.path.join(out_dir, "assist_trajectories.csv"),
               ["mode", "joint", "time_from_detection_s", "measured_mean_deg", "measured_sd_deg",
                "desired_mean_deg", "desired_sd_deg", "torque_command_mean_nm",
@@ -557,9 +553,7 @@ def interaction(sweep_dir, out_dir):
         ax.legend(fontsize=8)
     fig.suptitle("Interaction: cuff forces and torques on the person, and the person's muscle "
                  "torques (mean +- SD over the pushes)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "interaction.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out_dir, "interaction.png")
 
     rows, lines = [], ["# Interaction: cuff torques and the human effort, zero-torque vs assist", "",
                        f"Effort: the integral of |muscle torque| over every joint for "

@@ -137,6 +137,25 @@ std::vector<std::pair<std::string, std::string>> overrides(const std::string& wh
   return out;
 }
 
+/// name: {key: value} sets of overrides (a capture's users, a sweep's cases), each checked.
+std::vector<std::pair<std::string, std::vector<std::pair<std::string, std::string>>>>
+named_overrides(const std::string& where, const char* what, const YAML::Node& map,
+                const Scenario& probe) {
+  if (!map.IsMap() || map.size() == 0) {
+    std::string m = where;
+    m.append(": ").append(what).append(": expected a map of name: {parameter: value}");
+    throw ConfigError(m);
+  }
+  std::vector<std::pair<std::string, std::vector<std::pair<std::string, std::string>>>> out;
+  for (const auto& kv : map) {
+    const std::string name = kv.first.as<std::string>();
+    std::string at = where;
+    at.append(": ").append(what).append(".").append(name);
+    out.emplace_back(name, overrides(at, kv.second, probe));
+  }
+  return out;
+}
+
 json read_json(const fs::path& path);
 void write_json(const fs::path& path, const json& j);
 
@@ -645,18 +664,15 @@ SweepSpec load_sweep(const fs::path& path) {
     spec.params.push_back(std::move(p));
   }
   if (const YAML::Node cases = root["cases"]) {
-    if (!cases.IsMap() || cases.size() == 0)
-      throw ConfigError(where + ": cases: expected a map of name: {parameter: value}");
+    spec.cases = named_overrides(where, "cases", cases, probe);
     SweepParam p;
     p.key = "case";
-    for (const auto& kv : cases) {
-      const std::string name = kv.first.as<std::string>();
+    for (const auto& [name, over] : spec.cases) {
       std::string at = where;
       at.append(": cases.").append(name);
-      spec.cases.emplace_back(name, overrides(at, kv.second, probe));
       p.values.push_back(name);
       // a key in a case and among the parameters: which one wins would be a silent choice
-      for (const auto& [k, v] : spec.cases.back().second) {
+      for (const auto& [k, v] : over) {
         for (const auto& q : spec.params) {
           if (q.key == k) {
             std::string m = at;
@@ -668,7 +684,7 @@ SweepSpec load_sweep(const fs::path& path) {
       // every grid value or range end with this case's values: a combination out of range (an
       // impulse too large for a short push, say) is found now, not in the middle of the sweep
       Scenario with_case = probe;
-      for (const auto& [k, v] : spec.cases.back().second) apply_param(with_case, k, v, at);
+      for (const auto& [k, v] : over) apply_param(with_case, k, v, at);
       for (const auto& q : spec.params) {
         std::vector<std::string> vals = q.values;
         if (q.range) vals = {format_number(q.lo), format_number(q.hi)};
@@ -917,11 +933,7 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
   }
   std::vector<std::pair<std::string, std::vector<std::pair<std::string, std::string>>>> users;
   if (root["users"]) {
-    if (!root["users"].IsMap()) throw ConfigError(where + ": users: expected name: {overrides}");
-    for (const auto& kv : root["users"])
-      users.emplace_back(
-          kv.first.as<std::string>(),
-          overrides(where + ": users." + kv.first.as<std::string>(), kv.second, base));
+    users = named_overrides(where, "users", root["users"], base);
   } else {
     users.emplace_back("default", std::vector<std::pair<std::string, std::string>>{});
   }

@@ -29,6 +29,16 @@ fs::path write_spec(const std::string& name, const std::string& body) {
   return p;
 }
 
+/// The message of the error loading a spec gives, or "no error".
+std::string message(const std::string& name, const std::string& body) {
+  try {
+    (void)load_sweep(write_spec(name, body));
+  } catch (const common::ConfigError& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 TEST(Sweep, GridHasEveryCombinationWithTheLastParameterFastest) {
   const SweepSpec spec = load_sweep(write_spec("grid.yaml",
                                                "name: g\nparameters:\n"
@@ -78,14 +88,6 @@ TEST(Sweep, RandomSampleIsInRangeAndTheSameForTheSameSeed) {
 }
 
 TEST(Sweep, BadSpecsNameTheKeyAndTheValue) {
-  const auto message = [](const std::string& name, const std::string& body) {
-    try {
-      (void)load_sweep(write_spec(name, body));
-    } catch (const common::ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   EXPECT_NE(message("b1.yaml", "name: b\nparameters: {push.speed: [1]}\n")
                 .find("unknown parameter 'push.speed'"),
             std::string::npos);
@@ -157,14 +159,6 @@ TEST(Sweep, CasesVaryTheirParametersTogetherAsTheFirstParameter) {
     EXPECT_NE(std::string(e.what()).find("cases.giant"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("'3.5'"), std::string::npos) << e.what();
   }
-  const auto message = [](const std::string& name, const std::string& body) {
-    try {
-      (void)load_sweep(write_spec(name, body));
-    } catch (const common::ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   // a key in a case and among the parameters
   EXPECT_NE(message("case_overlap.yaml",
                     "name: c\ncases:\n  a: {push.force_n: 100}\nparameters:\n"
