@@ -273,10 +273,10 @@ class ControllerProcess {
     xdds::to_msg(status_ctl_, command_, header_, us, status_msg_);
     status_msg_.sensor_timeout(false);
     if (can_) can_->fill(status_msg_);
-    (void)status_.write(status_msg_);
+    publish_.timed([&] { (void)status_.write(status_msg_); });
     xdds::to_msg(command_, header_, command_msg_);
     if (can_) can_->command(command_, 1.0, command_msg_);
-    send(command_msg_);
+    publish_.timed([&] { send(command_msg_); });
   }
 
   void send(const msg::MotorCommand& m) {
@@ -396,16 +396,17 @@ class ControllerProcess {
     command_msg_.torque_nm().fill(0.0);
     command_msg_.current_a().fill(0.0);
     if (can_) can_->off(command_msg_);
-    (void)commands_.write(command_msg_);
+    publish_.timed([&] { (void)commands_.write(command_msg_); });
     status_msg_.sensor_timeout(true);
     status_msg_.tau_desired_nm().fill(0.0);
     if (can_) can_->fill(status_msg_);
-    (void)status_.write(status_msg_);
+    publish_.timed([&] { (void)status_.write(status_msg_); });
   }
 
   void publish_timing(const xdds::Pacer& pacer) {
-    xdds::to_msg(pacer.figures(), gate_, missed_, 0, watchdog_, watchdog_trips_, header_,
-                 timing_msg_);
+    xdds::LoopFigures figures = pacer.figures();
+    figures.publish_us = publish_.take_us();
+    xdds::to_msg(figures, gate_, missed_, 0, watchdog_, watchdog_trips_, header_, timing_msg_);
     (void)timing_.write(timing_msg_);
   }
 
@@ -426,6 +427,7 @@ class ControllerProcess {
   std::uint64_t missed_ = 0;
   std::uint64_t resent_ = 0;  // lockstep: commands sent again for a repeated frame
   std::uint64_t watchdog_trips_ = 0;
+  xdds::PublishTimer publish_;  // this tick's DDS writes (status, command)
   bool watchdog_ = false;
   double ramp_ = 0.0;
   double ramp_ticks_ = 200.0;

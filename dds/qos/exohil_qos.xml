@@ -18,8 +18,14 @@
         <transport_id>exohil_udp</transport_id>
         <type>UDPv4</type>
       </transport_descriptor>
-      <!-- exo_monitor's: a 4 MiB receive buffer (the most net.core.rmem_max allows here), 1.3 s
-           of everything the loop publishes, for a watcher that does not run in real time -->
+      <!-- exo_monitor's and exo_record's: a 4 MiB receive buffer (the most net.core.rmem_max
+           allows here), 1.3 s of everything the loop publishes, for a process that does not run
+           in real time. exo_record's reliable readers with the default 208 KiB (70 ms) overflowed
+           while the dashboard and a Foxglove client were drawing; each loss had exo_sim and
+           exo_controller send again from Fast DDS's flow-controller thread, at normal priority,
+           holding the participant's send mutex, for which the loop's thread then waited in its
+           own writes: with everything watching, the simulator's DDS writes took 2.27 ms p99 (one
+           run, ftrace: 14,704 waits for that thread in 10 s); with 4 MiB 0.16 ms, 1 wait. -->
       <transport_descriptor>
         <transport_id>exohil_udp_monitor</transport_id>
         <type>UDPv4</type>
@@ -66,6 +72,23 @@
     <participant profile_name="exohil_participant_monitor">
       <rtps>
         <name>exohil_monitor</name>
+        <userTransports><transport_id>exohil_udp_monitor</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+    <participant profile_name="exohil_participant_recorder">
+      <rtps>
+        <name>exohil_recorder</name>
         <userTransports><transport_id>exohil_udp_monitor</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
@@ -248,8 +271,10 @@
       </qos>
     </data_reader>
 
-    <!-- exo_monitor on the best-effort topics (exo/sensors, exo/command): every sample that
-         arrives, kept until the monitor takes them (every 20 ms) -->
+    <!-- exo_monitor on every topic: every sample that arrives, kept until the monitor takes them
+         (every 20 ms); best-effort also on the reliable writers of truth, status and timing, so
+         that a monitor short of CPU loses samples (it counts them) rather than have the loop's
+         processes send them again (see exohil_udp_monitor above) -->
     <data_reader profile_name="monitor_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1024</depth></historyQos>

@@ -111,6 +111,7 @@ void to_msg(const LoopFigures& loop, const SequenceGate& inputs, std::uint64_t m
   out.inputs_invalid(inputs.invalid() + extra_invalid);
   out.watchdog_active(watchdog_active);
   out.watchdog_trips(watchdog_trips);
+  out.publish_us(loop.publish_us);
 }
 
 }  // namespace exo::dds

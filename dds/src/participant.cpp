@@ -76,10 +76,11 @@ Participant::Participant(int domain, const std::string& qos_path, Transport tran
   // loading the same file twice is harmless: profiles already known are kept
   if (factory->load_XML_profiles_file(qos_path) != ReturnCode_t::RETCODE_OK)
     throw DdsError(qos_path + ": not a valid Fast DDS XML profiles file");
-  const std::string name = transport == Transport::kUdp       ? "exohil_participant_udp"
-                           : transport == Transport::kShm     ? "exohil_participant_shm"
-                           : transport == Transport::kMonitor ? "exohil_participant_monitor"
-                                                              : "exohil_participant";
+  const std::string name = transport == Transport::kUdp        ? "exohil_participant_udp"
+                           : transport == Transport::kShm      ? "exohil_participant_shm"
+                           : transport == Transport::kMonitor  ? "exohil_participant_monitor"
+                           : transport == Transport::kRecorder ? "exohil_participant_recorder"
+                                                               : "exohil_participant";
   participant_ = factory->create_participant_with_profile(domain, name);
   if (participant_ == nullptr)
     throw DdsError(qos_path + ": cannot create a DDS participant on domain " +

@@ -1,12 +1,15 @@
 #include <gtest/gtest.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <bit>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
+#include <thread>
 
 #include "exo/dds/convert.hpp"
 #include "exo/dds/participant.hpp"
@@ -76,6 +79,34 @@ TEST(DdsConvert, SensorFrameSurvivesTheMessageAndItsCdrSerialisation) {
   controller::SensorFrame out;
   from_msg(back, out);
   expect_same(in, out);
+}
+
+TEST(DdsConvert, LoopTimingCarriesTheFiguresAndTheInputCounters) {
+  LoopFigures f;
+  f.period_us = 1003.5;
+  f.jitter_us = 3.5;
+  f.compute_us = 180.25;
+  f.overruns = 4;
+  f.publish_us = 61.75;
+  SequenceGate g;
+  for (const std::uint64_t k : {1u, 2u, 5u, 4u}) (void)g.admit(k);  // 3, 4 lost; 4 late
+  msg::TickHeader h;
+  h.tick(5);
+  msg::LoopTiming m;
+  to_msg(f, g, 3, 1, true, 2, h, m);
+  EXPECT_EQ(m.header().tick(), 5u);
+  EXPECT_EQ(m.period_us(), 1003.5);
+  EXPECT_EQ(m.jitter_us(), 3.5);
+  EXPECT_EQ(m.compute_us(), 180.25);
+  EXPECT_EQ(m.publish_us(), 61.75);
+  EXPECT_EQ(m.overruns(), 4u);
+  EXPECT_EQ(m.input_tick(), 5u);
+  EXPECT_EQ(m.inputs_missed(), 3u);
+  EXPECT_EQ(m.inputs_lost(), 2u);
+  EXPECT_EQ(m.inputs_stale(), 1u);
+  EXPECT_EQ(m.inputs_invalid(), 1u);
+  EXPECT_TRUE(m.watchdog_active());
+  EXPECT_EQ(m.watchdog_trips(), 2u);
 }
 
 TEST(DdsConvert, CommandAndStatusCarryTheTickAndTheControllersValues) {
@@ -186,6 +217,54 @@ TEST(DdsParticipant, EachTransportProfileCarriesSamples) {
     msg::SensorFrame in;
     ASSERT_TRUE(reader.take(in));
     EXPECT_EQ(in.header().tick(), 9u);
+  }
+}
+
+// UDP sockets of this process whose receive buffer holds at least `bytes`
+int udp_sockets_with_buffer(int bytes) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) {
+    const int fd = std::atoi(e.path().filename().c_str());
+    int type = 0, size = 0;
+    socklen_t len = sizeof type;
+    if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
+    len = sizeof size;
+    if (getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &size, &len) == 0 && size >= bytes) ++n;
+  }
+  return n;
+}
+
+// exo_record and exo_monitor receive with 4 MiB socket buffers (1.3 s of the loop's samples):
+// a reliable recorder whose buffer overflows makes the loop's processes send again; both take
+// the loop's logged topics from their real-time writers
+TEST(DdsParticipant, TheRecorderAndTheMonitorReceiveIntoFourMebibytes) {
+  constexpr int kFourMiB = 4 << 20;
+  const int before = udp_sockets_with_buffer(kFourMiB);
+  Participant loop(test_domain(), default_qos_path());
+  EXPECT_EQ(udp_sockets_with_buffer(kFourMiB), before);  // the loop's own: the default buffer
+  Participant recorder(test_domain(), default_qos_path(), Transport::kRecorder);
+  const int with_recorder = udp_sockets_with_buffer(kFourMiB);
+  EXPECT_GT(with_recorder, before);
+  Participant monitor(test_domain(), default_qos_path(), Transport::kMonitor);
+  EXPECT_GT(udp_sockets_with_buffer(kFourMiB), with_recorder);
+  using TimingWriter = Writer<msg::LoopTiming, msg::LoopTimingPubSubType>;
+  using TimingReader = Reader<msg::LoopTiming, msg::LoopTimingPubSubType>;
+  TimingWriter writer(loop, test_topic(), Timing::kRecordRealtime);
+  TimingReader logged(recorder, test_topic(), Timing::kRecordLockstep);
+  TimingReader watched(monitor, test_topic(), Timing::kMonitor);
+  ASSERT_TRUE(wait_matched(std::chrono::seconds(5), writer, logged, watched));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (writer.matched() < 2 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(writer.matched(), 2);
+  msg::LoopTiming m;
+  m.publish_us(42.5);
+  ASSERT_TRUE(writer.write(m));
+  for (TimingReader* r : {&logged, &watched}) {
+    ASSERT_TRUE(r->wait(std::chrono::seconds(2)));
+    msg::LoopTiming in;
+    ASSERT_TRUE(r->take(in));
+    EXPECT_EQ(in.publish_us(), 42.5);
   }
 }
 

@@ -51,19 +51,20 @@ TEST(SequenceGate, ARestartedStreamNumbersFromOneAgain) {
 // stall longer than kMaxLagTicks restarts the schedule (counting the lost ticks) instead of a
 // burst.
 TEST(Pacer, RestartsItsScheduleAfterAStallAndCountsTheLostTicks) {
+  // (no assertion here may depend on how soon this thread runs: on a loaded machine a tick's
+  // work can take a period, so only lower bounds of what a stall does)
   Pacer p(1000.0);
   p.wait_next();
   p.work_done();
-  EXPECT_EQ(p.overruns(), 0u);
   std::this_thread::sleep_for(std::chrono::milliseconds(80));  // 80 ticks late
   p.wait_next();
   EXPECT_GE(p.overruns(), 79u);
   EXPECT_GE(p.period_us(), 80000.0);
   EXPECT_GE(p.jitter_us(), 79000.0);
-  // after the restart the next tick is one period on, not a burst of the missed ones
-  const std::int64_t t0 = monotonic_ns();
+  // after the restart the next tick is one period on, not a burst of the missed ones: its start
+  // is at least (most of) a period after the restarted one
   p.wait_next();
-  EXPECT_GE(monotonic_ns() - t0, 500'000);  // slept (most of) a period
+  EXPECT_GE(p.period_us(), 900.0);
   EXPECT_EQ(p.ticks(), 3u);
 }
 
@@ -74,6 +75,27 @@ TEST(Pacer, AWorkLongerThanAPeriodIsAnOverrun) {
   p.work_done();
   EXPECT_EQ(p.overruns(), 1u);
   EXPECT_GE(p.compute_us(), 3000.0);
+}
+
+TEST(PublishTimer, SumsWhatItTimedInATickAndNothingElse) {
+  PublishTimer t;
+  int writes = 0;
+  t.timed([&] {
+    ++writes;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // work that is not a write
+  t.timed([&] {
+    ++writes;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  EXPECT_EQ(writes, 2);
+  const double us = t.take_us();
+  EXPECT_GE(us, 3000.0);
+  EXPECT_LT(us, 200000.0);
+  EXPECT_EQ(t.take_us(), 0.0);  // the next tick starts from nothing
+  t.timed([] {});
+  EXPECT_GE(t.take_us(), 0.0);
 }
 
 }  // namespace

@@ -220,14 +220,16 @@ class Watch {
         server_(server),
         sensors_(p, xdds::kSensorsTopic, xdds::Timing::kMonitor),
         command_(p, xdds::kCommandTopic, xdds::Timing::kMonitor),
-        // reliable, as exo_record reads them: a best-effort reader beside exo_record's reliable
-        // one on the same writer made Fast DDS 2.9's writer thread spin at the loop's real-time
-        // priority (seen twice in monitor_bench.sh: exo_sim and exo_controller at 95 % CPU,
-        // never ending)
-        status_(p, xdds::kStatusTopic, xdds::Timing::kRecordRealtime),
-        truth_(p, xdds::kTruthTopic, xdds::Timing::kRecordRealtime),
-        sim_timing_(p, xdds::kSimTimingTopic, xdds::Timing::kRecordRealtime),
-        ctl_timing_(p, xdds::kControllerTimingTopic, xdds::Timing::kRecordRealtime),
+        // best-effort on the logged topics too: a reliable reader that lags has the loop's
+        // processes send again, from Fast DDS's flow-controller thread at normal priority, which
+        // then holds the participant's send mutex while chromium or node take its CPU, and the
+        // loop's thread waits for it in its own writes (traced for exo_record's readers, see
+        // exohil_udp_monitor in the QoS file); the monitor is the reader most often short of
+        // CPU. exo_record stays the complete, reliable log
+        status_(p, xdds::kStatusTopic, xdds::Timing::kMonitor),
+        truth_(p, xdds::kTruthTopic, xdds::Timing::kMonitor),
+        sim_timing_(p, xdds::kSimTimingTopic, xdds::Timing::kMonitor),
+        ctl_timing_(p, xdds::kControllerTimingTopic, xdds::Timing::kMonitor),
         push_(p, xdds::kPushTopic, xdds::Timing::kEvent) {
     for (const Topic t : mon::kAllTopics) batches_.emplace_back(t);
     if (!o.mcap.empty()) mcap_.emplace(o.mcap, exo::apps::kIdlText, mon::kAllTopics);

@@ -132,6 +132,7 @@ void visit(const msg::LoopTiming& m, V& v) {
   v("inputs_invalid", m.inputs_invalid());
   v("watchdog_active", m.watchdog_active() ? 1.0 : 0.0);
   v("watchdog_trips", m.watchdog_trips());
+  v("publish_us", m.publish_us());
 }
 
 template <class V>

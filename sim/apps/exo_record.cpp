@@ -59,7 +59,7 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
   }
   exo::apps::RunLog log("exo_record", sc, out, realtime);
 
-  xdds::Participant participant(domain);
+  xdds::Participant participant(domain, xdds::default_qos_path(), xdds::Transport::kRecorder);
   xdds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(participant, xdds::kTruthTopic,
                                                                     xdds::Timing::kRecordLockstep);
   xdds::Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> status_reader(

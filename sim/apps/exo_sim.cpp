@@ -209,12 +209,12 @@ class SimProcess {
     simulator_.step(command_, sensors_, truth_);
     tick_ = sensors_.tick;
     exo::apps::to_msg(sensors_, sensors_msg_);
-    (void)link_.sensors.write(sensors_msg_);
+    publish_.timed([&] { (void)link_.sensors.write(sensors_msg_); });
     header_.tick(sensors_.tick);
     header_.sim_time_s(sensors_.time_s);
     header_.publish_time_ns(xdds::steady_now_ns());
     exo::apps::to_msg(truth_, command_, header_, truth_msg_);
-    (void)link_.truth.write(truth_msg_);
+    publish_.timed([&] { (void)link_.truth.write(truth_msg_); });
     if (o_.progress && sensors_.tick % static_cast<std::uint64_t>(sc_.sim.control_rate_hz) == 0) {
       std::fprintf(stderr, "\rexo_sim: %.0f s simulated", truth_.time_s);
     }
@@ -346,7 +346,9 @@ class SimProcess {
       if (!fresh && gate_.fresh() > 0) ++missed_;
       step_and_publish();
       pacer.work_done();
-      publish_timing(pacer.figures());
+      xdds::LoopFigures figures = pacer.figures();
+      figures.publish_us = publish_.take_us();
+      publish_timing(figures);
     }
     pacer_overruns_ = pacer.overruns();
     return 0;
@@ -368,6 +370,7 @@ class SimProcess {
   std::uint64_t malformed_ = 0;
   std::uint64_t resent_ = 0;  // lockstep: sensor frames sent again
   std::uint64_t watchdog_trips_ = 0;
+  xdds::PublishTimer publish_;  // this tick's DDS writes (sensors, truth)
   std::uint64_t pacer_overruns_ = 0;
   bool watchdog_ = false;
 

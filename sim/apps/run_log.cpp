@@ -14,11 +14,11 @@ void TimingLog::write(const msg::LoopTiming& t) {
   if (!out_.is_open()) {
     out_.open(path_);
     out_ << "tick,sim_time_s,period_us,jitter_us,compute_us,overruns,input_tick,inputs_missed,"
-            "inputs_lost,inputs_stale,inputs_invalid,watchdog_active,watchdog_trips\n";
+            "inputs_lost,inputs_stale,inputs_invalid,watchdog_active,watchdog_trips,publish_us\n";
   }
   char line[320];
   std::snprintf(
-      line, sizeof line, "%llu,%.6f,%.2f,%.2f,%.2f,%llu,%llu,%llu,%llu,%llu,%llu,%d,%llu\n",
+      line, sizeof line, "%llu,%.6f,%.2f,%.2f,%.2f,%llu,%llu,%llu,%llu,%llu,%llu,%d,%llu,%.2f\n",
       static_cast<unsigned long long>(t.header().tick()), t.header().sim_time_s(), t.period_us(),
       t.jitter_us(), t.compute_us(), static_cast<unsigned long long>(t.overruns()),
       static_cast<unsigned long long>(t.input_tick()),
@@ -26,7 +26,7 @@ void TimingLog::write(const msg::LoopTiming& t) {
       static_cast<unsigned long long>(t.inputs_lost()),
       static_cast<unsigned long long>(t.inputs_stale()),
       static_cast<unsigned long long>(t.inputs_invalid()), t.watchdog_active() ? 1 : 0,
-      static_cast<unsigned long long>(t.watchdog_trips()));
+      static_cast<unsigned long long>(t.watchdog_trips()), t.publish_us());
   out_ << line;
 }
 

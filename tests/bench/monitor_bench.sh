@@ -4,10 +4,15 @@
 # with everything on (--mcap and --csv recording, the dashboard open in Debian's chromium, a
 # Foxglove client subscribed to every topic); the two alternate, REPETITIONS times each, in one
 # run. Prints per configuration the medians over repetitions of the simulator's and the
-# controller's period jitter p99 and their overruns (deadline misses), the ratios, and the
-# monitor's CPU use per 1,000 samples/s it took.
+# controller's period jitter p99 and their overruns (deadline misses), the ratios, their work per
+# tick and, of it, the time in DDS writes (publish_us: what each reader costs the loop's thread),
+# and the monitor's CPU use per 1,000 samples/s it took.
 # MONITOR_ATTACH picks what is attached (words of "mcap csv dashboard foxglove"; "" for the
 # monitor with no client and no recording).
+# MONITOR_BENCH_TRACE=1 (root, tracefs): records the kernel's scheduler events of each run and
+# prints why the loop threads were late (tests/bench/sched_trace.py): how often and how long
+# they waited for another thread of their own process, how late their timer wake-ups came and
+# what ran on the CPU then.
 # Usage: monitor_bench.sh BUILD_DIR MODELS_DIR NODE_DIR [REPETITIONS (default 3)] [SECONDS (default 10)]
 # Build with the release preset for figures worth quoting (build/release).
 set -euo pipefail
@@ -33,6 +38,18 @@ if [ "$pin" = 1 ]; then
   loop_cpu=(taskset -c $((n - 1))); watch_cpu=(taskset -c 0-$((n - 2)))
 fi
 command -v node > /dev/null && [ -x /usr/bin/chromium ] || { echo "monitor_bench: needs Node.js and /usr/bin/chromium (scripts/setup.sh)" >&2; exit 77; }
+here=$(cd "$(dirname "$0")" && pwd)
+trace=${MONITOR_BENCH_TRACE:-0}
+tracefs=
+if [ "$trace" = 1 ]; then
+  for t in /sys/kernel/tracing /sys/kernel/debug/tracing; do [ -w "$t/tracing_on" ] && { tracefs=$t; break; }; done
+  [ -n "$tracefs" ] || { echo "monitor_bench: MONITOR_BENCH_TRACE=1 needs a writable tracefs (root; mount -t tracefs nodev /sys/kernel/tracing)" >&2; exit 2; }
+  echo 0 > "$tracefs/tracing_on"
+  echo 100000 > "$tracefs/buffer_size_kb"   # per CPU: a 10 s run is about 40 MB of events
+  echo "sched:sched_switch sched:sched_waking" > "$tracefs/set_event"
+  echo 1 > "$tracefs/options/record-tgid"
+  trap 'echo 0 > "$tracefs/tracing_on"; echo > "$tracefs/set_event"; echo 1408 > "$tracefs/buffer_size_kb"; echo 0 > "$tracefs/options/record-tgid"; for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done; [ -n "${MONITOR_BENCH_KEEP:-}" ] || rm -rf "$tmp"' EXIT
+fi
 
 clk=$(getconf CLK_TCK)
 cpu_s() { awk -v t="$clk" '{print ($14 + $15) / t}' "/proc/$1/stat"; }
@@ -59,12 +76,19 @@ one_run() {  # one_run DIR with|without
     fi
     sleep 3   # chromium up and drawing before the loop starts
   fi
+  if [ -n "$tracefs" ]; then echo > "$tracefs/trace"; echo 1 > "$tracefs/tracing_on"; fi
   "${watch_cpu[@]}" "$build/sim/exo_record" --scenario "$scenario" --out "$d/rec" --realtime > /dev/null 2>&1 & rec=$!; pids+=($rec)
   "${loop_cpu[@]}" "$build/sim/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim "${rt[@]}" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
   local c0=0
   [ "$mode" = with ] && c0=$(cpu_s "$mon")
   local w0; w0=$(date +%s.%N)
-  "${loop_cpu[@]}" "$build/sim/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$secs" "${rt[@]}" 2> "$d/sim.err"
+  "${loop_cpu[@]}" "$build/sim/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$secs" "${rt[@]}" 2> "$d/sim.err" & sim=$!; pids+=($sim)
+  wait "$sim"
+  if [ -n "$tracefs" ]; then
+    echo 0 > "$tracefs/tracing_on"
+    python3 "$here/sched_trace.py" "$tracefs/trace" "$sim" "$ctl" > "$d/sched.json"
+    echo "{\"sim\": $sim, \"controller\": $ctl}" > "$d/pids.json"
+  fi
   wait "$ctl" || true; wait "$rec" || true
   if [ "$mode" = with ]; then
     local c1 w1; c1=$(cpu_s "$mon"); w1=$(date +%s.%N)
@@ -89,7 +113,10 @@ def figures(d):
     for who in ("sim", "controller"):
         rows = [r for r in csv.DictReader(open(f"{d}/rec/timing_{who}.csv")) if r["period_us"] != "0.00"]
         j = sorted(float(r["jitter_us"]) for r in rows)
-        out[who] = (j[int(0.99 * (len(j) - 1))], int(rows[-1]["overruns"]), int(rows[-1]["inputs_missed"]))
+        w = sorted(float(r["compute_us"]) for r in rows)
+        pub = sorted(float(r["publish_us"]) for r in rows)
+        out[who] = (j[int(0.99 * (len(j) - 1))], int(rows[-1]["overruns"]), int(rows[-1]["inputs_missed"]),
+                    w[len(w) // 2], w[int(0.99 * (len(w) - 1))], pub[len(pub) // 2], pub[int(0.99 * (len(pub) - 1))])
     return out
 
 res = {m: [figures(f"{tmp}/{m}_{i}") for i in range(1, reps + 1)] for m in ("without", "with")}
@@ -101,12 +128,19 @@ for m in ("without", "with"):
         p99 = statistics.median(r[who][0] for r in res[m])
         ovr = statistics.median(r[who][1] for r in res[m])
         miss = statistics.median(r[who][2] for r in res[m])
-        med[(m, who)] = (p99, ovr)
-        print(f"  {m:8s} monitor: {who:10s} jitter p99 {p99:7.1f} us, overruns {ovr:5.0f}, inputs missed {miss:5.0f}"
+        work = statistics.median(r[who][3] for r in res[m])
+        work99 = statistics.median(r[who][4] for r in res[m])
+        pub = statistics.median(r[who][5] for r in res[m])
+        pub99 = statistics.median(r[who][6] for r in res[m])
+        med[(m, who)] = (p99, ovr, work, work99, pub, pub99)
+        print(f"  {m:8s} monitor: {who:10s} jitter p99 {p99:7.1f} us, overruns {ovr:5.0f}, inputs missed {miss:5.0f},"
+              f" work per tick p50 {work:6.1f} us p99 {work99:6.1f} us, of it DDS writes p50 {pub:5.1f} us p99 {pub99:5.1f} us"
               f"   (runs: {', '.join(f'{r[who][0]:.0f} us/{r[who][1]}' for r in res[m])})")
 for who in ("sim", "controller"):
     a, b = med[("without", who)], med[("with", who)]
-    print(f"  {who:10s}: jitter p99 with / without {b[0] / a[0]:.2f}; overruns {b[1] - a[1]:+.0f}")
+    print(f"  {who:10s}: jitter p99 with / without {b[0] / a[0]:.2f}; overruns {b[1] - a[1]:+.0f};"
+          f" work per tick p50 {b[2] - a[2]:+.1f} us, p99 {b[3] - a[3]:+.1f} us;"
+          f" DDS writes per tick p50 {b[4] - a[4]:+.1f} us, p99 {b[5] - a[5]:+.1f} us")
 loads = []
 for i in range(1, reps + 1):
     d = f"{tmp}/with_{i}"
@@ -119,4 +153,20 @@ for i in range(1, reps + 1):
     page = open(f"{d}/page.out").read().strip(); fox = open(f"{d}/fox.out").read().strip()
     print(f"  with {i}: monitor CPU {cpu:.1f} % of a core at {rate:.0f} samples/s ({cpu / rate * 1000:.2f} % per 1,000 samples/s); {page}; {fox}")
 print(f"  monitor CPU per 1,000 samples/s (median): {statistics.median(c / r * 1000 for c, r in loads):.2f} % of a core")
+if os.path.exists(f"{tmp}/with_1/sched.json"):
+    import collections, json
+    print("  scheduler trace (medians over runs): the loop thread's waits for its own process's other threads, its timer wake-ups' jitter")
+    for m in ("without", "with"):
+        for who in ("sim", "controller"):
+            rows, late = [], collections.Counter()
+            for i in range(1, reps + 1):
+                pid = str(json.load(open(f"{tmp}/{m}_{i}/pids.json"))[who])
+                r = json.load(open(f"{tmp}/{m}_{i}/sched.json"))[pid]
+                rows.append(r)
+                late.update({c: n for c, n in r["late_timer_cpu_tasks"]})
+            med = lambda f: statistics.median(f(r) for r in rows)
+            print(f"  {m:8s} monitor: {who:10s} waits {med(lambda r: r['waits_on_own_threads']['count']):6.0f}"
+                  f" ({med(lambda r: r['waits_on_own_threads']['total_ms']):7.1f} ms, {med(lambda r: r['waits_on_own_threads']['over_200us']):5.0f} over 200 us);"
+                  f" timer wake jitter p99 {med(lambda r: r['timer_wake_jitter_us']['p99'] or 0):6.0f} us;"
+                  f" on the CPU at timer wake-ups over 300 us late: {', '.join(f'{c} {n}' for c, n in late.most_common(4)) or 'none'}")
 PY

@@ -45,6 +45,13 @@ try {
   const moved = x1.filter((x, i) => x > x0[i]).length;
   console.log(`plots whose data moved on in 0.5 s: ${moved} of ${x1.length}; redraw ${(await page.evaluate(() => window.exohil.drawMs)).toFixed(1)} ms`);
   if (moved < x1.length) fail(`only ${moved} of ${x1.length} plots received new data`);
+  // ... and draws it: every plot has values and a finite y range (uPlot takes NaN for a number:
+  // one at the start of a series left a plot blank, axis and all)
+  const blank = await page.evaluate(() => window.exohil.plots
+    .filter((p) => !(Number.isFinite(p.u.scales.y.min) && Number.isFinite(p.u.scales.y.max) &&
+                     p.u.data.slice(1).some((s) => s.some((v) => Number.isFinite(v)))))
+    .map((p) => p.lines.map((l) => l.label).join(", ")));
+  if (blank.length > 0) fail(`${blank.length} plots without a drawable range: ${blank.join("; ")}`);
   // 2. a push from the page (the button), answered by the monitor and seen on sim/truth
   await page.fill("#push-force", "180");
   await page.fill("#push-dir", "0");

@@ -187,6 +187,8 @@ function buildPlots(h: Hello): void {
     { label: "sim period", get: col("sim/timing", "sim/timing/period_us") },
     { label: "controller period", get: other("sim/timing", "exo/timing", "exo/timing/period_us") },
     { label: "controller compute", get: other("sim/timing", "exo/status", "exo/status/tick_compute_us") },
+    { label: "sim DDS writes", get: col("sim/timing", "sim/timing/publish_us") },
+    { label: "controller DDS writes", get: other("sim/timing", "exo/timing", "exo/timing/publish_us") },
   ], 160);
   buildCustom(h);
 }
@@ -342,6 +344,12 @@ function newRun(run: number): void {
 
 // ---------- drawing ----------
 
+/// NaN (a sensor a joint does not have, another topic's sample not there yet) as a gap: uPlot
+/// takes only null for one, and a series that starts with NaN leaves its plot without a y range.
+function gaps(values: number[]): (number | null)[] {
+  return values.map((v) => (Number.isFinite(v) ? v : null));
+}
+
 function draw(): void {
   if (!state.hello || !state.dirty) return;
   state.dirty = false;
@@ -349,7 +357,7 @@ function draw(): void {
   for (const p of plots) {
     const r = ring(p.topic);
     const at = r.window();
-    const data = [r.series(`${p.topic}/sim_time_s`, at), ...p.lines.map((l) => l.get(at))];
+    const data = [r.series(`${p.topic}/sim_time_s`, at), ...p.lines.map((l) => gaps(l.get(at)))];
     p.u.setData(data as uPlot.AlignedData);
   }
   topView();
@@ -363,6 +371,8 @@ function draw(): void {
     fig("sim jitter", sim.last("sim/timing/jitter_us"), " µs"),
     fig("controller jitter", ctl.last("exo/timing/jitter_us"), " µs"),
     fig("controller compute", st.last("exo/status/tick_compute_us"), " µs"),
+    fig("sim DDS writes", sim.last("sim/timing/publish_us"), " µs"),
+    fig("controller DDS writes", ctl.last("exo/timing/publish_us"), " µs"),
     fig("sim overruns", sim.last("sim/timing/overruns")),
     fig("controller overruns", ctl.last("exo/timing/overruns")),
     fig("sensor frames missed", ctl.last("exo/timing/inputs_missed")),

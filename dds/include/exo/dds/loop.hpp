@@ -19,6 +19,7 @@ struct LoopFigures {
   double jitter_us = 0.0;
   double compute_us = 0.0;
   std::uint64_t overruns = 0;
+  double publish_us = 0.0;  ///< of compute_us, the time in DDS writes (a PublishTimer's)
 };
 
 /// Paces a loop at a fixed rate with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME): each tick
@@ -94,6 +95,30 @@ inline constexpr int kHelperNice = -10;
 
 /// Monotonic nanoseconds (CLOCK_MONOTONIC, the clock Pacer sleeps on).
 [[nodiscard]] std::int64_t monotonic_ns() noexcept;
+
+/// Sums what a tick spends handing its samples to DDS: the writes, which serialise each sample
+/// and, for a synchronous writer, send it to every matched reader from the calling thread. That
+/// is what each process watching the loop adds to the loop's own work (LoopFigures::publish_us,
+/// publish_us in sim/timing and exo/timing). Allocates nothing.
+class PublishTimer {
+ public:
+  /// Runs publish() (a writer's write, or several) and adds its wall time to this tick's sum.
+  template <class F>
+  void timed(F&& publish) {
+    const std::int64_t t0 = monotonic_ns();
+    publish();
+    ns_ += monotonic_ns() - t0;
+  }
+  /// This tick's sum in microseconds; the next tick starts from 0.
+  [[nodiscard]] double take_us() noexcept {
+    const double us = static_cast<double>(ns_) * 1e-3;
+    ns_ = 0;
+    return us;
+  }
+
+ private:
+  std::int64_t ns_ = 0;
+};
 
 /// What a sample's tick number says about it.
 enum class Admission : std::uint8_t {

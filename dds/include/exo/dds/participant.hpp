@@ -56,17 +56,19 @@ enum class Timing {
   /// lags; readers (both record kinds) keep every sample
   kRecordLockstep,
   kRecordRealtime,  ///< logged topics in real time: the writer keeps the last 512, never blocks
-  /// a watcher of a topic whose writer is best-effort (exo_monitor on exo/sensors, exo/command):
-  /// best-effort, keep-last 1024 (it takes every 20 ms); the writer side is kRealtime's
+  /// a watcher (exo_monitor, on every topic): best-effort, keep-last 1024 (it takes every 20 ms);
+  /// the writer side is kRealtime's. A watcher that lags never makes the loop's processes send
+  /// anything again (see exo_monitor.cpp)
   kMonitor,
 };
 
 /// The transports a participant uses.
 enum class Transport {
-  kDefault,  ///< the processes' own: UDPv4 (see the QoS file: shared memory and kill -9)
-  kUdp,      ///< UDPv4 only
-  kShm,      ///< shared memory only
-  kMonitor,  ///< UDPv4 with a 4 MiB receive buffer: exo_monitor, which does not run in real time
+  kDefault,   ///< the processes' own: UDPv4 (see the QoS file: shared memory and kill -9)
+  kUdp,       ///< UDPv4 only
+  kShm,       ///< shared memory only
+  kMonitor,   ///< UDPv4 with a 4 MiB receive buffer: exo_monitor, which does not run in real time
+  kRecorder,  ///< the same for exo_record (a reliable reader that overflows makes the loop resend)
 };
 
 /// One DomainParticipant with its publisher and subscriber, on a domain, with the project's QoS
