@@ -210,10 +210,11 @@
       </qos>
     </data_reader>
 
-    <!-- what the recorder and the monitor log (sim/truth, exo/status, */timing). In lockstep
-         nothing may be lost: keep-all, and a writer whose readers lag blocks (up to 5 s) rather
-         than drop. In real time the loop never waits for a logger: keep the last 512 (0.5 s),
-         still reliable, so a reader that keeps up gets every sample. Heartbeats every 20 ms: a
+    <!-- what the recorder logs (sim/truth, exo/status, */timing; exo_monitor reads them too, but
+         best-effort: monitor_reader below). In lockstep nothing may be lost: keep-all, and a
+         writer whose reliable readers lag blocks (up to 5 s) rather than drop. In real time the
+         loop never waits for a logger: keep the last 512 (0.5 s), still reliable, so a reader
+         that keeps up gets every sample. Heartbeats every 20 ms: a
          reader that matched a little after the writer (discovery is not symmetric) has the first
          samples sent again while the writer still holds them. -->
 

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdlib>
@@ -234,19 +235,34 @@ int udp_sockets_with_buffer(int bytes) {
   return n;
 }
 
+long sysctl_value(const char* path) {
+  std::ifstream in(path);
+  long v = 0;
+  in >> v;
+  return v;
+}
+
 // exo_record and exo_monitor receive with 4 MiB socket buffers (1.3 s of the loop's samples):
 // a reliable recorder whose buffer overflows makes the loop's processes send again; both take
 // the loop's logged topics from their real-time writers
 TEST(DdsParticipant, TheRecorderAndTheMonitorReceiveIntoFourMebibytes) {
-  constexpr int kFourMiB = 4 << 20;
-  const int before = udp_sockets_with_buffer(kFourMiB);
+  // Linux caps a socket's buffer at net.core.rmem_max, silently (Fast DDS 2.9 goes on), and
+  // reports twice what was set
+  const long rmem_max = sysctl_value("/proc/sys/net/core/rmem_max");
+  const long rmem_default = sysctl_value("/proc/sys/net/core/rmem_default");
+  const long granted = std::min<long>(4L << 20, rmem_max);
+  if (granted <= rmem_default)
+    GTEST_SKIP() << "net.core.rmem_max " << rmem_max << " allows no buffer above the default "
+                 << rmem_default << " (sysctl -w net.core.rmem_max=4194304)";
+  const int big = static_cast<int>(2 * granted);
+  const int before = udp_sockets_with_buffer(big);
   Participant loop(test_domain(), default_qos_path());
-  EXPECT_EQ(udp_sockets_with_buffer(kFourMiB), before);  // the loop's own: the default buffer
+  EXPECT_EQ(udp_sockets_with_buffer(big), before);  // the loop's own: the default buffer
   Participant recorder(test_domain(), default_qos_path(), Transport::kRecorder);
-  const int with_recorder = udp_sockets_with_buffer(kFourMiB);
+  const int with_recorder = udp_sockets_with_buffer(big);
   EXPECT_GT(with_recorder, before);
   Participant monitor(test_domain(), default_qos_path(), Transport::kMonitor);
-  EXPECT_GT(udp_sockets_with_buffer(kFourMiB), with_recorder);
+  EXPECT_GT(udp_sockets_with_buffer(big), with_recorder);
   using TimingWriter = Writer<msg::LoopTiming, msg::LoopTimingPubSubType>;
   using TimingReader = Reader<msg::LoopTiming, msg::LoopTimingPubSubType>;
   TimingWriter writer(loop, test_topic(), Timing::kRecordRealtime);

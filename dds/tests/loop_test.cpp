@@ -51,8 +51,8 @@ TEST(SequenceGate, ARestartedStreamNumbersFromOneAgain) {
 // stall longer than kMaxLagTicks restarts the schedule (counting the lost ticks) instead of a
 // burst.
 TEST(Pacer, RestartsItsScheduleAfterAStallAndCountsTheLostTicks) {
-  // (no assertion here may depend on how soon this thread runs: on a loaded machine a tick's
-  // work can take a period, so only lower bounds of what a stall does)
+  // (on a loaded machine this thread may wait a period or more for a CPU: the assertions are
+  // lower bounds of what a stall does, and the last allows half a period of such waiting)
   Pacer p(1000.0);
   p.wait_next();
   p.work_done();
@@ -61,10 +61,10 @@ TEST(Pacer, RestartsItsScheduleAfterAStallAndCountsTheLostTicks) {
   EXPECT_GE(p.overruns(), 79u);
   EXPECT_GE(p.period_us(), 80000.0);
   EXPECT_GE(p.jitter_us(), 79000.0);
-  // after the restart the next tick is one period on, not a burst of the missed ones: its start
-  // is at least (most of) a period after the restarted one
+  // after the restart the next tick is one period on, not a burst of the missed ones (which
+  // would start at once)
   p.wait_next();
-  EXPECT_GE(p.period_us(), 900.0);
+  EXPECT_GE(p.period_us(), 500.0);
   EXPECT_EQ(p.ticks(), 3u);
 }
 
@@ -94,8 +94,6 @@ TEST(PublishTimer, SumsWhatItTimedInATickAndNothingElse) {
   EXPECT_GE(us, 3000.0);
   EXPECT_LT(us, 200000.0);
   EXPECT_EQ(t.take_us(), 0.0);  // the next tick starts from nothing
-  t.timed([] {});
-  EXPECT_GE(t.take_us(), 0.0);
 }
 
 }  // namespace

@@ -6,8 +6,9 @@
 //  - a Foxglove WebSocket server (foxglove.websocket.v1) on port 8765 with the same topics;
 //  - --mcap FILE: every sample of every topic as CDR with the IDL as omgidl schema;
 //  - --csv DIR: each run's logs in the CSV format of exo_scenario, in DIR/run_001, run_002, ...
-// The logged topics (truth, status, timing) are read reliably, as exo_record does; sensors and
-// commands best-effort, as they are written. Samples that do not arrive are counted from the ticks.
+// Every topic is read best-effort, so that a monitor short of CPU never has the loop's processes
+// send anything again (exo_record is the complete, reliable log). The samples of sensors, truth and
+// sim/timing that do not arrive are counted from their ticks.
 // Exit 0 on Ctrl-C (or after --duration-s), 2 on bad input, 3 when a port cannot be opened.
 #include <unistd.h>
 
@@ -71,8 +72,9 @@ constexpr const char* kUsage =
     "  --client-queue-mb N unsent data per client before it is dropped as not reading (default 8)\n"
     "  --duration-s S      stop after S seconds (default: run until Ctrl-C)\n"
     "  --nice N            scheduling niceness (default 0)\n"
-    "Truth, status and timing are read reliably (as exo_record does), sensors and commands\n"
-    "best-effort; samples that do not arrive are counted from the ticks.\n"
+    "Every topic is read best-effort: a monitor short of CPU loses samples (those of sensors,\n"
+    "truth and sim/timing are counted from their ticks) but never makes the loop send again;\n"
+    "exo_record keeps the complete log.\n"
     "Exit 0 when stopped, 2 on bad input, 3 when a port cannot be opened.\n";
 
 /// The samples of one topic gathered over a 20 ms poll.

@@ -20,7 +20,18 @@ build=$1 models=$2 node_dir=$3
 reps=${4:-3} secs=${5:-10}
 tmp=$(mktemp -d)
 pids=()
-trap 'for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done; [ -n "${MONITOR_BENCH_KEEP:-}" ] || rm -rf "$tmp"' EXIT
+tracefs=
+cleanup() {
+  if [ -n "$tracefs" ]; then  # the tracer as it was
+    echo 0 > "$tracefs/tracing_on"
+    echo "$saved_events" > "$tracefs/set_event"
+    echo "$saved_kb" > "$tracefs/buffer_size_kb"
+    echo "$saved_tgid" > "$tracefs/options/record-tgid"
+  fi
+  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
+  [ -n "${MONITOR_BENCH_KEEP:-}" ] || rm -rf "$tmp"
+}
+trap cleanup EXIT
 scenario=$models/scenarios/quiet_standing_exo_zero_torque.yaml
 export EXO_DDS_DOMAIN=$((20 + ($$ + 29) % 90))
 # what is attached in the "with" runs (MONITOR_ATTACH): default everything
@@ -40,15 +51,16 @@ fi
 command -v node > /dev/null && [ -x /usr/bin/chromium ] || { echo "monitor_bench: needs Node.js and /usr/bin/chromium (scripts/setup.sh)" >&2; exit 77; }
 here=$(cd "$(dirname "$0")" && pwd)
 trace=${MONITOR_BENCH_TRACE:-0}
-tracefs=
 if [ "$trace" = 1 ]; then
   for t in /sys/kernel/tracing /sys/kernel/debug/tracing; do [ -w "$t/tracing_on" ] && { tracefs=$t; break; }; done
   [ -n "$tracefs" ] || { echo "monitor_bench: MONITOR_BENCH_TRACE=1 needs a writable tracefs (root; mount -t tracefs nodev /sys/kernel/tracing)" >&2; exit 2; }
+  saved_events=$(cat "$tracefs/set_event")
+  saved_kb=$(sed 's/.*expanded: \([0-9]*\).*/\1/' "$tracefs/buffer_size_kb")
+  saved_tgid=$(cat "$tracefs/options/record-tgid")
   echo 0 > "$tracefs/tracing_on"
   echo 100000 > "$tracefs/buffer_size_kb"   # per CPU: a 10 s run is about 40 MB of events
   echo "sched:sched_switch sched:sched_waking" > "$tracefs/set_event"
   echo 1 > "$tracefs/options/record-tgid"
-  trap 'echo 0 > "$tracefs/tracing_on"; echo > "$tracefs/set_event"; echo 1408 > "$tracefs/buffer_size_kb"; echo 0 > "$tracefs/options/record-tgid"; for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done; [ -n "${MONITOR_BENCH_KEEP:-}" ] || rm -rf "$tmp"' EXIT
 fi
 
 clk=$(getconf CLK_TCK)
@@ -82,12 +94,13 @@ one_run() {  # one_run DIR with|without
   local c0=0
   [ "$mode" = with ] && c0=$(cpu_s "$mon")
   local w0; w0=$(date +%s.%N)
-  "${loop_cpu[@]}" "$build/sim/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$secs" "${rt[@]}" 2> "$d/sim.err" & sim=$!; pids+=($sim)
-  wait "$sim"
-  if [ -n "$tracefs" ]; then
+  local sim_args=(--scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$secs" "${rt[@]}")
+  if [ -n "$tracefs" ]; then  # its pid for the trace
+    "${loop_cpu[@]}" "$build/sim/exo_sim" "${sim_args[@]}" 2> "$d/sim.err" & sim=$!; pids+=($sim)
+    wait "$sim"
     echo 0 > "$tracefs/tracing_on"
-    python3 "$here/sched_trace.py" "$tracefs/trace" "$sim" "$ctl" > "$d/sched.json"
-    echo "{\"sim\": $sim, \"controller\": $ctl}" > "$d/pids.json"
+  else
+    "${loop_cpu[@]}" "$build/sim/exo_sim" "${sim_args[@]}" 2> "$d/sim.err"
   fi
   wait "$ctl" || true; wait "$rec" || true
   if [ "$mode" = with ]; then
@@ -95,6 +108,10 @@ one_run() {  # one_run DIR with|without
     echo "$c0 $c1 $w0 $w1" > "$d/cpu"
     for p in $page $fox_client; do wait "$p" || true; done   # the clients' own time is up
     kill -INT "$mon"; wait "$mon" || true
+  fi
+  if [ -n "$tracefs" ]; then  # after the CPU figures: reading 40 MB of trace takes seconds
+    python3 "$here/sched_trace.py" "$tracefs/trace" "$sim" "$ctl" > "$d/sched.json"
+    echo "{\"sim\": $sim, \"controller\": $ctl}" > "$d/pids.json"
   fi
 }
 
@@ -155,7 +172,8 @@ for i in range(1, reps + 1):
 print(f"  monitor CPU per 1,000 samples/s (median): {statistics.median(c / r * 1000 for c, r in loads):.2f} % of a core")
 if os.path.exists(f"{tmp}/with_1/sched.json"):
     import collections, json
-    print("  scheduler trace (medians over runs): the loop thread's waits for its own process's other threads, its timer wake-ups' jitter")
+    print("  scheduler trace: the loop thread's waits for its own process's other threads and its timer wake-ups' jitter (medians over runs),"
+          " what ran on its CPU when a timer wake-up came over 300 us late (summed over runs)")
     for m in ("without", "with"):
         for who in ("sim", "controller"):
             rows, late = [], collections.Counter()

@@ -8,8 +8,9 @@ named by its process id (the loop runs on the process's main thread), prints one
                         it (a mutex or condition that thread held: Fast DDS's event,
                         flow-controller or receive threads), with the total and p99 in us, and
                         the thread ids that woke it most
-  timer_wake_jitter_us  |period - 1 ms| of the timer wake-ups that end its sleeps, p50 / p99:
-                        late when the timer interrupt itself came late to its CPU
+  timer_wake_jitter_us  |period - 1 ms| between the timer wake-ups that end its sleeps, of ticks
+                        that ended within their period, p50 / p99: late when the timer interrupt
+                        itself came late to its CPU
   late_timer_cpu_tasks  what ran on the CPU at the timer wake-ups more than 300 us late
   wakeup_latency_us     from being woken to running, p50 / p99
 Usage: sched_trace.py TRACE_TXT PID [PID ...]
@@ -55,14 +56,17 @@ def analyse(path, pids):
             t["woken"] = ts
             in_irq = any(c in flags for c in "hsH")  # a timer (or other interrupt) woke it
             if in_irq:
-                t["timer"].append((ts, comm))
+                # (when its sleep began: a tick that overran its period slept for a later one)
+                t["timer"].append((ts, comm, t["out"]))
             elif tgid.isdigit() and int(tgid) == target and int(tid) != target and t["out"] is not None:
                 t["waits"].append(((ts - t["out"]) * 1e6, int(tid)))
             t["out"] = None
     out = {}
     for p, t in s.items():
+        # consecutive timer wake-ups of ticks that ended within their period (the sleep between
+        # them began less than 1 ms after the first)
         periods = [((b[0] - a[0]) * 1e6, b[1]) for a, b in zip(t["timer"], t["timer"][1:])
-                   if b[0] - a[0] < 0.05]
+                   if b[2] is not None and b[2] - a[0] < 0.001]
         jitter = [abs(d - 1000.0) for d, _ in periods]
         late = collections.Counter(c for d, c in periods if d - 1000.0 > 300.0)
         waits = [w for w, _ in t["waits"]]
