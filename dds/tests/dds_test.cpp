@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <thread>
 
 #include "exo/dds/convert.hpp"
 #include "exo/dds/participant.hpp"
@@ -268,11 +267,8 @@ TEST(DdsParticipant, TheRecorderAndTheMonitorReceiveIntoFourMebibytes) {
   TimingWriter writer(loop, test_topic(), Timing::kRecordRealtime);
   TimingReader logged(recorder, test_topic(), Timing::kRecordLockstep);
   TimingReader watched(monitor, test_topic(), Timing::kMonitor);
-  ASSERT_TRUE(wait_matched(std::chrono::seconds(5), writer, logged, watched));
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (writer.matched() < 2 && std::chrono::steady_clock::now() < end)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_EQ(writer.matched(), 2);
+  ASSERT_TRUE(wait_matched(std::chrono::seconds(5), logged, watched));
+  ASSERT_TRUE(wait_matched_peers(std::chrono::seconds(5), 2, writer));
   msg::LoopTiming m;
   m.publish_us(42.5);
   ASSERT_TRUE(writer.write(m));

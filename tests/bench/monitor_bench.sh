@@ -125,15 +125,18 @@ python3 - "$tmp" "$reps" "$secs" <<'PY'
 import csv, glob, os, re, statistics, sys
 tmp, reps, secs = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
 
+def pct(rows, column, q):
+    v = sorted(float(r[column]) for r in rows)
+    return v[int(q * (len(v) - 1))]
+
 def figures(d):
     out = {}
     for who in ("sim", "controller"):
         rows = [r for r in csv.DictReader(open(f"{d}/rec/timing_{who}.csv")) if r["period_us"] != "0.00"]
-        j = sorted(float(r["jitter_us"]) for r in rows)
-        w = sorted(float(r["compute_us"]) for r in rows)
-        pub = sorted(float(r["publish_us"]) for r in rows)
-        out[who] = (j[int(0.99 * (len(j) - 1))], int(rows[-1]["overruns"]), int(rows[-1]["inputs_missed"]),
-                    w[len(w) // 2], w[int(0.99 * (len(w) - 1))], pub[len(pub) // 2], pub[int(0.99 * (len(pub) - 1))])
+        out[who] = {"p99": pct(rows, "jitter_us", 0.99), "overruns": int(rows[-1]["overruns"]),
+                    "missed": int(rows[-1]["inputs_missed"]),
+                    "work": pct(rows, "compute_us", 0.5), "work99": pct(rows, "compute_us", 0.99),
+                    "pub": pct(rows, "publish_us", 0.5), "pub99": pct(rows, "publish_us", 0.99)}
     return out
 
 res = {m: [figures(f"{tmp}/{m}_{i}") for i in range(1, reps + 1)] for m in ("without", "with")}
@@ -142,22 +145,17 @@ print(f"monitor_bench: {reps} repetitions of {secs:.0f} s at 1 kHz, alternating;
 med = {}
 for m in ("without", "with"):
     for who in ("sim", "controller"):
-        p99 = statistics.median(r[who][0] for r in res[m])
-        ovr = statistics.median(r[who][1] for r in res[m])
-        miss = statistics.median(r[who][2] for r in res[m])
-        work = statistics.median(r[who][3] for r in res[m])
-        work99 = statistics.median(r[who][4] for r in res[m])
-        pub = statistics.median(r[who][5] for r in res[m])
-        pub99 = statistics.median(r[who][6] for r in res[m])
-        med[(m, who)] = (p99, ovr, work, work99, pub, pub99)
-        print(f"  {m:8s} monitor: {who:10s} jitter p99 {p99:7.1f} us, overruns {ovr:5.0f}, inputs missed {miss:5.0f},"
-              f" work per tick p50 {work:6.1f} us p99 {work99:6.1f} us, of it DDS writes p50 {pub:5.1f} us p99 {pub99:5.1f} us"
-              f"   (runs: {', '.join(f'{r[who][0]:.0f} us/{r[who][1]}' for r in res[m])})")
+        f = med[(m, who)] = {k: statistics.median(r[who][k] for r in res[m]) for k in res[m][0][who]}
+        runs = ", ".join(f"{r[who]['p99']:.0f} us/{r[who]['overruns']}" for r in res[m])
+        print(f"  {m:8s} monitor: {who:10s} jitter p99 {f['p99']:7.1f} us, overruns {f['overruns']:5.0f}, inputs missed {f['missed']:5.0f},"
+              f" work per tick p50 {f['work']:6.1f} us p99 {f['work99']:6.1f} us, of it DDS writes p50 {f['pub']:5.1f} us p99 {f['pub99']:5.1f} us"
+              f"   (runs: {runs})")
 for who in ("sim", "controller"):
     a, b = med[("without", who)], med[("with", who)]
-    print(f"  {who:10s}: jitter p99 with / without {b[0] / a[0]:.2f}; overruns {b[1] - a[1]:+.0f};"
-          f" work per tick p50 {b[2] - a[2]:+.1f} us, p99 {b[3] - a[3]:+.1f} us;"
-          f" DDS writes per tick p50 {b[4] - a[4]:+.1f} us, p99 {b[5] - a[5]:+.1f} us")
+    d = {k: b[k] - a[k] for k in a}
+    print(f"  {who:10s}: jitter p99 with / without {b['p99'] / a['p99']:.2f}; overruns {d['overruns']:+.0f};"
+          f" work per tick p50 {d['work']:+.1f} us, p99 {d['work99']:+.1f} us;"
+          f" DDS writes per tick p50 {d['pub']:+.1f} us, p99 {d['pub99']:+.1f} us")
 loads = []
 for i in range(1, reps + 1):
     d = f"{tmp}/with_{i}"

@@ -199,16 +199,23 @@ class Reader {
   eprosima::fastdds::dds::WaitSet waitset_;
 };
 
-/// Polls until every given reader and writer has matched at least one peer (discovery done), or
-/// the timeout passes; true when all have.
+/// Polls until every given reader and writer has matched at least `peers` peers (discovery done),
+/// or the timeout passes; true when all have.
 template <class... Endpoints>
-bool wait_matched(std::chrono::milliseconds timeout, const Endpoints&... endpoints) {
+bool wait_matched_peers(std::chrono::milliseconds timeout, int peers,
+                        const Endpoints&... endpoints) {
   const auto end = std::chrono::steady_clock::now() + timeout;
-  while (((endpoints.matched() < 1) || ...)) {
+  while (((endpoints.matched() < peers) || ...)) {
     if (std::chrono::steady_clock::now() >= end) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return true;
+}
+
+/// wait_matched_peers with one peer each.
+template <class... Endpoints>
+bool wait_matched(std::chrono::milliseconds timeout, const Endpoints&... endpoints) {
+  return wait_matched_peers(timeout, 1, endpoints...);
 }
 
 }  // namespace exo::dds
