@@ -22,50 +22,87 @@ human:
   # applied explicitly each 0.5 ms substep and must stay below 2 I / dt of the lightest segment it
   # moves (the foot about the inversion axis: I ~ 2e-3 kg m^2 -> at most ~8; 2 is used).
   joints:
-    hip_abd_add:         {tau_max_nm: 100, k_intrinsic: 300, b_intrinsic: 20, k_reflex: 30, b_reflex: 3, min_deg: -30, max_deg: 45}
-    hip_flex_ext:        {tau_max_nm: 150, k_intrinsic: 300, b_intrinsic: 20, k_reflex: 40, b_reflex: 4, min_deg: -30, max_deg: 120}
+    hip_abd_add:         {tau_max_nm: 100, k_intrinsic: 100, b_intrinsic: 20, k_reflex: 30, b_reflex: 3, min_deg: -30, max_deg: 45}
+    hip_flex_ext:        {tau_max_nm: 150, k_intrinsic: 100, b_intrinsic: 20, k_reflex: 40, b_reflex: 4, min_deg: -30, max_deg: 120}
     hip_rotation:        {tau_max_nm: 60,  k_intrinsic: 100, b_intrinsic: 6,  k_reflex: 10, b_reflex: 1, min_deg: -40, max_deg: 40}
-    knee_flex_ext:       {tau_max_nm: 200, k_intrinsic: 400, b_intrinsic: 20, k_reflex: 60, b_reflex: 4, min_deg: 0,   max_deg: 140}
+    knee_flex_ext:       {tau_max_nm: 200, k_intrinsic: 150, b_intrinsic: 20, k_reflex: 60, b_reflex: 4, min_deg: 0,   max_deg: 140}
     ankle_plantar_dorsi: {tau_max_nm: 150, k_intrinsic: 700, b_intrinsic: 20, k_reflex: 40, b_reflex: 4, min_deg: -50, max_deg: 30}
     ankle_inv_ev:        {tau_max_nm: 80,  k_intrinsic: 200, b_intrinsic: 2,  k_reflex: 20, b_reflex: 1, min_deg: -30, max_deg: 30}
   strength_scale: 1.0           # 1 healthy, < 1 impaired (scenarios override)
   reflex_delay_s: 0.04          # short/medium-latency reflexes 30-80 ms (HUMAN_MODEL.md)
   cns_delay_s: 0.10             # balance layer ~100 ms
+  load_delay_s: 0.035           # load receptors 30-40 ms: the feet's loads as the CNS knows them
   activation_time_s: 0.04       # activation dynamics 30-50 ms
-  posture_integral_per_s: 0.1   # slow tonic adaptation (carries the exo's 20 kg without a sag)
   limit_stiffness_nm_per_rad: 300
   limit_damping_nm_s_per_rad: 2    # explicit: kept below 2 I / dt of the foot about inversion (~8)
-  ankle_dcm_gain: 0.3           # desired CoP shift per DCM error
-  trunk_kp_nm_per_rad: 300      # trunk upright through the stance hips (SIMBICON-style)
-  trunk_kd_nm_s_per_rad: 30
-  stand_hip_flex_deg: 2.5
-  stand_knee_deg: 5.0
-  stand_lean_deg: 2.0           # legs lean forward about the ankles: CoM a few cm ahead of them
+  posture:
+    # HUMAN_MODEL.md B1: the planted legs' references come from targets (the feet where they were
+    # put down, the pelvis upright over the CoM reference), never from the pelvis as it is.
+    stand_knee_deg: 5.0         # knee flexion of the standing posture (the pelvis as high as it allows)
+    cop_ahead_of_ankle_m: 0.05  # the CoM rests 4-6 cm ahead of the ankles (Winter); reference subject
+    rate_rad_per_s: 1.0         # references move toward their targets at most this fast
+    cocontraction_scale: 3.0    # hip and knee impedance during a step (co-contraction) ...
+    cocontraction_ramp_s: 0.5   # ... ramped back down after touchdown (version 1 switched it in one tick)
+    # The swing leg's hip and knee impedance, on the standing values: it follows its path from the
+    # pelvis (3 left the swing foot 15 cm behind its path at mid-swing in a 400 N push)
+    swing_stiffness_scale: 9.0
+  balance:
+    # HUMAN_MODEL.md B2: the CMP from DCM feedback in the stance frame, r = xi_ref + K_u [e.u] u +
+    # K_n [e.n] n (u along the line between the feet, n across it). A CoP stabilises the DCM only
+    # with a total gain above 1; across the line the ankles' intrinsic stiffness gives
+    # k(phi) / (m g h) of it and the CNS (100 ms delayed) the rest up to dcm_gain_across (a one-mode
+    # delay model with 40 ms activation: 1.4-1.6 decay at 1.1-2.1 1/s, 2.4 is unstable at 150 ms).
+    # Internal model (Kuo 1995; van der Kooij et al. 1999): the CNS runs its delayed view of the CoM
+    # on over the delay as a linear inverted pendulum on the CMPs it commanded since (an efference
+    # copy), and feeds that back. Without it the CoP after a touchdown answers the DCM of 100 ms
+    # before and the DCM runs off over the new foot.
+    predict_over_delay: true
+    dcm_gain_across: 1.5
+    dcm_gain_along: 0.8         # CNS gain along the line: the legs are stiff there (weight shifts, re-centring)
+    sole_margin_m: 0.01         # the CoP is kept this far inside each sole
+    # Sway: motor noise on the CMP the CNS asks for, an Ornstein-Uhlenbeck process seeded from the
+    # scenario's seed (quiet-standing CoP sways a few mm: see docs/human_model.md, Y1)
+    sway_cmp_ap_m: 0.005        # along the heading
+    sway_cmp_ml_m: 0.002        # across it
+    sway_time_s: 0.5
+    com_ref_margin_m: 0.03      # after a step the CoM reference starts this far inside the new support ...
+    com_ref_speed_mps: 0.1      # ... and moves to the middle of the feet at most this fast
+    trunk_kp_nm_per_rad: 150    # B4: the trunk upright, through a CoP off the CMP (the CoM sees none of it)
+    trunk_kd_nm_s_per_rad: 40
+    trunk_yaw_scale: 0.1        # heading through the hip rotators at this fraction of the gains
+    hip_strategy_fraction_of_strength: 0.3  # when the CoP saturates: a trunk moment up to 0.3 x hip strength,
+    hip_strategy_max_trunk_deg: 25          # while the trunk leans less than this,
+    hip_strategy_max_s: 0.3                 # for at most this long
   stepping:
-    # Stepping reflex. Trigger: the CNS-delayed DCM (xCoM) leaves the feet's support polygon shrunk
-    # by stability_margin_m. Placement: Hof's rule (Hof, Gazendam & Sinke 2005, J Biomech 38:1-8;
-    # Hof 2008, Hum Mov Sci 27:112-125): the CoP lands beyond the extrapolated CoM by a margin of a
-    # few cm. Timing: compensatory steps leave the ground ~200-300 ms after the perturbation and
-    # swing in ~300-400 ms (Maki & McIlroy 1997, Phys Ther 77:488-507): 100 ms CNS delay + 80 ms
-    # reaction + 40 ms activation to foot-off, 350 ms swing.
+    # HUMAN_MODEL.md B5. Capture test (Hof & Curtze 2016, 0-step with the CoP's delay): the DCM run
+    # on from the support's edge for cns_delay_s + capture_horizon_s; a step when it leaves the
+    # support shrunk by capture_margin_on_m; the recovery ends once the DCM stayed inside the
+    # support shrunk by capture_margin_off_m for capture_hold_s at a CoM speed below
+    # capture_speed_mps. Foot-off: 100 ms CNS + reaction_delay_s + unloading (prepare_s, lifted at
+    # prepare_max_s whatever the load) ~ 0.28-0.33 s after the push (Y6: 337 +- 88 ms in older
+    # non-fallers). Placement: Hof's rule (Hof 2008): margin_m beyond the xCoM. Later steps follow
+    # at once from the trailing foot while the DCM is not captured, up to max_steps (Koolen 2012:
+    # a second step adds 15-30 % of capturability, a third 5-9 %).
     enabled: true               # scenarios can switch it off (a user who does not step)
-    reaction_delay_s: 0.08
+    reaction_delay_s: 0.06
+    prepare_s: 0.07
+    prepare_max_s: 0.12
     swing_duration_s: 0.35
-    margin_m: 0.05
-    stability_margin_m: 0.02
+    load_accept_s: 0.12
+    margin_m: 0.04
+    capture_horizon_s: 0.10
+    capture_margin_on_m: 0.02
+    capture_margin_off_m: 0.03
+    capture_hold_s: 0.3
+    capture_speed_mps: 0.1
     clearance_m: 0.05
     max_step_length_m: 0.7
-    swing_stiffness_scale: 3.0  # co-contraction during a step
-    max_steps: 1                # recovery steps per run: further steps of this model fared worse (README)
+    step_length_gain: 1.0       # < 1: shorter steps than the xCoM asks (an impairment knob)
+    max_steps: 4
     # A long step is out of the swing leg's reach once the body rolls over the stance toes and the
     # pelvis rises: the stance knee bends (a lunge) so that the target stays within reach with the
-    # swing knee 15 deg flexed, fully by this fraction of the swing. Without it the healthy
-    # subject's 0.35 s swing landed after 0.50 s with the foot hanging 3 cm above the ground.
+    # swing knee 15 deg flexed, fully by this fraction of the swing.
     lunge_fraction: 0.7
-    # After a step the ankle strategy works at this fraction of ankle_dcm_gain: over the long
-    # support of staggered feet the full gain, with the 100 ms CNS delay, rocked the body from one
-    # foot to the other (measured at 400 N: the lead foot unloaded 0.5 s after touchdown).
-    post_step_ankle_gain_scale: 0.6
 
 cuffs:
   # 6-D spring-dampers: soft tissue + strap (HUMAN_MODEL.md: 5-20 kN/m, 10-100 Nm/rad, ~0.6 of

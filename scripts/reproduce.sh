@@ -9,12 +9,16 @@
 #                                                         ZTandK04, desiredTorquesRightK04)
 #   interaction  models/sweeps/paper_assist.yaml       -> DIR/interaction/  (cuff torques, effort)
 #   capture      models/sweeps/capture_map.yaml        -> DIR/capture/      (capturability maps)
-#   all          every one of them (about 10 minutes with -j 2, most of it the capture map)
+#   human        models/sweeps/human_quiet.yaml and    -> DIR/human/        (the virtual human's
+#                human_pushes.yaml                                          yardsticks Y1-Y9)
+#   grid         models/sweeps/human_grid.yaml and     -> DIR/grid/         (push grids: monotone
+#                human_grid_no_sway.yaml                                    and mirrored outcomes)
+#   all          every one of them (about an hour with -j 2, most of it the grids)
 # DIR defaults to reports/paper (EXO_REPORTS/paper); the sweeps' runs go to DIR/sweeps/. -j
 # defaults to the number of CPUs. EXO_BIN: a folder with exo_scenario already built (no build).
 set -euo pipefail
 
-usage() { echo "usage: scripts/reproduce.sh [-j N] [--out DIR] weights|zero_torque|assist|interaction|capture|all ..." >&2; exit 2; }
+usage() { echo "usage: scripts/reproduce.sh [-j N] [--out DIR] weights|zero_torque|assist|interaction|capture|human|grid|all ..." >&2; exit 2; }
 jobs=$(nproc)
 root=$(cd "$(dirname "$0")/.." && pwd)
 out="${EXO_REPORTS:-$root/reports}/paper"
@@ -23,8 +27,8 @@ while [ $# -gt 0 ]; do
   case "$1" in
     -j) [ $# -ge 2 ] || usage; jobs=$2; shift 2 ;;
     --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
-    weights|zero_torque|assist|interaction|capture) names+=("$1"); shift ;;
-    all) names+=(weights zero_torque assist interaction capture); shift ;;
+    weights|zero_torque|assist|interaction|capture|human|grid) names+=("$1"); shift ;;
+    all) names+=(weights zero_torque assist interaction capture human grid); shift ;;
     *) echo "reproduce.sh: unknown argument '$1'" >&2; usage ;;
   esac
 done
@@ -49,6 +53,20 @@ mkdir -p "$out/sweeps"
 
 for name in "${names[@]}"; do
   echo "== $name -> $out/$name"
+  if [ "$name" = human ]; then
+    "$bin/exo_scenario" sweep models/sweeps/human_quiet.yaml --out "$out/sweeps/human_quiet" -j "$jobs"
+    "$bin/exo_scenario" sweep models/sweeps/human_pushes.yaml --out "$out/sweeps/human_pushes" -j "$jobs"
+    rm -rf "${out:?}/human"
+    /usr/bin/python3 scripts/plot_human.py "$out/sweeps/human_quiet" "$out/sweeps/human_pushes" "$out/human"
+    continue
+  fi
+  if [ "$name" = grid ]; then
+    "$bin/exo_scenario" sweep models/sweeps/human_grid.yaml --out "$out/sweeps/human_grid" -j "$jobs"
+    "$bin/exo_scenario" sweep models/sweeps/human_grid_no_sway.yaml --out "$out/sweeps/human_grid_no_sway" -j "$jobs"
+    rm -rf "${out:?}/grid"
+    /usr/bin/python3 scripts/plot_grid.py "$out/sweeps/human_grid" "$out/sweeps/human_grid_no_sway" "$out/grid"
+    continue
+  fi
   if [ "$name" = capture ]; then
     "$bin/exo_scenario" capture models/sweeps/capture_map.yaml --out "$out/capture" -j "$jobs"
     /usr/bin/python3 scripts/plot_capture.py "$out/capture"

@@ -3,8 +3,11 @@
 # exo_record), in lockstep, and a report folder with the logs, summaries and plots of each run.
 # Usage: scripts/run.sh [SCENARIO.yaml ...]
 #        scripts/run.sh --hil JOINT_MAP.yaml [--real-drive] [SCENARIO.yaml ...]
-#   default: the same 500 N forward push on a mildly impaired user of the paper's mean height and
-#   mass, once with the exoskeleton in zero-torque mode and once with assistance.
+#   default: the same 490 N forward push on a user of the paper's mean height and mass with 0.8 of
+#   the reference strength, once with the exoskeleton in zero-torque mode (the person steps and
+#   falls) and once with assistance (the person steps and recovers); over 40 seeds 7 and 25 of 40
+#   runs recover (docs/human_model.md "Assistance"). The report shows the torques person and exo
+#   exchange.
 #   --hil: bench HIL in real time: the joints of the joint map on CAN drives (exo_controller
 #   --hardware mixed), emulated by exo_drive_emu unless --real-drive (then the drives on the map's
 #   buses answer); default scenario: the 200 N forward push with assistance. The report adds the
@@ -31,8 +34,8 @@ scenarios=("$@")
 if [ ${#scenarios[@]} -eq 0 ] && [ -n "$hil" ]; then
   scenarios=(models/scenarios/forward_push_200n_exo_assist.yaml)
 elif [ ${#scenarios[@]} -eq 0 ]; then
-  scenarios=(models/scenarios/forward_push_500n_impaired_exo_zero_torque_falls.yaml
-             models/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml)
+  scenarios=(models/scenarios/forward_push_490n_weak_exo_zero_torque_falls.yaml
+             models/scenarios/forward_push_490n_weak_exo_assist_recovers.yaml)
 fi
 for s in "${scenarios[@]}"; do
   [ -f "$s" ] || { echo "run.sh: $s: no such scenario file" >&2; exit 2; }

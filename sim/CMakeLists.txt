@@ -8,7 +8,12 @@ add_library(exo_sim
   src/multibody.cpp
   src/sim_config.cpp
   src/simulator.cpp
-  src/world.cpp)
+  src/world.cpp
+  src/human/balance.cpp
+  src/human/human.cpp
+  src/human/statics.cpp
+  src/human/stepping.cpp
+  src/human/support.cpp)
 add_library(exo::sim ALIAS exo_sim)
 target_include_directories(exo_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Bullet headers are third-party: included as system headers so our warning flags stay strict
@@ -71,6 +76,11 @@ if(EXO_BUILD_TESTS)
   target_link_libraries(exo_sim_tests PRIVATE exo_sim GTest::gtest GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_sim_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_sim_tests DISCOVERY_TIMEOUT 60)
+  # the virtual human: geometry and statics, and HUMAN_MODEL.md's T1-T6 on the whole body
+  add_executable(exo_human_tests tests/human_test.cpp)
+  target_link_libraries(exo_human_tests PRIVATE exo_sim GTest::gtest GTest::gtest_main exo_warnings)
+  target_compile_definitions(exo_human_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+  gtest_discover_tests(exo_human_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   add_executable(exo_recorder_msg_test tests/recorder_msg_test.cpp)
   target_link_libraries(exo_recorder_msg_test PRIVATE exo_scenario_support exo_sim_dds GTest::gtest
                         GTest::gtest_main exo_warnings)
@@ -91,6 +101,15 @@ if(EXO_BUILD_TESTS)
                                                $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
                                                ${CMAKE_SOURCE_DIR}/scripts)
   set_tests_properties(exo_paper_reproduction PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+  # the virtual human's validation report on small sweeps (scripts/plot_human.py)
+  add_test(NAME exo_human_report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/human_report_test.sh
+                                         $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
+                                         ${CMAKE_SOURCE_DIR}/scripts)
+  set_tests_properties(exo_human_report PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+  # the push grids' report (scripts/plot_grid.py) on grids with planted exceptions
+  add_test(NAME exo_grid_report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/grid_report_test.sh
+                                        ${CMAKE_SOURCE_DIR}/scripts)
+  set_tests_properties(exo_grid_report PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
   add_test(NAME exo_scenario_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_scenario_test.sh
                                          $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})
   set_tests_properties(exo_scenario_cli PROPERTIES TIMEOUT 600)

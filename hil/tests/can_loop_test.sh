@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The CAN back-ends of exo_controller in the real-time loop, on the user-space bus between
 # processes (udp), with exo_drive_emu as the drives:
-#   1. bench HIL (--hardware mixed): the right knee is an emulated drive, the rest simulated; the
+#   1. bench HIL (--hardware mixed): the left knee is an emulated drive, the rest simulated; the
 #      200 N push scenario still passes, the bench joint's measured torque is in the logs, the
-#      candump log is readable;
+#      candump log is readable (the left knee: the controller's first step after this push is the
+#      left leg's; the human absorbs 200 N, so whether a second, right step comes depends on how
+#      the loaded host delays the frames);
 #   2. an EMCY from the drive mid-run: the joint goes to zero torque and stays there; SIGUSR1
 #      resets it and it runs again;
 #   3. the whole exoskeleton on drives (--hardware can), one bus per leg: six drives up;
@@ -36,6 +38,7 @@ sc=$models/scenarios/forward_push_200n_exo_assist.yaml
 sed -e "s/udp:47100/udp:$port/" -e "s/pdo_timeout_cycles: 10 /pdo_timeout_cycles: 50 /" \
   "$models/hil/bench_right_knee.yaml" > "$tmp/bench50.yaml"
 grep -q "pdo_timeout_cycles: 50 " "$tmp/bench50.yaml" || fail "could not set the TPDO timeout"
+sed -e "s/right_knee_flex_ext/left_knee_flex_ext/" "$tmp/bench50.yaml" > "$tmp/bench50_left.yaml"
 sed -e "s/udp:47110/udp:$port/" -e "s/udp:47111/udp:$((port + 1))/" \
   -e "s/pdo_timeout_cycles: 3}/pdo_timeout_cycles: 50}/" "$models/hil/exo_two_buses.yaml" > "$tmp/exo.yaml"
 
@@ -75,13 +78,13 @@ run_mixed() {
 
 # --- 1. bench HIL -------------------------------------------------------------------------------
 d=$tmp/mixed
-run_mixed "$d" 7 "$tmp/bench50.yaml"
+run_mixed "$d" 7 "$tmp/bench50_left.yaml"
 wait "$sim" || fail "mixed: exo_sim exit $?"
 wait "$ctl" || fail "mixed: exo_controller exit $?"
 wait "$rec" || fail "mixed: exo_record exit $? (the scenario's criteria: $(tail -1 "$d/rec.out"))"
 kill "$emu"; wait "$emu" || true
 grep -q "PASS" "$d/rec.out" || fail "mixed: the push scenario did not pass"
-grep -q "right_knee_flex_ext (bus .*): operation enabled, cyclic synchronous torque" "$d/ctl.err" \
+grep -q "left_knee_flex_ext (bus .*): operation enabled, cyclic synchronous torque" "$d/ctl.err" \
   || fail "mixed: the drive was not brought up"
 drives_ok "$d/ctl.err" "$d/can.log" 1 || fail "mixed: the drive did not stay operational"
 grep -q "bus bench (udp:$port, 1000 kbit/s): 1 drive at 1000 Hz" "$d/ctl.err" || fail "mixed: no bus load line"
@@ -89,8 +92,8 @@ grep -q "bus bench (udp:$port, 1000 kbit/s): 1 drive at 1000 Hz" "$d/ctl.err" ||
 import csv, re, sys
 d = sys.argv[1]
 rows = list(csv.DictReader(open(d + "/rec/exo.csv")))
-knee = [float(r["tau_applied_right_knee_flex_ext_nm"]) for r in rows]
-cmd = [float(r["tau_command_right_knee_flex_ext_nm"]) for r in rows]
+knee = [float(r["tau_applied_left_knee_flex_ext_nm"]) for r in rows]
+cmd = [float(r["tau_command_left_knee_flex_ext_nm"]) for r in rows]
 peak = max(abs(x) for x in knee)
 assert peak > 5.0, f"the bench knee's torque peaked at {peak:.2f} Nm only"
 # the simulator applied what the drive measured, as it was (no actuator model in between); where

@@ -1,10 +1,7 @@
-# Impaired user wearing the exo in assist mode (compare forward_push_400n_impaired_exo_zero_torque_falls).
-# A known limit of the current human model, kept as a scenario so that a change shows: the
-# assistance starts the step about 0.2 s earlier than the user does alone, but the user, who cannot
-# hold its pelvis level on one leg at 0.6 strength (pelvis roll ~0.5 rad in single support),
-# still falls. See "Known limits" in the README.
+# Impaired user wearing the exo in assist mode (compare forward_push_400n_impaired_exo_zero_torque_falls):
+# the assisted step starts earlier and is longer, and the user falls sooner.
 name: forward_push_400n_impaired_exo_assist_falls
-description: "The impaired user of forward_push_400n_impaired_exo_zero_torque_falls with assistance: the controller detects the balance loss 53 ms after the push starts and leads a step that the user follows 0.23 s earlier than in zero-torque; with this human model the user still falls, and sooner (a known limit, see README)."
+description: "The impaired user of forward_push_400n_impaired_exo_zero_torque_falls with assistance: the controller detects the balance loss 50 ms after the push starts and leads a step with the left leg that the user lifts 0.33 s after the push (0.59 s in zero-torque) and lands 0.63 m ahead; the user falls 1.0 s after the push, 0.7 s sooner than in zero-torque."
 duration_s: 7.0
 seed: 1
 human: {height_m: 1.68, mass_kg: 67.7, strength_scale: 0.6, reflex_delay_s: 0.04, cns_delay_s: 0.10, step_reaction_delay_s: 0.25, swing_duration_s: 0.5}

@@ -111,6 +111,10 @@ void visit(const msg::SimTruth& m, V& v) {
   visit_array(v, "foot_centre_y_m", m.foot_centre_y_m(), kFeet);
   visit_array(v, "origin_m", m.origin_m(), kXyz);
   v("exo_positive_work_j", m.exo_positive_work_j());
+  visit_array(v, "foot_force_n", m.foot_force_n(), kFeet);
+  visit_array(v, "foot_cop_x_m", m.foot_cop_x_m(), kFeet);
+  visit_array(v, "foot_cop_y_m", m.foot_cop_y_m(), kFeet);
+  visit_array(v, "human_com_ref_m", m.human_com_ref_m(), kXyz);
   v("human_step_phase", m.human_step_phase());
   v("human_swing_leg", m.human_swing_leg());
   visit_array(v, "human_step_target_m", m.human_step_target_m(), kXyz);

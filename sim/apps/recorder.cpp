@@ -80,15 +80,22 @@ struct Recorder::Impl {
   RunEnd end;
   std::optional<double> fall_time, balance_loss_time;
   Eigen::Vector2d com0 = Eigen::Vector2d::Zero(), dcm0 = Eigen::Vector2d::Zero();
+  double com_height0 = 0.0;
   double max_drift = 0.0, max_dcm = 0.0, effort = 0.0, exo_work = 0.0;
   std::array<double, sim::kCuffs> peak_force{}, peak_torque{};
   json steps = json::array();  // the controller's recovery-step episodes
-  // landed steps: a foot off the ground for at least kMinSwingS, then back on it
-  static constexpr double kMinSwingS = 0.03;
+  // landed steps: a foot off the ground (under kLiftedN) for at least kMinSwingS, then back on it
+  // and carrying kLandedN: a resting foot whose load flickers about the contact threshold, or a
+  // bounce, is no step (the shortest swing of a human step is ~0.25 s)
+  static constexpr double kMinSwingS = 0.1;
+  static constexpr double kLiftedN = 20.0;
+  static constexpr double kLandedN = 100.0;
   json landed = json::array();
   std::vector<LandedStep> landed_steps;      // the same, for the step metrics
   std::array<Eigen::Vector2d, 2> feet0_m{};  // the feet at t = 0
   std::array<double, 2> off_since{-1.0, -1.0};
+  std::array<double, 2> touch_at{-1.0, -1.0};
+  std::array<Eigen::Vector2d, 2> xcom_at_touch{};  // the DCM (xCoM) at each foot's touchdown
   std::array<Eigen::Vector2d, 2> lift_position{};
   std::array<json, 2> plan_during{json(nullptr), json(nullptr)};
   std::array<json, 2> human_target_during{json(nullptr), json(nullptr)};
@@ -117,16 +124,18 @@ struct Recorder::Impl {
     error_to = sc.pushes.empty() ? sc.duration_s : std::min(sc.duration_s, last_push_end + 1.0);
     if (!csv_logs) return;
     const char* const axes[] = {"x", "y", "z"};
-    truth_csv.emplace(
-        out_dir / "truth.csv",
-        cat(cat(cat(cat({"time_s"}, names("com_", axes, 3, "_m")),
-                    names("com_velocity_", axes, 3, "_mps")),
-                {"dcm_x_m", "dcm_y_m", "cop_x_m", "cop_y_m", "pelvis_height_m", "pelvis_roll_rad",
-                 "pelvis_pitch_rad", "pelvis_yaw_rad"}),
-            cat(names("push_force_", axes, 3, "_n"),
-                {"fell", "left_foot_x_m", "left_foot_y_m", "right_foot_x_m", "right_foot_y_m",
-                 "left_foot_contact", "right_foot_contact", "human_step_phase", "human_swing_leg",
-                 "human_step_target_x_m", "human_step_target_y_m"})));
+    truth_csv.emplace(out_dir / "truth.csv",
+                      cat(cat(cat(cat({"time_s"}, names("com_", axes, 3, "_m")),
+                                  names("com_velocity_", axes, 3, "_mps")),
+                              {"dcm_x_m", "dcm_y_m", "cop_x_m", "cop_y_m", "pelvis_height_m",
+                               "pelvis_roll_rad", "pelvis_pitch_rad", "pelvis_yaw_rad"}),
+                          cat(names("push_force_", axes, 3, "_n"),
+                              {"fell", "left_foot_x_m", "left_foot_y_m", "right_foot_x_m",
+                               "right_foot_y_m", "left_foot_contact", "right_foot_contact",
+                               "human_step_phase", "human_swing_leg", "human_step_target_x_m",
+                               "human_step_target_y_m", "left_foot_force_n", "right_foot_force_n",
+                               "left_foot_cop_x_m", "left_foot_cop_y_m", "right_foot_cop_x_m",
+                               "right_foot_cop_y_m", "human_com_ref_x_m", "human_com_ref_y_m"})));
     human_csv.emplace(
         out_dir / "human.csv",
         cat(cat({"time_s"}, names("q_", sim::kHumanJointNames.data(), sim::kHumanJoints, "_rad")),
@@ -165,6 +174,9 @@ struct Recorder::Impl {
     (*truth_csv) << static_cast<double>(truth.human_step_phase)
                  << static_cast<double>(truth.human_swing_leg) << truth.human_step_target_m.x()
                  << truth.human_step_target_m.y();
+    for (double f : truth.foot_force_n) (*truth_csv) << f;
+    for (const auto& c : truth.foot_cop_m) (*truth_csv) << c.x() << c.y();
+    (*truth_csv) << truth.human_com_ref_m.x() << truth.human_com_ref_m.y();
     (*truth_csv).end();
     (*human_csv) << truth.time_s;
     for (double q : truth.human_q_rad) (*human_csv) << q;
@@ -248,7 +260,8 @@ struct Recorder::Impl {
       }
     }
     for (int f = 0; f < 2; ++f) {
-      if (!truth.foot_contact[f]) {
+      if (truth.foot_force_n[f] < kLiftedN) {
+        touch_at[f] = -1.0;
         if (off_since[f] < 0.0) {
           off_since[f] = truth.time_s;
           lift_position[f] = truth.foot_centre_m[f];
@@ -263,22 +276,31 @@ struct Recorder::Impl {
           human_target_during[f] = {truth.human_step_target_m.x(), truth.human_step_target_m.y()};
         }
       } else if (off_since[f] >= 0.0) {
-        if (truth.time_s - off_since[f] >= kMinSwingS && !truth.fell) {
+        if (touch_at[f] < 0.0) {  // first contact: the touchdown, and the xCoM then
+          touch_at[f] = truth.time_s;
+          xcom_at_touch[f] = truth.dcm_m - truth.origin_m;
+        }
+        if (truth.foot_force_n[f] < kLandedN) continue;  // not carrying load yet
+        if (touch_at[f] - off_since[f] >= kMinSwingS && !truth.fell) {
           const Eigen::Vector2d p = truth.foot_centre_m[f];
-          landed.push_back(json{{"leg", f == 0 ? "left" : "right"},
-                                {"lift_off_time_s", off_since[f]},
-                                {"touchdown_time_s", truth.time_s},
-                                {"lifted_from_m", {lift_position[f].x(), lift_position[f].y()}},
-                                {"landed_position_m", {p.x(), p.y()}},
-                                {"planned_position_m", plan_during[f]},
-                                {"human_target_m", human_target_during[f]}});
-          landed_steps.push_back(LandedStep{f, off_since[f], truth.time_s, p});
+          landed.push_back(
+              json{{"leg", f == 0 ? "left" : "right"},
+                   {"lift_off_time_s", off_since[f]},
+                   {"touchdown_time_s", touch_at[f]},
+                   {"lifted_from_m", {lift_position[f].x(), lift_position[f].y()}},
+                   {"landed_position_m", {p.x(), p.y()}},
+                   {"xcom_at_touchdown_m", {xcom_at_touch[f].x(), xcom_at_touch[f].y()}},
+                   {"planned_position_m", plan_during[f]},
+                   {"human_target_m", human_target_during[f]}});
+          landed_steps.push_back(LandedStep{f, off_since[f], touch_at[f], p});
         }
         off_since[f] = -1.0;
+        touch_at[f] = -1.0;
       }
     }
     if (ticks == 0) {
       com0 = truth.com_m.head<2>();
+      com_height0 = truth.com_m.z();
       dcm0 = truth.dcm_m;
       feet0_m = truth.foot_centre_m;
     }
@@ -333,15 +355,25 @@ struct Recorder::Impl {
     summary["subject"] = {{"height_m", sc.sim.subject.height_m},
                           {"mass_kg", sc.sim.subject.mass_kg},
                           {"strength_scale", sc.sim.human.strength_scale},
-                          {"stepping", sc.sim.human.stepping}};
+                          {"stepping", sc.sim.human.stepping},
+                          {"step_reaction_delay_s", sc.sim.human.step_reaction_delay_s},
+                          {"step_length_gain", sc.sim.human.step_length_gain},
+                          {"max_steps", sc.sim.human.max_steps}};
+    // the feet at t = 0: the sole centres relative to the point between them
+    summary["stance"] = {{"kind", sc.sim.stance.given ? sc.stance_kind : "side_by_side"},
+                         {"left_m", {sc.sim.stance.left_m.x(), sc.sim.stance.left_m.y()}},
+                         {"right_m", {sc.sim.stance.right_m.x(), sc.sim.stance.right_m.y()}},
+                         {"given", sc.sim.stance.given}};
     summary["pushes"] = json::array();
     for (const auto& p : sc.pushes) {
       summary["pushes"].push_back({{"start_s", p.start_s},
                                    {"duration_s", p.duration_s},
                                    {"force_n", p.force_n},
-                                   {"direction_deg", p.direction_deg}});
+                                   {"direction_deg", p.direction_deg},
+                                   {"torque_nm", p.torque_nm}});
     }
     summary["simulated_s"] = static_cast<double>(ticks) * dt;
+    summary["standing_com_height_m"] = com_height0;  // of person and exo together, at t = 0
     summary["fell"] = fall_time.has_value();
     summary["diverged"] = diverged;
     summary["fall_time_s"] = fall_time ? json(*fall_time) : json(nullptr);

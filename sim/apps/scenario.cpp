@@ -13,6 +13,42 @@ double num(Section& s, const std::string& key, const Range& r) {
 }
 }  // namespace
 
+sim::Stance stance_of(const std::string& kind, double length_m, double width_m, bool left_leads) {
+  sim::Stance st;
+  st.given = true;
+  const double lead = left_leads ? 1.0 : -1.0;
+  if (kind == "tandem") width_m = 0.0;
+  if (kind == "side_by_side") length_m = 0.0;
+  st.left_m = Eigen::Vector2d(0.5 * lead * length_m, 0.5 * width_m);
+  st.right_m = Eigen::Vector2d(-0.5 * lead * length_m, -0.5 * width_m);
+  return st;
+}
+
+sim::Stance load_stance(common::Section s, Scenario& sc) {
+  const std::string kind = s.choice("kind", kStanceKinds);
+  double length = 0.0, width = 0.0;
+  if (kind == "side_by_side") {
+    width = num(s, "width_m", limits::kStanceWidthM);
+  } else if (kind == "staggered") {
+    length = num(s, "length_m", limits::kStanceLengthM);
+    width = num(s, "width_m", limits::kStanceWidthM);
+  } else if (kind == "tandem") {
+    length = num(s, "length_m", limits::kStanceLengthM);
+  } else {  // angled: the line between the feet at angle_deg from side by side
+    const double angle = num(s, "angle_deg", limits::kStanceAngleDeg) * M_PI / 180.0;
+    const double distance = num(s, "distance_m", limits::kStanceLengthM);
+    length = distance * std::sin(angle);
+    width = distance * std::cos(angle);
+  }
+  const bool left_leads = kind == "side_by_side" || s.choice("lead", {"left", "right"}) == "left";
+  s.done();
+  sc.stance_kind = kind;
+  sc.stance_length_m = length;
+  sc.stance_width_m = width;
+  sc.stance_left_leads = left_leads;
+  return stance_of(kind, length, width, left_leads);
+}
+
 ExoMode parse_exo_mode(const std::string& name) {
   return name == "none" ? ExoMode::kNone
                         : (name == "zero_torque" ? ExoMode::kZeroTorque : ExoMode::kAssist);
@@ -39,9 +75,18 @@ Scenario load_scenario(const std::string& path) {
         h.number_or("step_reaction_delay_s", sc.sim.human.step_reaction_delay_s,
                     limits::kStepReactionDelayS.lo, limits::kStepReactionDelayS.hi);
     sc.sim.human.swing_duration_s =
-        h.number_or("swing_duration_s", sc.sim.human.swing_duration_s, 0.1, 2.0);
+        h.number_or("swing_duration_s", sc.sim.human.swing_duration_s, limits::kSwingDurationS.lo,
+                    limits::kSwingDurationS.hi);
+    sc.sim.human.step_length_gain =
+        h.number_or("step_length_gain", sc.sim.human.step_length_gain, limits::kStepLengthGain.lo,
+                    limits::kStepLengthGain.hi);
+    if (h.has("max_steps")) {
+      sc.sim.human.max_steps = h.integer("max_steps", static_cast<int>(limits::kMaxSteps.lo),
+                                         static_cast<int>(limits::kMaxSteps.hi));
+    }
     h.done();
   }
+  if (root.has("stance")) sc.sim.stance = load_stance(root.section("stance"), sc);
   {
     Section e = root.section("exo");
     sc.mode = parse_exo_mode(e.choice("mode", kExoModeNames));
@@ -58,6 +103,8 @@ Scenario load_scenario(const std::string& path) {
     push.force_n = num(p, "force_n", limits::kPushForceN);
     push.direction_deg = num(p, "direction_deg", limits::kPushDirectionDeg);
     push.height_m = p.number_or("height_m", 0.3, 0.0, 1.0);
+    push.torque_nm =
+        p.number_or("torque_nm", 0.0, -limits::kPushTorqueNm.hi, limits::kPushTorqueNm.hi);
     const std::string profile = p.choice("profile", {"step", "ramp", "half_sine"});
     push.profile = profile == "step" ? sim::PushProfile::kStep
                                      : (profile == "ramp" ? sim::PushProfile::kRamp

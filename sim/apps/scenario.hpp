@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "exo/common/yaml_reader.hpp"
 #include "exo/controller/config.hpp"
 #include "exo/sim/simulator.hpp"
 
@@ -32,12 +33,28 @@ inline constexpr Range kStepReactionDelayS{0.0, 1.0};
 inline constexpr Range kPushDurationS{0.0, 5.0, true};
 inline constexpr Range kPushForceN{0.0, 5000.0};
 inline constexpr Range kPushDirectionDeg{-360.0, 360.0};
+inline constexpr Range kPushTorqueNm{0.0, 2000.0};
+inline constexpr Range kStepLengthGain{0.1, 2.0};
+inline constexpr Range kSwingDurationS{0.1, 2.0};
+inline constexpr Range kMaxSteps{0.0, 100.0};
+inline constexpr Range kStanceWidthM{0.0, 0.6};
+inline constexpr Range kStanceLengthM{0.0, 0.8};
+inline constexpr Range kStanceAngleDeg{0.0, 90.0};
 }  // namespace limits
+
+/// m g h of the reference subject (1.68 m, 67.7 kg: the CoM 0.83 m above the ankles), N m/rad:
+/// the unit of human.ankle_stiffness_mgh
+inline constexpr double kReferenceMghNm = 67.7 * 9.81 * 0.83;
+
+namespace limits {}  // namespace limits
 
 /// The names of the exo modes (exo.mode) and of the weight presets (exo.preset).
 inline const std::vector<std::string> kExoModeNames = {"none", "zero_torque", "assist"};
 inline const std::vector<std::string> kPresetNames = {"w1", "w2", "w3"};
 inline const std::vector<std::string> kComModelNames = {"trunk_pendulum", "leg_kinematics"};
+/// The kinds of initial stance (a scenario's stance.kind).
+inline const std::vector<std::string> kStanceKinds = {"side_by_side", "staggered", "tandem",
+                                                      "angled"};
 
 /// An exo mode by name (one of kExoModeNames).
 [[nodiscard]] ExoMode parse_exo_mode(const std::string& name);
@@ -63,7 +80,21 @@ struct Scenario {
   std::optional<std::string> com_model;  ///< overrides the controller's estimator.com_model
   std::vector<sim::Push> pushes;
   Criteria criteria;
+  /// the stance as given (kind, sizes, lead foot); sim.stance holds the feet it makes
+  std::string stance_kind = "side_by_side";
+  double stance_length_m = 0.0;
+  double stance_width_m = 0.18;
+  bool stance_left_leads = true;
 };
+
+/// Feet parallel, heading +x: the lead foot length_m / 2 ahead of the middle, the other as far
+/// behind, width_m apart (sole centres).
+[[nodiscard]] sim::Stance stance_of(const std::string& kind, double length_m, double width_m,
+                                    bool left_leads);
+/// A scenario's stance: {kind: side_by_side, width_m}, {kind: staggered, length_m, width_m, lead},
+/// {kind: tandem, length_m, lead} or {kind: angled, angle_deg, distance_m, lead} (the line between
+/// the feet turned angle_deg from side by side).
+[[nodiscard]] sim::Stance load_stance(common::Section s, struct Scenario& sc);
 
 /// Loads and validates a scenario; throws common::ConfigError naming the file, key and value.
 [[nodiscard]] Scenario load_scenario(const std::string& path);

@@ -1,5 +1,7 @@
 #include "sweep.hpp"
 
+#include "exo/sim/sim_config.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -61,6 +63,12 @@ std::uint64_t mix(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
 }
 
 double unit(std::uint64_t x) { return static_cast<double>(x >> 11) * 0x1.0p-53; }
+
+/// The summary format and the model files every run loads: part of a sweep's identity.
+std::string models_text() {
+  return "\n--- summary v3 ---\n" + read_text(sim::default_sim_config_path()) +
+         "\n--- controller ---\n" + read_text(controller::default_controller_config_path());
+}
 
 std::string format_number(double v) {
   char buf[32];
@@ -544,6 +552,42 @@ void apply_param(Scenario& sc, const std::string& key, const std::string& value,
     sc.sim.human.step_reaction_delay_s = num(limits::kStepReactionDelayS);
   } else if (key == "human.stepping") {
     sc.sim.human.stepping = choice({"true", "false"}) == "true";
+  } else if (key == "human.sway_scale") {
+    // the balance layer's motor noise (models/sim.yaml human.balance.sway_*) times this: 0 none
+    const double f = num(Range{0.0, 10.0});
+    sc.sim.human.sway_cmp_ap_m *= f;
+    sc.sim.human.sway_cmp_ml_m *= f;
+  } else if (key == "human.swing_duration_s") {
+    sc.sim.human.swing_duration_s = num(limits::kSwingDurationS);
+  } else if (key == "human.step_length_gain") {
+    sc.sim.human.step_length_gain = num(limits::kStepLengthGain);
+  } else if (key == "human.max_steps") {
+    sc.sim.human.max_steps = static_cast<int>(std::lround(num(limits::kMaxSteps)));
+  } else if (key == "human.ankle_stiffness_mgh") {
+    // both ankles' intrinsic plantar/dorsiflexion stiffness together as a fraction of the
+    // reference subject's m g h (Loram & Lakie 2002 measured 91 +- 23 % in the sagittal plane);
+    // scaled with the subject as all joint parameters are
+    const double f = num(Range{0.0, 10.0, true});
+    sc.sim.human.joints[sim::human::kAnklePlantarDorsi].k_intrinsic = f * kReferenceMghNm / 2.0;
+  } else if (key == "stance.kind") {
+    sc.stance_kind = choice(kStanceKinds);
+    sc.sim.stance =
+        stance_of(sc.stance_kind, sc.stance_length_m, sc.stance_width_m, sc.stance_left_leads);
+  } else if (key == "stance.length_m") {
+    sc.stance_length_m = num(limits::kStanceLengthM);
+    sc.sim.stance =
+        stance_of(sc.stance_kind, sc.stance_length_m, sc.stance_width_m, sc.stance_left_leads);
+  } else if (key == "stance.width_m") {
+    sc.stance_width_m = num(limits::kStanceWidthM);
+    sc.sim.stance =
+        stance_of(sc.stance_kind, sc.stance_length_m, sc.stance_width_m, sc.stance_left_leads);
+  } else if (key == "stance.lead") {
+    sc.stance_left_leads = choice({"left", "right"}) == "left";
+    sc.sim.stance =
+        stance_of(sc.stance_kind, sc.stance_length_m, sc.stance_width_m, sc.stance_left_leads);
+  } else if (key == "push.torque_nm") {
+    const double t = num(limits::kPushTorqueNm);
+    each_push([t](sim::Push& p) { p.torque_nm = t; });
   } else if (key == "cuffs.stiffness_scale") {
     const double k = num(Range{0.0, 100.0, true});
     const auto defaults = sim::default_cuffs();
@@ -567,6 +611,9 @@ void apply_param(Scenario& sc, const std::string& key, const std::string& value,
                       "push.direction_deg, push.duration_s, push.start_s, human.height_m, "
                       "human.mass_kg, human.strength_scale, human.reflex_delay_s, "
                       "human.cns_delay_s, human.step_reaction_delay_s, human.stepping, "
+                      "human.sway_scale, human.swing_duration_s, human.step_length_gain, "
+                      "human.max_steps, human.ankle_stiffness_mgh, "
+                      "stance.kind, stance.length_m, stance.width_m, stance.lead, push.torque_nm, "
                       "cuffs.stiffness_scale, exo.mode, exo.preset, exo.com_model)");
   }
 }
@@ -702,8 +749,9 @@ SweepSpec load_sweep(const fs::path& path) {
     if (n > 1e6) throw ConfigError(where + ": the grid has more than 1000000 runs");
     spec.runs = static_cast<int>(n);
   }
-  // the run directories' format is part of the sweep: runs of an older exohil are not resumed
-  spec.hash = fnv1a(text + "\n--- base ---\n" + read_text(spec.base) + "\n--- summary v2 ---\n");
+  // the run directories' format and the models are part of the sweep: runs of an older exohil,
+  // or of another sim.yaml or controller.yaml, are not resumed
+  spec.hash = fnv1a(text + "\n--- base ---\n" + read_text(spec.base) + models_text());
   return spec;
 }
 
@@ -943,7 +991,7 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
     apply_param(check, "push.impulse_ns", format_number(j_hi), where + ": impulse_ns");
   }
 
-  const std::string hash = fnv1a(text + "\n--- base ---\n" + read_text(base_path));
+  const std::string hash = fnv1a(text + "\n--- base ---\n" + read_text(base_path) + models_text());
   fs::create_directories(out_dir / "runs");
   const fs::path meta_path = out_dir / "capture.json";
   if (fs::exists(meta_path) && read_json(meta_path).value("hash", std::string()) != hash) {

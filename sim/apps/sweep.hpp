@@ -55,10 +55,15 @@ struct SweepPoint {
 /// Sets one parameter of a scenario. Keys: duration_s, seed, push.force_n, push.impulse_ns,
 /// push.direction_deg, push.duration_s, push.start_s (every push of the scenario),
 /// human.height_m, human.mass_kg, human.strength_scale, human.reflex_delay_s, human.cns_delay_s,
-/// human.step_reaction_delay_s, human.stepping (true / false), cuffs.stiffness_scale (every cuff,
-/// translation and rotation, damping alike), exo.mode (none / zero_torque / assist), exo.preset
-/// (w1 / w2 / w3), exo.com_model (trunk_pendulum / leg_kinematics). Throws common::ConfigError
-/// naming `where`, the key and the value.
+/// human.step_reaction_delay_s, human.stepping (true / false), human.sway_scale (the motor
+/// noise's, 0: none; apply it once), human.swing_duration_s,
+/// human.step_length_gain, human.max_steps, human.ankle_stiffness_mgh (both ankles' intrinsic
+/// plantar/dorsiflexion stiffness together, in m g h of the reference subject), stance.kind
+/// (side_by_side / staggered / tandem / angled), stance.length_m, stance.width_m, stance.lead
+/// (left / right), push.torque_nm, cuffs.stiffness_scale (every cuff, translation and rotation,
+/// damping alike), exo.mode (none / zero_torque / assist), exo.preset (w1 / w2 / w3),
+/// exo.com_model (trunk_pendulum / leg_kinematics). Throws common::ConfigError naming `where`,
+/// the key and the value.
 void apply_param(Scenario& sc, const std::string& key, const std::string& value,
                  const std::string& where);
 

@@ -36,6 +36,10 @@ void to_msg(const sim::Truth& t, const sim::ExoCommand& applied, const msg::Tick
   out.foot_centre_y_m({t.foot_centre_m[0].y(), t.foot_centre_m[1].y()});
   out.origin_m({t.origin_m.x(), t.origin_m.y()});
   out.exo_positive_work_j(t.exo_positive_work_j);
+  out.foot_force_n({t.foot_force_n[0], t.foot_force_n[1]});
+  out.foot_cop_x_m({t.foot_cop_m[0].x(), t.foot_cop_m[1].x()});
+  out.foot_cop_y_m({t.foot_cop_m[0].y(), t.foot_cop_m[1].y()});
+  dds::to_array(t.human_com_ref_m, out.human_com_ref_m());
   out.human_step_phase(t.human_step_phase);
   out.human_swing_leg(t.human_swing_leg);
   dds::to_array(t.human_step_target_m, out.human_step_target_m());
@@ -75,6 +79,11 @@ void from_msg(const msg::SimTruth& in, sim::Truth& t, sim::ExoCommand& applied) 
   }
   t.origin_m = Eigen::Vector2d(in.origin_m()[0], in.origin_m()[1]);
   t.exo_positive_work_j = in.exo_positive_work_j();
+  for (int f = 0; f < 2; ++f) {
+    t.foot_force_n[f] = in.foot_force_n()[f];
+    t.foot_cop_m[f] = Eigen::Vector2d(in.foot_cop_x_m()[f], in.foot_cop_y_m()[f]);
+  }
+  t.human_com_ref_m = Eigen::Vector2d(in.human_com_ref_m()[0], in.human_com_ref_m()[1]);
   t.human_step_phase = in.human_step_phase();
   t.human_swing_leg = in.human_swing_leg();
   t.human_step_target_m = Eigen::Vector2d(in.human_step_target_m()[0], in.human_step_target_m()[1]);

@@ -83,29 +83,58 @@ void load_sim_params(const std::string& path, SimParams& p) {
     h.strength_scale = s.number("strength_scale", 0.0, 2.0, true);
     h.reflex_delay_s = s.number("reflex_delay_s", 0.0, 0.5);
     h.cns_delay_s = s.number("cns_delay_s", 0.0, 0.5);
+    h.load_delay_s = s.number("load_delay_s", 0.0, 0.5);
     h.activation_time_s = s.number("activation_time_s", 0.001, 1.0);
-    h.posture_integral_per_s = s.number("posture_integral_per_s", 0.0, 10.0);
     h.limit_stiffness_nm_per_rad = s.number("limit_stiffness_nm_per_rad", 0.0, 1e4);
     h.limit_damping_nm_s_per_rad = s.number("limit_damping_nm_s_per_rad", 0.0, 1e3);
-    h.ankle_dcm_gain = s.number("ankle_dcm_gain", 0.0, 10.0);
-    h.trunk_kp_nm_per_rad = s.number("trunk_kp_nm_per_rad", 0.0, 1e4);
-    h.trunk_kd_nm_s_per_rad = s.number("trunk_kd_nm_s_per_rad", 0.0, 1e3);
-    h.stand_hip_flex_rad = s.number("stand_hip_flex_deg", -10.0, 30.0) * kDeg;
-    h.stand_knee_rad = s.number("stand_knee_deg", 0.0, 30.0) * kDeg;
-    h.stand_lean_rad = s.number("stand_lean_deg", -5.0, 10.0) * kDeg;
+    {
+      Section st = s.section("posture");
+      h.stand_knee_rad = st.number("stand_knee_deg", 0.0, 30.0) * kDeg;
+      h.stand_cop_ahead_of_ankle_m = st.number("cop_ahead_of_ankle_m", -0.05, 0.15);
+      h.posture_rate_radps = st.number("rate_rad_per_s", 0.01, 100.0);
+      h.cocontraction_scale = st.number("cocontraction_scale", 1.0, 10.0);
+      h.cocontraction_ramp_s = st.number("cocontraction_ramp_s", 0.001, 10.0);
+      h.swing_stiffness_scale = st.number("swing_stiffness_scale", 1.0, 20.0);
+      st.done();
+    }
+    {
+      Section st = s.section("balance");
+      h.predict_over_delay = st.boolean("predict_over_delay");
+      h.dcm_gain_across = st.number("dcm_gain_across", 0.0, 10.0);
+      h.dcm_gain_along = st.number("dcm_gain_along", 0.0, 10.0);
+      h.sole_margin_m = st.number("sole_margin_m", 0.0, 0.05);
+      h.sway_cmp_ap_m = st.number("sway_cmp_ap_m", 0.0, 0.05);
+      h.sway_cmp_ml_m = st.number("sway_cmp_ml_m", 0.0, 0.05);
+      h.sway_time_s = st.number("sway_time_s", 0.01, 10.0);
+      h.com_ref_margin_m = st.number("com_ref_margin_m", 0.0, 0.1);
+      h.com_ref_speed_mps = st.number("com_ref_speed_mps", 0.0, 2.0);
+      h.trunk_kp_nm_per_rad = st.number("trunk_kp_nm_per_rad", 0.0, 1e4);
+      h.trunk_kd_nm_s_per_rad = st.number("trunk_kd_nm_s_per_rad", 0.0, 1e3);
+      h.trunk_yaw_scale = st.number("trunk_yaw_scale", 0.0, 1.0);
+      h.hip_strategy_fraction = st.number("hip_strategy_fraction_of_strength", 0.0, 1.0);
+      h.hip_strategy_max_trunk_rad = st.number("hip_strategy_max_trunk_deg", 0.0, 90.0) * kDeg;
+      h.hip_strategy_max_s = st.number("hip_strategy_max_s", 0.0, 5.0);
+      st.done();
+    }
     {
       Section st = s.section("stepping");
       h.stepping = st.boolean("enabled");
       h.step_reaction_delay_s = st.number("reaction_delay_s", 0.0, 1.0);
+      h.prepare_s = st.number("prepare_s", 0.001, 1.0);
+      h.prepare_max_s = st.number("prepare_max_s", h.prepare_s, 2.0);
       h.swing_duration_s = st.number("swing_duration_s", 0.1, 2.0);
+      h.load_accept_s = st.number("load_accept_s", 0.001, 1.0);
       h.step_margin_m = st.number("margin_m", -0.2, 0.5);
-      h.stability_margin_m = st.number("stability_margin_m", 0.0, 0.2);
+      h.capture_horizon_s = st.number("capture_horizon_s", 0.0, 1.0);
+      h.capture_margin_on_m = st.number("capture_margin_on_m", 0.0, 0.1);
+      h.capture_margin_off_m = st.number("capture_margin_off_m", 0.0, 0.1);
+      h.capture_hold_s = st.number("capture_hold_s", 0.0, 5.0);
+      h.capture_speed_mps = st.number("capture_speed_mps", 0.0, 2.0);
       h.swing_clearance_m = st.number("clearance_m", 0.0, 0.3);
       h.max_step_length_m = st.number("max_step_length_m", 0.05, 1.5);
-      h.swing_stiffness_scale = st.number("swing_stiffness_scale", 0.1, 10.0);
+      h.step_length_gain = st.number("step_length_gain", 0.1, 2.0);
       h.max_steps = st.integer("max_steps", 0, 100);
       h.lunge_fraction = st.number("lunge_fraction", 0.0, 1.0);
-      h.post_step_ankle_gain_scale = st.number("post_step_ankle_gain_scale", 0.0, 2.0);
       st.done();
     }
     s.done();

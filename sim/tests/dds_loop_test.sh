@@ -30,7 +30,7 @@ next_domain() { domain=$((domain + 1)); [ "$domain" -le 232 ] || domain=120; exp
 # the real-time loop runs under SCHED_FIFO where this machine allows it (as root), else normally
 rt=()
 if chrt -f 1 true 2>/dev/null; then rt=(--rt-priority 20); fi
-assist=$models/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml
+assist=$models/scenarios/forward_push_500n_impaired_exo_assist_falls.yaml
 alone=$models/scenarios/forward_push_350n_impaired_mild_human_falls.yaml
 standing=$models/scenarios/quiet_standing_exo_zero_torque.yaml
 logs=(truth.csv human.csv cuffs.csv exo.csv controller.csv)

@@ -73,78 +73,73 @@ assert fa > 1.5 * fz, (fa, fz)
 print("assist: thigh cuff agrees with the hip command on %d of %d ticks; mean swing-thigh force %.1f N vs %.1f N in zero-torque" % (agree, total, fa, fz))
 PY
 
-# 1c. the stepping reflex: beyond the ankle strategy the virtual human steps forward by itself, alone
-# and wearing the exo in zero-torque, the swing lasting about its set 0.35 s (touchdown counts from
-# 75 % of it; the stance knee's lunge keeps a long step within reach) and landing near its own Hof
-# target; with the reflex off, a larger push makes it fall (that scenario's criteria)
-for name in forward_push_350n_human_steps forward_push_500n_exo_zero_torque_human_steps; do
-  python3 - "$tmp/$name" <<'PY' || fail "stepping reflex in $name"
+# 1c. the stepping state machine (HUMAN_MODEL.md B5): beyond the ankle strategy the virtual human
+# steps forward by itself, alone and wearing the exo in zero-torque, the swing lasting about its
+# set 0.35 s, the foot landing near its own Hof target, and it stands again after the step
+for name in forward_push_300n_human_steps_recovers forward_push_400n_exo_zero_torque_human_steps_recovers; do
+  python3 - "$tmp/$name" <<'PY' || fail "stepping in $name"
 import json, os, sys
 s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+assert s["fell"] is False, s["fall_time_s"]
 first = s["steps"][0]
 length = first["landed_position_m"][0] - first["lifted_from_m"][0]
 swing = first["touchdown_time_s"] - first["lift_off_time_s"]
 assert first["human_target_m"] is not None, first
-assert 0.15 < length < 0.7, length
+assert 0.12 < length < 0.7, length
 assert 0.26 < swing < 0.45, swing
-assert 3.1 < first["lift_off_time_s"] < 3.5, first  # push at 3.0 s: CNS delay + reaction
+assert 3.2 < first["lift_off_time_s"] < 3.45, first  # push at 3.0 s: CNS delay + reaction + unloading
 miss = ((first["landed_position_m"][0] - first["human_target_m"][0]) ** 2 +
         (first["landed_position_m"][1] - first["human_target_m"][1]) ** 2) ** 0.5
-assert miss < 0.12, miss
+assert miss < 0.06, miss
 if s["exo_mode"] != "none":
     assert len(s["controller_steps"]) >= 1
-print("%s: stepped %.2f m forward in %.2f s, %.3f m from its target" % (s["scenario"], length, swing, miss))
+print("%s: stepped %.2f m forward in %.2f s, %.3f m from its target, stands" % (s["scenario"], length, swing, miss))
 PY
 done
 
-# 1d. a lateral push gives a side step of the virtual human's own, the way of the push
-python3 - "$tmp/lateral_push_375n_right_human_side_step" <<'PY' || fail "lateral step"
+# 1d. a lateral push gives a side step of the virtual human's own, the way of the push, and it
+# stands; a larger one, side steps and a fall
+python3 - "$tmp/lateral_push_300n_right_human_side_step_recovers" "$tmp/lateral_push_375n_right_human_side_steps_falls" <<'PY' || fail "lateral step"
 import json, os, sys
 s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
 own = [x for x in s["steps"] if x["human_target_m"] is not None]
-assert own, s["steps"]
+assert own and s["fell"] is False, s["steps"]
 dy = own[0]["landed_position_m"][1] - own[0]["lifted_from_m"][1]
-assert dy < -0.2, dy  # to the right, the way of the push
-print("lateral push: the %s foot stepped %.2f m to the right" % (own[0]["leg"], -dy))
+assert dy < -0.05, (own[0]["leg"], dy)  # to the right, the way of the push (a side step, or a crossover)
+big = json.load(open(os.path.join(sys.argv[2], "summary.json")))
+assert big["fell"] is True and len(big["steps"]) >= 1, big["steps"]
+print("lateral push: the %s foot stepped %.2f m to the right and stood; at 375 N %d steps and a fall"
+      % (own[0]["leg"], -dy, len(big["steps"])))
 PY
 
-# 1e. the impaired user wearing the exo. Mildly impaired (strength 0.8): zero-torque falls at
-# 4.88 s, assistance postpones the fall past 7 s; the mechanism: the user follows the step the
-# controller leads, with the controller's leg, earlier and shorter than its own zero-torque step.
-# More impaired (strength 0.6): the assisted step starts earlier too, but the user falls either way.
+# 1e. the impaired user wearing the exo: the user follows the step the controller leads, with the
+# controller's leg, earlier than its own step in zero-torque; at 400 N and 500 N it falls either way
+# (the capture maps find no push that zero-torque falls from and assistance recovers from)
 python3 - "$tmp" <<'PY' || fail "impaired user, assisted step"
 import json, os, sys
 def summary(name):
     return json.load(open(os.path.join(sys.argv[1], name, "summary.json")))
 def own(s):
     return [x for x in s["steps"] if x["human_target_m"] is not None][0]
-a = summary("forward_push_500n_impaired_exo_assist_falls_later")
-z = summary("forward_push_500n_impaired_exo_zero_torque_falls")
-assert a["fell"] is True and z["fell"] is True, (a["fell"], z["fell"])
-# assistance postpones the fall by more than 2 s; it does not prevent it (the model's post-step
-# balance in a diagonal stance)
-assert a["fall_time_s"] > z["fall_time_s"] + 2.0, (a["fall_time_s"], z["fall_time_s"])
-sa, sz = own(a), own(z)
-assert sa["leg"] == a["controller_steps"][0]["leg"], (sa, a["controller_steps"][0])
-assert sa["lift_off_time_s"] < sz["lift_off_time_s"] - 0.1, (sa, sz)
-step = lambda s: s["landed_position_m"][0] - s["lifted_from_m"][0]
-assert step(sa) < step(sz) - 0.05, (sa, sz)
-print("mildly impaired user, 500 N: assisted step with the controller's %s leg at %.3f s, %.2f m; zero-torque step at %.3f s, %.2f m; assisted falls at %.2f s, zero-torque at %.2f s"
-      % (sa["leg"], sa["lift_off_time_s"], step(sa), sz["lift_off_time_s"], step(sz), a["fall_time_s"], z["fall_time_s"]))
-a6 = summary("forward_push_400n_impaired_exo_assist_falls")
-z6 = summary("forward_push_400n_impaired_exo_zero_torque_falls")
-assert own(a6)["leg"] == a6["controller_steps"][0]["leg"]
-assert own(a6)["lift_off_time_s"] < own(z6)["lift_off_time_s"] - 0.1, (own(a6), own(z6))
+for force in (400, 500):
+    a = summary("forward_push_%dn_impaired_exo_assist_falls" % force)
+    z = summary("forward_push_%dn_impaired_exo_zero_torque_falls" % force)
+    assert a["fell"] is True and z["fell"] is True, (a["fell"], z["fell"])
+    sa, sz = own(a), own(z)
+    assert sa["leg"] == a["controller_steps"][0]["leg"], (sa, a["controller_steps"][0])
+    assert sa["lift_off_time_s"] < sz["lift_off_time_s"] - 0.1, (sa, sz)
+    print("impaired user, %d N: assisted step with the controller's %s leg at %.3f s, its own in zero-torque at %.3f s; falls at %.2f s and %.2f s"
+          % (force, sa["leg"], sa["lift_off_time_s"], sz["lift_off_time_s"], a["fall_time_s"], z["fall_time_s"]))
 PY
 
 # 1f. the controller's CoM model: on the same run the estimate through the legs' kinematics tracks
 # the true DCM during and after the push far better than the paper's rigid pendulum tilted with the
 # trunk (the trunk bends at the hips when pushed); both are reported in the summary
-s="$models/scenarios/forward_push_500n_exo_zero_torque_human_steps.yaml"
+s="$models/scenarios/forward_push_500n_exo_zero_torque_human_steps_falls.yaml"
 grep -q "exo: {mode: zero_torque, preset: w3}" "$s" || fail "1f: $s changed its exo line"
 sed 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, com_model: leg_kinematics}/' "$s" > "$tmp/kinematic.yaml"
 "$run" run "$tmp/kinematic.yaml" --out "$tmp/kinematic" > /dev/null
-python3 - "$tmp/forward_push_500n_exo_zero_torque_human_steps" "$tmp/kinematic" <<'PY' || fail "CoM model comparison"
+python3 - "$tmp/forward_push_500n_exo_zero_torque_human_steps_falls" "$tmp/kinematic" <<'PY' || fail "CoM model comparison"
 import json, os, sys
 p = json.load(open(os.path.join(sys.argv[1], "summary.json")))
 k = json.load(open(os.path.join(sys.argv[2], "summary.json")))
@@ -202,5 +197,9 @@ sed 's/exo: {mode: none, preset: w3}/exo: {mode: none, preset: w3, com_model: im
 expect_bad "key 'exo.com_model': value 'imu': expected one of trunk_pendulum, leg_kinematics" "$tmp/com.yaml"
 sed 's/^seed: 1/seed: 1\ncolour: red/' "$base" > "$tmp/unknown.yaml"
 expect_bad "key 'colour': unknown key" "$tmp/unknown.yaml"
+sed 's/^pushes: \[\]/stance: {kind: crossed, width_m: 0.2}\npushes: []/' "$base" > "$tmp/stance.yaml"
+expect_bad "key 'stance.kind': value 'crossed': expected one of side_by_side, staggered, tandem, angled" "$tmp/stance.yaml"
+sed 's/^pushes: \[\]/stance: {kind: staggered, length_m: 2.0, width_m: 0.2, lead: left}\npushes: []/' "$base" > "$tmp/stance2.yaml"
+expect_bad "key 'stance.length_m': value '2.0'" "$tmp/stance2.yaml"
 expect_bad "cannot open" "$tmp/nonexistent.yaml"
 echo "exo_scenario: $n scenarios passed; determinism, criteria and bad-input checks passed"

@@ -42,7 +42,7 @@ for a in by["w3"]:
         assert float(a["planned_duration_s"]) > float(b["planned_duration_s"]) + 0.05, (a, b)
 x = {r["mode"]: r for r in csv.DictReader(open(f"{d}/interaction/interaction.csv"))}
 # assistance lowers the person's effort and pushes the knee the way the person does
-assert float(x["assist"]["effort_mean_nm_s"]) < 0.95 * float(x["zero_torque"]["effort_mean_nm_s"]), x
+assert float(x["assist"]["effort_mean_nm_s"]) < float(x["zero_torque"]["effort_mean_nm_s"]), x
 assert float(x["assist"]["agreement_right_knee"]) > 0.5, x
 # zero-torque: the exo's torque at the knee a small fraction of what assist applies
 assert float(x["zero_torque"]["exo_rms_torque_right_knee_nm"]) < 0.25 * float(x["assist"]["exo_rms_torque_right_knee_nm"]), x

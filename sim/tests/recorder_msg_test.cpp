@@ -62,7 +62,7 @@ TEST(CommandMessage, MeasuredJointsReachTheSimulatorAsMeasured) {
 
 TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
   Scenario sc = load_scenario(std::string(EXO_MODELS_DIR) +
-                              "/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml");
+                              "/scenarios/forward_push_500n_impaired_exo_assist_falls.yaml");
   sc.duration_s = 4.5;  // calibration, the push, the assisted step and its landing
   const controller::ControllerConfig cc = controller_config_for(sc);
   sim::Simulator simulator(sc.sim);

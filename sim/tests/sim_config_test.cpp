@@ -28,23 +28,58 @@ TEST(SimConfig, ShippedFileMatchesTheSimulatorsDefaults) {
     EXPECT_NEAR(loaded.human.joints[i].q_max_rad, d.human.joints[i].q_max_rad, 1e-12) << i;
   }
   EXPECT_EQ(loaded.human.strength_scale, 1.0);
-  EXPECT_NEAR(loaded.human.stand_lean_rad, d.human.stand_lean_rad, 1e-3);
-  EXPECT_NEAR(loaded.human.stand_hip_flex_rad, d.human.stand_hip_flex_rad, 1e-3);
+  EXPECT_NEAR(loaded.human.stand_knee_rad, d.human.stand_knee_rad, 1e-12);
+  EXPECT_NEAR(loaded.human.hip_strategy_max_trunk_rad, d.human.hip_strategy_max_trunk_rad, 1e-12);
   for (int c = 0; c < kCuffs; ++c) {
     EXPECT_EQ(loaded.cuffs[c].k_translation_n_per_m, d.cuffs[c].k_translation_n_per_m) << c;
     EXPECT_EQ(loaded.cuffs[c].k_rotation_nm_per_rad, d.cuffs[c].k_rotation_nm_per_rad) << c;
   }
-  EXPECT_EQ(loaded.human.stepping, d.human.stepping);
-  EXPECT_EQ(loaded.human.step_reaction_delay_s, d.human.step_reaction_delay_s);
-  EXPECT_EQ(loaded.human.swing_duration_s, d.human.swing_duration_s);
-  EXPECT_EQ(loaded.human.step_margin_m, d.human.step_margin_m);
-  EXPECT_EQ(loaded.human.stability_margin_m, d.human.stability_margin_m);
-  EXPECT_EQ(loaded.human.swing_clearance_m, d.human.swing_clearance_m);
-  EXPECT_EQ(loaded.human.max_step_length_m, d.human.max_step_length_m);
-  EXPECT_EQ(loaded.human.swing_stiffness_scale, d.human.swing_stiffness_scale);
-  EXPECT_EQ(loaded.human.max_steps, d.human.max_steps);
-  EXPECT_EQ(loaded.human.lunge_fraction, d.human.lunge_fraction);
-  EXPECT_EQ(loaded.human.post_step_ankle_gain_scale, d.human.post_step_ankle_gain_scale);
+  EXPECT_EQ(loaded.human.reflex_delay_s, d.human.reflex_delay_s) << "reflex_delay_s";
+  EXPECT_EQ(loaded.human.swing_stiffness_scale, d.human.swing_stiffness_scale) << "swing";
+  EXPECT_EQ(loaded.human.sway_cmp_ap_m, d.human.sway_cmp_ap_m) << "sway_cmp_ap_m";
+  EXPECT_EQ(loaded.human.sway_cmp_ml_m, d.human.sway_cmp_ml_m) << "sway_cmp_ml_m";
+  EXPECT_EQ(loaded.human.sway_time_s, d.human.sway_time_s) << "sway_time_s";
+  EXPECT_EQ(loaded.human.predict_over_delay, d.human.predict_over_delay) << "predict";
+  EXPECT_EQ(loaded.human.cns_delay_s, d.human.cns_delay_s) << "cns_delay_s";
+  EXPECT_EQ(loaded.human.load_delay_s, d.human.load_delay_s) << "load_delay_s";
+  EXPECT_EQ(loaded.human.activation_time_s, d.human.activation_time_s) << "activation_time_s";
+  EXPECT_EQ(loaded.human.stand_cop_ahead_of_ankle_m, d.human.stand_cop_ahead_of_ankle_m)
+      << "stand_cop_ahead_of_ankle_m";
+  EXPECT_EQ(loaded.human.posture_rate_radps, d.human.posture_rate_radps) << "posture_rate_radps";
+  EXPECT_EQ(loaded.human.cocontraction_scale, d.human.cocontraction_scale) << "cocontraction_scale";
+  EXPECT_EQ(loaded.human.cocontraction_ramp_s, d.human.cocontraction_ramp_s)
+      << "cocontraction_ramp_s";
+  EXPECT_EQ(loaded.human.dcm_gain_across, d.human.dcm_gain_across) << "dcm_gain_across";
+  EXPECT_EQ(loaded.human.dcm_gain_along, d.human.dcm_gain_along) << "dcm_gain_along";
+  EXPECT_EQ(loaded.human.sole_margin_m, d.human.sole_margin_m) << "sole_margin_m";
+  EXPECT_EQ(loaded.human.com_ref_margin_m, d.human.com_ref_margin_m) << "com_ref_margin_m";
+  EXPECT_EQ(loaded.human.com_ref_speed_mps, d.human.com_ref_speed_mps) << "com_ref_speed_mps";
+  EXPECT_EQ(loaded.human.trunk_kp_nm_per_rad, d.human.trunk_kp_nm_per_rad) << "trunk_kp_nm_per_rad";
+  EXPECT_EQ(loaded.human.trunk_kd_nm_s_per_rad, d.human.trunk_kd_nm_s_per_rad)
+      << "trunk_kd_nm_s_per_rad";
+  EXPECT_EQ(loaded.human.trunk_yaw_scale, d.human.trunk_yaw_scale) << "trunk_yaw_scale";
+  EXPECT_EQ(loaded.human.hip_strategy_fraction, d.human.hip_strategy_fraction)
+      << "hip_strategy_fraction";
+  EXPECT_EQ(loaded.human.hip_strategy_max_s, d.human.hip_strategy_max_s) << "hip_strategy_max_s";
+  EXPECT_EQ(loaded.human.stepping, d.human.stepping) << "stepping";
+  EXPECT_EQ(loaded.human.step_reaction_delay_s, d.human.step_reaction_delay_s)
+      << "step_reaction_delay_s";
+  EXPECT_EQ(loaded.human.prepare_s, d.human.prepare_s) << "prepare_s";
+  EXPECT_EQ(loaded.human.prepare_max_s, d.human.prepare_max_s) << "prepare_max_s";
+  EXPECT_EQ(loaded.human.swing_duration_s, d.human.swing_duration_s) << "swing_duration_s";
+  EXPECT_EQ(loaded.human.load_accept_s, d.human.load_accept_s) << "load_accept_s";
+  EXPECT_EQ(loaded.human.step_margin_m, d.human.step_margin_m) << "step_margin_m";
+  EXPECT_EQ(loaded.human.capture_horizon_s, d.human.capture_horizon_s) << "capture_horizon_s";
+  EXPECT_EQ(loaded.human.capture_margin_on_m, d.human.capture_margin_on_m) << "capture_margin_on_m";
+  EXPECT_EQ(loaded.human.capture_margin_off_m, d.human.capture_margin_off_m)
+      << "capture_margin_off_m";
+  EXPECT_EQ(loaded.human.capture_hold_s, d.human.capture_hold_s) << "capture_hold_s";
+  EXPECT_EQ(loaded.human.capture_speed_mps, d.human.capture_speed_mps) << "capture_speed_mps";
+  EXPECT_EQ(loaded.human.swing_clearance_m, d.human.swing_clearance_m) << "swing_clearance_m";
+  EXPECT_EQ(loaded.human.max_step_length_m, d.human.max_step_length_m) << "max_step_length_m";
+  EXPECT_EQ(loaded.human.step_length_gain, d.human.step_length_gain) << "step_length_gain";
+  EXPECT_EQ(loaded.human.max_steps, d.human.max_steps) << "max_steps";
+  EXPECT_EQ(loaded.human.lunge_fraction, d.human.lunge_fraction) << "lunge_fraction";
   EXPECT_EQ(loaded.physics_rate_hz, 2000.0);
   EXPECT_EQ(loaded.actuators[1].torque_per_amp_nm_per_a, 5.05);
 }

@@ -13,7 +13,7 @@ reps=${3:-5}
 rt_s=${4:-5}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-scenario=$models/scenarios/forward_push_500n_impaired_exo_assist_falls_later.yaml
+scenario=$models/scenarios/forward_push_500n_impaired_exo_assist_falls.yaml
 export EXO_DDS_DOMAIN=$((120 + ($$ + 17) % 90))
 
 rtf_of_sim() { sed -n 's/.*s simulated in .* s (\([0-9.]*\)x real time).*/\1/p' "$1"; }
@@ -58,7 +58,7 @@ python3 - "${one[*]}" "${two[*]}" "${three[*]}" <<'PY'
 import statistics, sys
 one, two, three = ([float(x) for x in a.split()] for a in sys.argv[1:4])
 m1, m2, m3 = statistics.median(one), statistics.median(two), statistics.median(three)
-print("lockstep, %d repetitions, median real-time factor (forward_push_500n_impaired_exo_assist_falls_later, 7.63 s simulated):" % len(one))
+print("lockstep, %d repetitions, median real-time factor (forward_push_500n_impaired_exo_assist_falls):" % len(one))
 print("  in-process (exo_scenario)              %5.2fx" % m1)
 print("  exo_sim + exo_controller               %5.2fx   ratio to in-process %.2f" % (m2, m2 / m1))
 print("  exo_sim + exo_controller + exo_record  %5.2fx   ratio to in-process %.2f" % (m3, m3 / m1))

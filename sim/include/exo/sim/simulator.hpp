@@ -10,11 +10,15 @@
 #include <vector>
 
 #include "exo/common/actuator.hpp"
+#include "exo/sim/human/params.hpp"
 #include "exo/sim/models.hpp"
 #include "exo/sim/multibody.hpp"
 #include "exo/sim/world.hpp"
 
 namespace exo::sim {
+namespace human {
+class Human;
+}
 
 inline constexpr int kExoJoints = 6;  ///< left hip abd/add, hip flex/ext, knee, then right
 inline constexpr int kHumanJoints =
@@ -25,81 +29,11 @@ extern const std::array<const char*, kExoJoints> kExoJointNames;
 extern const std::array<const char*, kHumanJoints> kHumanJointNames;
 extern const std::array<const char*, kCuffs> kCuffNames;
 
-/// One joint group of the muscle model (HUMAN_MODEL.md), SI units.
-struct MuscleJoint {
-  double tau_max_nm = 100.0;   ///< strength (symmetric)
-  double k_intrinsic = 100.0;  ///< undelayed stiffness, Nm/rad
-  double b_intrinsic = 5.0;    ///< undelayed damping, Nm s/rad
-  double k_reflex = 100.0;     ///< delayed stiffness, Nm/rad
-  double b_reflex = 10.0;      ///< delayed damping, Nm s/rad
-  double q_min_rad = -1.0;     ///< passive range of motion
-  double q_max_rad = 1.0;
-};
-
-/// Defaults per joint group, SI units. Strengths are HUMAN_MODEL.md's healthy young adult. The
-/// intrinsic (undelayed) stiffness is about twice Loram and Lakie's 0.9 m g h at the ankle, and the
-/// delayed gains are low: with the 40 / 100 ms delays of this model, higher delayed gains made
-/// quiet standing oscillate and fall in simulation. Damping is explicit (applied as a torque each
-/// 0.5 ms substep), so it must stay below 2 I / dt for the lightest segment it moves: the foot
-/// about the ankle's inversion axis has I ~ 2e-3 kg m^2, hence 2 Nm s/rad there (10 went unstable
-/// in swing).
-inline std::array<MuscleJoint, 6> default_muscles() {
-  constexpr double kDeg = M_PI / 180.0;
-  return {{
-      {100.0, 300.0, 20.0, 30.0, 3.0, -30 * kDeg, 45 * kDeg},   // hip abd/add
-      {150.0, 300.0, 20.0, 40.0, 4.0, -30 * kDeg, 120 * kDeg},  // hip flex/ext
-      {60.0, 100.0, 6.0, 10.0, 1.0, -40 * kDeg, 40 * kDeg},     // hip rotation
-      {200.0, 400.0, 20.0, 60.0, 4.0, 0.0, 140 * kDeg},         // knee flex/ext
-      {150.0, 700.0, 20.0, 40.0, 4.0, -50 * kDeg, 30 * kDeg},   // ankle plantar/dorsiflexion
-      {80.0, 200.0, 2.0, 20.0, 1.0, -30 * kDeg, 30 * kDeg},     // ankle inversion/eversion
-  }};
-}
-
-struct HumanParams {
-  std::array<MuscleJoint, 6> joints =
-      default_muscles();  ///< hip abd/add, hip flex/ext, hip rotation, knee, ankle pd, ankle ie
-  double strength_scale =
-      1.0;  ///< s: 1 healthy, < 1 impaired; scales strength and intrinsic impedance
-  double reflex_delay_s = 0.04;
-  double cns_delay_s = 0.10;
-  double activation_time_s = 0.04;
-  /// slow tonic adaptation: the delayed layer integrates the posture error with this gain
-  /// (fraction of the intrinsic stiffness per second), so a load such as the exo's 20 kg is carried
-  /// without a standing sag
-  double posture_integral_per_s = 0.1;
-  double limit_stiffness_nm_per_rad = 300.0;
-  double limit_damping_nm_s_per_rad = 2.0;
-  // balance layer
-  double ankle_dcm_gain = 0.3;         ///< desired CoP shift per DCM error (dimensionless)
-  double trunk_kp_nm_per_rad = 300.0;  ///< trunk upright PD through the stance hips
-  double trunk_kd_nm_s_per_rad = 30.0;
-  // standing posture, rad
-  double stand_hip_flex_rad = 0.0436;
-  double stand_knee_rad = 0.0873;
-  /// forward lean of the legs about the ankles: people stand with the CoM a few cm ahead of the
-  /// ankles (Winter: 4-6 cm), which keeps the plantarflexors loaded and the CoP mid-foot
-  double stand_lean_rad = 0.035;
-  // stepping reflex: when the delayed DCM leaves the stability region (the feet's support polygon
-  // shrunk by stability_margin_m), after step_reaction_delay_s the human lifts a leg and places
-  // the foot so that the CoP lands beyond the extrapolated CoM by step_margin_m (Hof's rule)
-  bool stepping = true;
-  double step_reaction_delay_s = 0.08;  ///< decision to foot-off, after the CNS delay
-  double swing_duration_s = 0.35;
-  double step_margin_m = 0.05;
-  double stability_margin_m = 0.02;
-  double swing_clearance_m = 0.05;
-  double max_step_length_m = 0.7;
-  /// co-contraction of the swing leg: its intrinsic impedance is this many times the standing one
-  double swing_stiffness_scale = 3.0;
-  int max_steps = 1;  ///< per run
-  /// a step beyond the swing leg's reach from the current pelvis height: the stance knee bends
-  /// (a lunge) until the target is within reach with the swing knee 15 degrees flexed, fully by
-  /// this fraction of the swing; 0 keeps the stance leg as it was at foot-off
-  double lunge_fraction = 0.7;
-  /// the ankle strategy's gain after a step (the staggered feet give a long support over which the
-  /// same CoP gain, with the CNS delay, rocks the body from one foot to the other)
-  double post_step_ankle_gain_scale = 0.6;
-};
+/// The virtual human's parameters and stance (exo::sim::human, HUMAN_MODEL.md).
+using human::default_muscles;
+using human::HumanParams;
+using human::MuscleJoint;
+using human::Stance;
 
 struct CuffParams {
   double k_translation_n_per_m = 10000.0;
@@ -145,8 +79,13 @@ struct Push {
   double force_n = 100.0;      ///< peak
   double direction_deg = 0.0;  ///< 0 = forward (+x), 90 = to the left (+y)
   double height_m = 0.3;       ///< point of application above the hip joint centres, on the trunk
+  /// a pure moment on the trunk as well (peak, N m): it tilts the trunk toward direction_deg
+  /// (about the horizontal axis e_z x direction), with the force's profile
+  double torque_nm = 0.0;
   PushProfile profile = PushProfile::kHalfSine;
-  [[nodiscard]] double magnitude(double t_s) const noexcept;
+  /// the profile's value at t_s: 0 outside the push, 1 at its peak
+  [[nodiscard]] double profile_at(double t_s) const noexcept;
+  [[nodiscard]] double magnitude(double t_s) const noexcept;  ///< force, N
 };
 
 struct SimParams {
@@ -157,6 +96,7 @@ struct SimParams {
   double ground_friction = 0.9;
   int solver_iterations = 10;
   HumanParams human;
+  Stance stance;  ///< where the feet stand at t = 0
   std::array<CuffParams, kCuffs> cuffs = default_cuffs();
   std::array<ActuatorParams, 3> actuators{};  ///< hip abd/add, hip flex/ext, knee flex/ext
   SensorParams sensors;
@@ -220,8 +160,14 @@ struct Truth {
   Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();  ///< that support centre at t = 0, world
   double exo_positive_work_j =
       0.0;  ///< cumulative sum over joints of max(0, motor torque x speed) dt
-  /// the virtual human's stepping reflex: phase (0 standing, 1 reacting, 2 swinging), swing leg
-  /// (0 left, 1 right, -1 none) and the foot-centre target (frame of foot_centre_m)
+  /// vertical ground force under each human foot, N, and its CoP (frame of foot_centre_m)
+  std::array<double, 2> foot_force_n{};
+  std::array<Eigen::Vector2d, 2> foot_cop_m{};
+  /// the virtual human's balance: its CoM reference (frame of foot_centre_m)
+  Eigen::Vector2d human_com_ref_m = Eigen::Vector2d::Zero();
+  /// the virtual human's stepping: phase (0 standing, 1 preparing, 2 swinging, 3 accepting the
+  /// load), swing leg (0 left, 1 right, -1 none) and the foot-centre target (frame of
+  /// foot_centre_m)
   int human_step_phase = 0;
   int human_swing_leg = -1;
   Eigen::Vector2d human_step_target_m = Eigen::Vector2d::Zero();
@@ -251,6 +197,12 @@ class Simulator {
   [[nodiscard]] const SimParams& params() const noexcept { return params_; }
   [[nodiscard]] double total_mass_kg() const;
   [[nodiscard]] double standing_pelvis_height_m() const noexcept { return stand_pelvis_z_; }
+  /// The virtual human (for tests and read-outs).
+  [[nodiscard]] human::Human& human();
+  [[nodiscard]] const human::Human& human() const;
+  /// The ground's wrench on a human foot over the last tick, world: force, and the point where it
+  /// acts (CoP, on the ground).
+  void foot_ground_wrench(int foot, Eigen::Vector3d& force_n, Eigen::Vector3d& cop_m) const;
 
  private:
   struct Impl;

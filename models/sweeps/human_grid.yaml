@@ -1,0 +1,17 @@
+# Issue 19, item 6: outcomes that behave like physics. 0.1 s half-sine pushes at the trunk every
+# 25 N from 100 to 700 N in 8 directions (forward, backward, both sides and the diagonals), for
+# three subjects of 1.60, 1.75 and 1.90 m (BMI 23), on the human alone and wearing the exo in
+# zero-torque and in assist: 3 x 3 x 8 x 25 = 1800 runs, 8 s each (the push at 3 s). The fall
+# outcome should be monotone in the push and mirrored pushes should give mirrored outcomes:
+# scripts/plot_grid.py lists every exception (scripts/reproduce.sh grid).
+name: human_grid
+base: ../scenarios/forward_push_200n_exo_assist.yaml
+fixed: {duration_s: 8.0, push.start_s: 3.0}
+cases:
+  h160: {human.height_m: 1.60, human.mass_kg: 58.9}
+  h175: {human.height_m: 1.75, human.mass_kg: 70.4}
+  h190: {human.height_m: 1.90, human.mass_kg: 83.0}
+parameters:
+  exo.mode: [none, zero_torque, assist]
+  push.direction_deg: [0, 45, 90, 135, 180, 225, 270, 315]
+  push.force_n: [100, 125, 150, 175, 200, 225, 250, 275, 300, 325, 350, 375, 400, 425, 450, 475, 500, 525, 550, 575, 600, 625, 650, 675, 700]
