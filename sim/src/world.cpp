@@ -17,7 +17,10 @@ World::World(const WorldParams& params)
     ground_ = std::make_unique<btCollisionObject>();
     ground_->setCollisionShape(ground_shape_.get());
     ground_->setFriction(params.ground_friction);
-    // torsional friction: Bullet multiplies the two bodies' coefficients, the feet set theirs
+    // torsional friction. Bullet 3.24 combines it as spin_a x friction_b + spin_b x friction_a
+    // (not as a product): with the feet's 0.03 and friction 1.0 this gives 1.027 m x the normal
+    // force per contact point, not the 0.03 m the feet's comment intends. Measured and left as
+    // shipped until the outcomes are re-measured without it (docs/human_model.md, "Known problems")
     ground_->setSpinningFriction(1.0);
     ground_->setRestitution(0.0);
     world_->addCollisionObject(ground_.get(), kGroupGround, kGroupHuman | kGroupExo);
