@@ -2,6 +2,7 @@
 # Style (clang-format) and static checks (clang-tidy) on the project's own sources, and the
 # TypeScript compiler's strict check of the dashboard (monitor/web).
 # Usage: scripts/lint.sh [BUILD_DIR]   (BUILD_DIR holds compile_commands.json; default build/ci)
+case "${1:-}" in -h | --help) sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0" | grep -v '^#!' ; exit 0 ;; esac
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/ci}

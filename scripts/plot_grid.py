@@ -3,7 +3,7 @@
 
 usage: /usr/bin/python3 scripts/plot_grid.py GRID_DIR [NO_SWAY_GRID_DIR] OUT_DIR
   GRID_DIR          the runs of human_grid.yaml (subjects x exo modes x directions x forces)
-  NO_SWAY_GRID_DIR  the runs of human_grid_no_sway.yaml (the human alone without its motor
+  NO_SWAY_GRID_DIR  the runs of human_grid_no_sway.yaml (the same grid without the human's motor
                     noise): tells the exceptions the noise makes from the model's own
 Writes OUT_DIR/grid.png (per subject and mode, fall or stand over direction and force, with the
 steps taken), grid.csv (every run), exceptions.csv and findings.md: whether the fall outcome is
@@ -78,17 +78,18 @@ def cause(e, cells, quiet_cells):
     falls = [first_fall(cells, e["case"], e["mode"], d)[0] for d in dirs]
     near = any(ff is not None and abs(e["force"] - ff) <= NEAR_N for ff in falls)
     text = f"within {NEAR_N:.0f} N of the first fall" if near else "away from the threshold"
-    if e["mode"] == "none" and quiet_cells is not None:
-        key = (e["case"], e["mode"], e["direction"], e["force"])
+    key = (e["case"], e["mode"], e["direction"], e["force"])
+    if quiet_cells is not None and key in quiet_cells:
         if e["kind"] == "monotone":
             ff, _ = first_fall(quiet_cells, e["case"], e["mode"], e["direction"])
-            still = key in quiet_cells and ff is not None and e["force"] > ff and not quiet_cells[key][0]
+            still = ff is not None and e["force"] > ff and not quiet_cells[key][0]
         else:
             mkey = (e["case"], e["mode"], e["mirror"], e["force"])
-            still = key in quiet_cells and mkey in quiet_cells and quiet_cells[key][0] != quiet_cells[mkey][0]
-        text += "; without the sway: " + ("still there (the model's own)" if still else "gone (the sway's draw)")
+            still = mkey in quiet_cells and quiet_cells[key][0] != quiet_cells[mkey][0]
+        own = "the model's own" if e["mode"] == "none" else "the model's own with the exoskeleton"
+        text += "; without the sway: " + (f"still there ({own})" if still else "gone (the sway's draw)")
     elif e["mode"] != "none":
-        text += "; with the exoskeleton and its controller (issue 20 studies its steps)"
+        text += "; with the exoskeleton (no run without the sway to tell)"
     return text
 
 

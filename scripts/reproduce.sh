@@ -13,7 +13,7 @@
 #                human_pushes.yaml                                          yardsticks Y1-Y9)
 #   grid         models/sweeps/human_grid.yaml and     -> DIR/grid/         (push grids: monotone
 #                human_grid_no_sway.yaml                                    and mirrored outcomes)
-#   all          every one of them (about an hour with -j 2, most of it the grids)
+#   all          every one of them (the grids are the longest: 3600 runs of 8 s)
 # DIR defaults to reports/paper (EXO_REPORTS/paper); the sweeps' runs go to DIR/sweeps/. -j
 # defaults to the number of CPUs. EXO_BIN: a folder with exo_scenario already built (no build).
 set -euo pipefail
@@ -29,6 +29,7 @@ while [ $# -gt 0 ]; do
     --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
     weights|zero_torque|assist|interaction|capture|human|grid) names+=("$1"); shift ;;
     all) names+=(weights zero_torque assist interaction capture human grid); shift ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1'" >&2; usage ;;
   esac
 done

@@ -3,10 +3,10 @@
 # exo_record), in lockstep, and a report folder with the logs, summaries and plots of each run.
 # Usage: scripts/run.sh [SCENARIO.yaml ...]
 #        scripts/run.sh --hil JOINT_MAP.yaml [--real-drive] [SCENARIO.yaml ...]
-#   default: the same 490 N forward push on a user of the paper's mean height and mass with 0.8 of
-#   the reference strength, once with the exoskeleton in zero-torque mode (the person steps and
-#   falls) and once with assistance (the person steps and recovers); over 40 seeds 7 and 25 of 40
-#   runs recover (docs/human_model.md "Assistance"). The report shows the torques person and exo
+#   default: the same 470 N push forward and to the right on a user of the paper's mean height and
+#   mass with 0.8 of the reference strength, once with the exoskeleton in zero-torque mode (the
+#   person steps and falls) and once with assistance (the person steps and recovers); over 40 seeds
+#   21 and 32 of 40 runs recover (docs/human_model.md "Assistance"). The report shows the torques person and exo
 #   exchange.
 #   --hil: bench HIL in real time: the joints of the joint map on CAN drives (exo_controller
 #   --hardware mixed), emulated by exo_drive_emu unless --real-drive (then the drives on the map's
@@ -14,6 +14,7 @@
 #   candump log, drives.csv and drives.png.
 # Environment: EXO_DDS_DOMAIN (default: one from this process's id), EXO_REPORTS (default
 # reports/), EXO_BIN (a folder with the programs already built: no setup, no build). Every process it starts is stopped when it ends, on Ctrl-C, or when one of them fails.
+case "${1:-}" in -h | --help) sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0" | grep -v '^#!' ; exit 0 ;; esac
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -34,8 +35,8 @@ scenarios=("$@")
 if [ ${#scenarios[@]} -eq 0 ] && [ -n "$hil" ]; then
   scenarios=(models/scenarios/forward_push_200n_exo_assist.yaml)
 elif [ ${#scenarios[@]} -eq 0 ]; then
-  scenarios=(models/scenarios/forward_push_490n_weak_exo_zero_torque_falls.yaml
-             models/scenarios/forward_push_490n_weak_exo_assist_recovers.yaml)
+  scenarios=(models/scenarios/forward_right_push_470n_weak_exo_zero_torque_falls.yaml
+             models/scenarios/forward_right_push_470n_weak_exo_assist_recovers.yaml)
 fi
 for s in "${scenarios[@]}"; do
   [ -f "$s" ] || { echo "run.sh: $s: no such scenario file" >&2; exit 2; }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every dependency exohil uses, from Debian packages, and the Node.js test clients from npm
 # (monitor/tests/node, pinned by its package-lock.json). Idempotent: quiet when all is there.
+case "${1:-}" in -h | --help) sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0" | grep -v '^#!' ; exit 0 ;; esac
 set -euo pipefail
 
 packages=(

@@ -17,6 +17,7 @@
 #        CACHE_DIR/kernel/modules.load        the module file names in load (dependency) order
 #        CACHE_DIR/kernel/VERSION             kernel release, package name and version
 # Exits non-zero with a message naming what is missing when it cannot finish.
+case "${1:-}" in -h | --help) sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0" | grep -v '^#!' ; exit 0 ;; esac
 set -euo pipefail
 
 # The modules the VM loads, by module name (as in modinfo's depends= field).

@@ -1,9 +1,10 @@
-# Issue 19, item 8: scripts/run.sh's default pair over 40 seeds (the sway's draw). A 490 N forward
-# push on a user with 0.8 of the reference strength, alone, in zero torque and in assist, 10 s runs:
-# 3 x 40 = 120 runs. Measured: 0, 7 and 25 of 40 recover (docs/human_model.md "Assistance").
+# Issue 19, item 8: scripts/run.sh's default pair over 40 seeds (the sway's draw). A 470 N push
+# forward and to the right (315 degrees) on a user with 0.8 of the reference strength, alone, in
+# zero torque and in assist, 10 s runs: 3 x 40 = 120 runs. Measured: 0, 21 and 32 of 40 recover
+# (docs/human_model.md "Assistance").
 #   build/release/sim/exo_scenario sweep models/sweeps/assist_pair_seeds.yaml --out reports/pair -j 2
 name: assist_pair_seeds
-base: ../scenarios/forward_push_490n_weak_exo_zero_torque_falls.yaml
+base: ../scenarios/forward_right_push_470n_weak_exo_zero_torque_falls.yaml
 parameters:
   exo.mode: [none, zero_torque, assist]
   seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20,

@@ -1,7 +1,7 @@
 # A small sweep for the test of scripts/plot_paper.py zero_torque: two subjects (cases) pushed
 # 20 degrees to either side at 600 N, exo in zero-torque.
 name: ci_paper_zero_torque
-base: ../scenarios/forward_push_500n_exo_zero_torque_human_steps_falls.yaml
+base: ../scenarios/forward_push_500n_exo_zero_torque_human_steps_recovers.yaml
 fixed: {duration_s: 4.5, exo.mode: zero_torque, human.stepping: true, push.force_n: 600}
 cases:
   short: {human.height_m: 1.645, human.mass_kg: 62.16}

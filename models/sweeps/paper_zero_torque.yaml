@@ -6,7 +6,7 @@
 # controller chose (as the paper did not record trials with another recovery strategy).
 #   scripts/reproduce.sh zero_torque
 name: paper_zero_torque
-base: ../scenarios/forward_push_500n_exo_zero_torque_human_steps_falls.yaml
+base: ../scenarios/forward_push_500n_exo_zero_torque_human_steps_recovers.yaml
 fixed: {duration_s: 6.0, exo.mode: zero_torque, human.stepping: true}
 cases:
   s1: {human.height_m: 1.645, human.mass_kg: 62.16}

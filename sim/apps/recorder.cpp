@@ -74,6 +74,7 @@ struct Recorder::Impl {
   long ticks = 0;
   bool done = false;
   bool diverged = false;
+  std::optional<double> diverged_at_s;  ///< the first tick whose state was no longer valid
   double last_time_s = 0.0;
   bool last_lifted = false;
   std::optional<Csv> truth_csv, human_csv, cuff_csv, exo_csv, ctl_csv;
@@ -326,6 +327,7 @@ struct Recorder::Impl {
     done = end.update(truth);
     fall_time = end.fall_time_s();
     diverged = truth.diverged;
+    if (diverged && !diverged_at_s) diverged_at_s = truth.time_s;
     last_time_s = truth.time_s;
     last_lifted = status.plan.lifted;
     ++ticks;
@@ -375,7 +377,12 @@ struct Recorder::Impl {
     summary["simulated_s"] = static_cast<double>(ticks) * dt;
     summary["standing_com_height_m"] = com_height0;  // of person and exo together, at t = 0
     summary["fell"] = fall_time.has_value();
-    summary["diverged"] = diverged;
+    // only the feet touch the ground: a body that has fallen sinks through it and may blow up
+    // while lying there. Its outcome (the fall) was decided before that, so the run stands
+    const bool after_fall = diverged && fall_time && diverged_at_s && *fall_time < *diverged_at_s;
+    summary["diverged"] = diverged && !after_fall;
+    summary["diverged_after_fall_s"] =
+        after_fall ? json(*diverged_at_s - *fall_time) : json(nullptr);
     summary["fall_time_s"] = fall_time ? json(*fall_time) : json(nullptr);
     summary["steps"] = landed;
     summary["controller_steps"] = steps;
@@ -444,7 +451,7 @@ struct Recorder::Impl {
       out << summary.dump(2) << '\n';
       if (!out) throw std::runtime_error("cannot write " + (out_dir / "summary.json").string());
     }
-    if (diverged) {
+    if (diverged && !after_fall) {
       throw std::runtime_error(
           "the simulation diverged at t = " + std::to_string(last_time_s) +
           " s (non-finite or runaway state); the logs up to there are in " + out_dir.string() +
@@ -460,6 +467,13 @@ struct Recorder::Impl {
                   max_drift, max_dcm, n_landed, n_steps, (static_cast<double>(ticks) * dt) / wall,
                   (out_dir / "summary.json").c_str());
     report << line;
+    if (after_fall) {
+      std::snprintf(line, sizeof line,
+                    "  note: the simulation diverged %.3f s after the fall (the body lying on the "
+                    "ground, where only the feet collide); the fall stands\n",
+                    *diverged_at_s - *fall_time);
+      report << line;
+    }
     for (const auto& f : failures) report << "  failed: " << f.get<std::string>() << '\n';
     return RunOutcome{failures.empty(), report.str()};
   }

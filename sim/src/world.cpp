@@ -17,11 +17,11 @@ World::World(const WorldParams& params)
     ground_ = std::make_unique<btCollisionObject>();
     ground_->setCollisionShape(ground_shape_.get());
     ground_->setFriction(params.ground_friction);
-    // torsional friction. Bullet 3.24 combines it as spin_a x friction_b + spin_b x friction_a
-    // (not as a product): with the feet's 0.03 and friction 1.0 this gives 1.027 m x the normal
-    // force per contact point, not the 0.03 m the feet's comment intends. Measured and left as
-    // shipped until the outcomes are re-measured without it (docs/human_model.md, "Known problems")
-    ground_->setSpinningFriction(1.0);
+    // no spinning (torsional) friction: a box sole touches the plane at up to four corners, whose
+    // lateral friction already resists turning with their lever arms. Bullet 3.24's per-point
+    // spinning friction (combined as spin_a x friction_b + spin_b x friction_a) would add a solver
+    // row per point on top: the 1.0 shipped before 2026-12-18 made 1.027 m x the normal force per
+    // point, a foot that could not turn (docs/human_model.md, "Torsional friction")
     ground_->setRestitution(0.0);
     world_->addCollisionObject(ground_.get(), kGroupGround, kGroupHuman | kGroupExo);
   }

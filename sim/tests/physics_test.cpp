@@ -354,6 +354,47 @@ TEST(Physics, SlidingBoxStopsWhereCoulombFrictionSays) {
   EXPECT_NEAR(box.link_com(-1).z(), 0.1, 2e-3) << "resting on the ground";
 }
 
+// A sole on the floor resists turning only through its corners' friction: up to mu N r with the
+// corners at r from the centre (the load shared evenly), no more (the shipped spinning friction
+// of 1.027 m per point before 2026-12-18 held it against four times that, a foot that could not
+// turn).
+TEST(Physics, SoleTurnsWhenTheYawTorqueExceedsItsCornersFriction) {
+  const double mu = 0.9, mass = 70.0, half_l = 0.13, half_w = 0.05, half_h = 0.03;
+  const double r = std::hypot(half_l, half_w);
+  const double tau_max = mu * mass * kG * r;
+  auto yaw_rate_after = [&](double tau) {
+    World world(WorldParams{kG, 1.0, 10, true});
+    BuildOptions o;
+    o.friction = mu;
+    const double ix = mass * (4 * half_w * half_w + 4 * half_h * half_h) / 12.0;
+    const double iy = mass * (4 * half_l * half_l + 4 * half_h * half_h) / 12.0;
+    const double iz = mass * (4 * half_l * half_l + 4 * half_w * half_w) / 12.0;
+    std::ostringstream col;
+    col << "<collision><geometry><box size='" << 2 * half_l << " " << 2 * half_w << " "
+        << 2 * half_h << "'/></geometry></collision>";
+    MultiBody sole(world,
+                   "<robot name='sole'>" +
+                       link_xml("sole", mass, {0, 0, 0}, {ix, iy, iz}, col.str()) + "</robot>",
+                   "sole", o);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = Eigen::Vector3d(0, 0, half_h);
+    sole.set_root_pose(pose);
+    for (int k = 0; k < 400; ++k) world.step(kDt);  // settle
+    for (int k = 0; k < 1000; ++k) {                // 0.5 s of the torque
+      sole.update_kinematics();
+      sole.apply_wrench(-1, sole.link_com(-1), Eigen::Vector3d::Zero(), {0, 0, tau});
+      world.step(kDt);
+    }
+    sole.update_kinematics();
+    Eigen::Vector3d omega, v;
+    sole.link_velocity(-1, omega, v);
+    return omega.z();
+  };
+  EXPECT_LT(std::abs(yaw_rate_after(0.8 * tau_max)), 1e-3) << "holds below mu N r";
+  // above it the rest of the torque spins it up: 0.25 mu N r on I_z = 0.45 kg m^2 for 0.5 s
+  EXPECT_GT(yaw_rate_after(1.25 * tau_max), 5.0) << "turns above mu N r";
+}
+
 TEST(Physics, LinkVelocitiesMatchFiniteDifferences) {
   World world(WorldParams{kG, 1.0, 10, false});
   const Rod a{2.0, 0.6}, b{1.0, 0.5};

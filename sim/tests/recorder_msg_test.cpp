@@ -123,5 +123,44 @@ TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
   EXPECT_EQ(sa, sb);
 }
 
+// Only the feet touch the ground: a body that has fallen sinks through it and may blow up while
+// lying there. The fall decided the outcome before that, so the run stands as a fall (with the
+// divergence noted); a state that blows up before any fall is an invalid run.
+TEST(Recorder, ADivergenceAfterTheFallKeepsTheFallOneBeforeItIsAnError) {
+  Scenario sc = load_scenario(std::string(EXO_MODELS_DIR) +
+                              "/scenarios/forward_push_400n_human_no_stepping_falls.yaml");
+  const fs::path dir = fs::path(::testing::TempDir()) / "recorder_divergence_test";
+  fs::remove_all(dir);
+  auto run = [&](const std::string& name, double fall_s, double diverge_s) {
+    Recorder rec(sc, dir / name, std::nullopt, false);
+    sim::Truth t;
+    t.foot_centre_m = {Eigen::Vector2d(0, 0.09), Eigen::Vector2d(0, -0.09)};
+    t.foot_cop_m = t.foot_centre_m;
+    t.com_m = Eigen::Vector3d(0, 0, 0.9);
+    t.foot_force_n = {340.0, 340.0};
+    for (long k = 0; k < 10000 && !rec.done(); ++k) {
+      t.time_s = 0.001 * static_cast<double>(k);
+      t.fell = t.time_s >= fall_s;
+      t.diverged = t.time_s >= diverge_s;
+      if (t.diverged) t.com_m.z() = 4.0;
+      rec.record(t, sim::ExoCommand{}, nullptr);
+    }
+    const RunOutcome out = rec.finish(1.0);
+    return std::make_pair(out, nlohmann::json::parse(slurp(dir / name / "summary.json")));
+  };
+  const auto [after, s_after] = run("after", 1.0, 1.2);
+  EXPECT_TRUE(s_after["fell"]);
+  EXPECT_NEAR(s_after["fall_time_s"].get<double>(), 1.0, 1e-9);
+  EXPECT_FALSE(s_after["diverged"]);
+  EXPECT_NEAR(s_after["diverged_after_fall_s"].get<double>(), 0.2, 1e-9);
+  EXPECT_NE(after.report.find("diverged 0.200 s after the fall"), std::string::npos)
+      << after.report;
+  EXPECT_THROW(run("before", 99.0, 1.2), std::runtime_error);
+  EXPECT_THROW(run("same_tick", 1.2, 1.2), std::runtime_error);  // a fall only by diverging
+  const auto s_before = nlohmann::json::parse(slurp(dir / "before" / "summary.json"));
+  EXPECT_TRUE(s_before["diverged"]) << "the summary of an invalid run is still written";
+  EXPECT_TRUE(s_before["diverged_after_fall_s"].is_null());
+}
+
 }  // namespace
 }  // namespace exo::apps

@@ -15,9 +15,9 @@ export EXO_BIN=$bin EXO_REPORTS=$tmp/reports EXO_DDS_DOMAIN=$((120 + ($$ + 45) %
 cat "$tmp/out.txt"
 report=$(sed -n 's/^report: //p' "$tmp/out.txt")
 [ -d "$report" ] || fail "no report folder printed"
-grep -q "forward_push_490n_weak_exo_zero_torque_falls *zero_torque *FELL .*criteria pass" "$tmp/out.txt" || fail "zero-torque verdict"
-grep -q "forward_push_490n_weak_exo_assist_recovers *assist *recovered .*criteria pass" "$tmp/out.txt" || fail "assist verdict"
-for run in forward_push_490n_weak_exo_zero_torque_falls forward_push_490n_weak_exo_assist_recovers; do
+grep -q "forward_right_push_470n_weak_exo_zero_torque_falls *zero_torque *FELL .*criteria pass" "$tmp/out.txt" || fail "zero-torque verdict"
+grep -q "forward_right_push_470n_weak_exo_assist_recovers *assist *recovered .*criteria pass" "$tmp/out.txt" || fail "assist verdict"
+for run in forward_right_push_470n_weak_exo_zero_torque_falls forward_right_push_470n_weak_exo_assist_recovers; do
   for f in summary.json truth.csv exo.csv cuffs.csv controller.csv; do [ -s "$report/$run/$f" ] || fail "$run/$f missing"; done
   for f in top_view joint_angles exo_torques interaction; do
     [ "$(stat -c %s "$report/$run/$f.png")" -gt 20000 ] || fail "$run/$f.png missing or empty"

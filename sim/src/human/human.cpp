@@ -94,9 +94,7 @@ Human::Human(const HumanParams& params, const Subject& subject, World& world, Mu
       world.own(std::make_unique<btMultiBodyJointLimitConstraint>(
           &body.bullet(), joint_link_[leg * kLegJoints + g], j.q_min_rad, j.q_max_rad));
     }
-    // a shoe resists turning on the floor: meant as torsional friction up to 0.03 m x the normal
-    // force; with the ground's 1.0 Bullet makes it 1.027 m per contact point (world.cpp)
-    body.bullet().getLink(foot_link_[leg]).m_collider->setSpinningFriction(0.03);
+    // a shoe resists turning on the floor through its corners' friction (world.cpp)
   }
   pelvis_ = body.link("pelvis");
 }
