@@ -94,12 +94,15 @@ Pacer::Pacer(double rate_hz) noexcept
 
 void Pacer::wait_next() noexcept {
   const std::int64_t now = monotonic_ns();
-  if (ticks_ == 0) {
-    next_ns_ = now;
-  } else if (now - next_ns_ > kMaxLagTicks * period_ns_) {
+  // the first tick, or a stall of more than kMaxLagTicks: the schedule starts again from this
+  // tick's wake-up (not from `now`: the thread may lose the CPU before it wakes, and the next
+  // tick would then follow at once)
+  bool restart = ticks_ == 0;
+  if (!restart && now - next_ns_ > kMaxLagTicks * period_ns_) {
     overruns_ += static_cast<std::uint64_t>((now - next_ns_) / period_ns_);
-    next_ns_ = now;
+    restart = true;
   }
+  if (restart) next_ns_ = now;
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(next_ns_ / 1'000'000'000);
   ts.tv_nsec = static_cast<long>(next_ns_ % 1'000'000'000);
@@ -111,7 +114,7 @@ void Pacer::wait_next() noexcept {
     jitter_us_ = std::abs(period_us_ - nominal_period_us());
   }
   last_wake_ns_ = wake_ns_;
-  next_ns_ += period_ns_;
+  next_ns_ = (restart ? wake_ns_ : next_ns_) + period_ns_;
   ++ticks_;
 }
 
