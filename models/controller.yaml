@@ -39,6 +39,13 @@ balance_loss:
   release_scale: 0.5            # release below 0.5 x the trigger threshold ...
   release_cycles: 100           # ... for 100 consecutive cycles (hysteresis)
   min_std_m: 0.002              # added to the calibrated standard deviations (a still stance is not singular)
+  # after calibration the ellipse follows quiet standing: its mean and covariance are averaged
+  # over this time constant from the samples well inside it (below the release threshold), so a
+  # slow drift or a sway larger than in the first 2 s is not a balance loss. 0: fixed at
+  # calibration (the paper). Measured 2026-12-18 (docs/controller.md): 10 min of quiet standing in
+  # zero torque, 1.60 / 1.75 / 1.90 m: 31 / 14 / 11 false detections fixed, 0 / 0 / 0 with 20 s;
+  # detection 47 ms after the push start either way (median of 24 pushes, 250-450 N, 8 directions).
+  tracking_s: 20.0
 
 step:
   # Weight sets of the paper's Fig. optWeights (alpha1 cop, alpha2 DCM offset, alpha3 sigma of
@@ -70,6 +77,26 @@ step:
   liftoff_force_n: 50.0         # ... after the load has fallen below this once (the foot lifted)
   touchdown_timeout_s: 0.20     # no contact 0.2 s after T: the step ends anyway (reason step_timeout)
   rearm_delay_s: 0.30           # after touchdown, no new recovery step for this long
+  # when a recovery step begins. detection (the paper): at the balance loss, with the leg on the
+  # DCM's side, ended (no_lift_off) when the foot has not lifted by touchdown_min_fraction of T.
+  # lift_off: the balance loss arms it, and it begins when the person lifts a foot (with that leg,
+  # its clock and plan from that moment); none within lift_off_wait_s ends it (no_lift_off).
+  # Measured 2026-12-18 on those 24 pushes in assist (docs/controller.md): the person's steps
+  # assisted 23 of 26 with lift_off against 8 of 31 with detection, recovery-step episodes that
+  # ended without a lift-off 24 of 62 against 161 of 186; the person lifts 0.21 s (median) after
+  # the detection, 0.36 s at the 95th percentile, 0.41 s at most (702 grid runs); the impaired
+  # user of forward_push_400n_impaired_exo_assist_falls (0.25 s step reaction) 0.54 s after it,
+  # which a 0.45 s wait missed: 1.0 s.
+  start: lift_off
+  lift_off_wait_s: 1.0
+  # a swing leg whose DCM lies beyond the stance foot (a crossover: the person steps with the far
+  # leg because the near one carries the body) crosses in front of the stance foot, at least
+  # crossover_ahead_m ahead, toward the fall; false (the paper): it stays on its own side at
+  # min_width_m or more, inward of the fall. Measured 2026-12-18 on the 24 pushes of
+  # models/sweeps/controller_rules.yaml with start lift_off: true assisted 19 of 27 of the
+  # person's steps and 4 runs fell, false 23 of 26 and 3 (docs/controller.md): not adopted.
+  crossover: false
+  crossover_ahead_m: 0.15
 
 swing:
   apex_height_m: 0.07           # paper III "Foot Trajectory Design": peak 0.07 m ...
@@ -101,3 +128,13 @@ limits:
   max_torque_nm: [40.0, 60.0, 60.0]       # assumed actuator limits at the joint
   min_position_deg: [-20.0, -30.0, 0.0]   # range of motion: abduction, flexion, knee flexion
   max_position_deg: [30.0, 110.0, 110.0]
+
+# Presets: the file with some keys set otherwise (section.key: value). A scenario picks one with
+# exo: {controller: NAME}, exo_controller with --controller NAME; "default" is the file as it is.
+presets:
+  # the controller as published (Orhan et al., ExoRecovery): its estimate and its rules
+  paper:
+    estimator.com_model: trunk_pendulum
+    balance_loss.tracking_s: 0.0
+    step.start: detection
+    step.crossover: false

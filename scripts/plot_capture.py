@@ -1,9 +1,11 @@
 #!/usr/bin/python3
 """Capturability maps of `exo_scenario capture`, beside the linear inverted pendulum's bound.
 
-usage: /usr/bin/python3 scripts/plot_capture.py CAPTURE_DIR
+usage: /usr/bin/python3 scripts/plot_capture.py CAPTURE_DIR [--with OTHER_DIR NAME ...]
 
-Reads CAPTURE_DIR/capture.csv and capture.json and writes into CAPTURE_DIR:
+Reads CAPTURE_DIR/capture.csv and capture.json and writes into CAPTURE_DIR (--with: also the
+rows of OTHER_DIR/capture.csv, their conditions named CONDITION_NAME, e.g. the capture map of
+the paper's controller beside the default's: --with reports/capture_paper paper):
   capture_map.png    per user a polar plot: per push direction (0 = forward, 90 = to the left)
                      the largest push impulse recovered from, per exo condition, and the one-step
                      bound of the linear inverted pendulum (dashed) for the same mass
@@ -37,8 +39,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 SUPPORT_FORWARD_M = 0.15
 SUPPORT_BACKWARD_M = 0.05
 SUPPORT_LATERAL_M = 0.14
-COLOURS = {"none": "tab:gray", "zero_torque": "tab:blue", "assist": "tab:red"}
-LABELS = {"none": "human alone", "zero_torque": "exo zero-torque", "assist": "exo assist"}
+COLOURS = {"none": "tab:gray", "zero_torque": "tab:blue", "assist": "tab:red",
+           "assist_paper": "tab:orange"}
+LABELS = {"none": "human alone", "zero_torque": "exo zero-torque", "assist": "exo assist",
+          "assist_paper": "exo assist, the paper's controller"}
 
 
 def ellipse(theta, ahead, behind, side):
@@ -59,15 +63,20 @@ def bound_ns(theta, mass, com_height, meta):
 
 
 def main(argv):
-    if len(argv) != 2:
+    if len(argv) < 2 or (len(argv) - 2) % 3 != 0 or any(a != "--with" for a in argv[2::3]) \
+            or argv[1] in ("-h", "--help"):
         print(__doc__, file=sys.stderr)
-        return 2
+        return 0 if len(argv) == 2 and argv[1] in ("-h", "--help") else 2
     d = argv[1]
     try:
         meta = json.load(open(os.path.join(d, "capture.json")))
         rows = list(csv.DictReader(open(os.path.join(d, "capture.csv"))))
+        for other, name in zip(argv[3::3], argv[4::3]):
+            for r in csv.DictReader(open(os.path.join(other, "capture.csv"))):
+                r["condition"] = f"{r['condition']}_{name}"
+                rows.append(r)
     except (OSError, ValueError) as e:
-        print(f"plot_capture: {d}: {e} (run exo_scenario capture SPEC --out {d} first)", file=sys.stderr)
+        print(f"plot_capture: {e} (run exo_scenario capture SPEC --out DIR first)", file=sys.stderr)
         return 2
     users = list(dict.fromkeys(r["user"] for r in rows))
     conditions = list(dict.fromkeys(r["condition"] for r in rows))

@@ -56,6 +56,8 @@ constexpr const char* kUsage =
     "  --scenario FILE        take the mode, weight preset and CoM model of a scenario\n"
     "  --config FILE          controller configuration (default: models/controller.yaml)\n"
     "  --preset w1|w2|w3      weight preset (default w1; with --config)\n"
+    "  --controller NAME      the configuration's preset: default, or paper (the controller\n"
+    "                         as published); with --config\n"
     "  --mode assist|zero_torque  (default assist; with --config)\n"
     "  --lockstep             answer every sensor frame in order (default)\n"
     "  --realtime             1 kHz on the wall clock; joints off after 3 ticks without a\n"
@@ -96,16 +98,18 @@ struct Options {
 Options parse(int argc, char** argv) {
   const exo::apps::Args a(argc, argv,
                           {"--lockstep", "--realtime", "--exit-with-sim", "--dds-deadline"},
-                          {"--hardware", "--scenario", "--config", "--preset", "--mode", "--domain",
-                           "--wait-s", "--rt-priority", "--test-drop-share", "--test-delay-share",
-                           "--test-seed", "--joints", "--can-log"});
+                          {"--hardware", "--scenario", "--config", "--preset", "--controller",
+                           "--mode", "--domain", "--wait-s", "--rt-priority", "--test-drop-share",
+                           "--test-delay-share", "--test-seed", "--joints", "--can-log"});
   const std::string hw = a.choice("--hardware", "", {"dds", "can", "mixed"});
   if (hw.empty()) throw exo::apps::UsageError("--hardware dds|can|mixed is required");
   Options o;
   o.hardware = hw;
   o.rt_priority = a.integer("--rt-priority", 0, 0, 99);
-  if (a.get("--scenario") && (a.get("--config") || a.get("--preset") || a.get("--mode")))
-    throw exo::apps::UsageError("--scenario takes the place of --config, --preset and --mode");
+  if (a.get("--scenario") &&
+      (a.get("--config") || a.get("--preset") || a.get("--mode") || a.get("--controller")))
+    throw exo::apps::UsageError(
+        "--scenario takes the place of --config, --preset, --controller and --mode");
   if (a.flag("--lockstep") && a.flag("--realtime"))
     throw exo::apps::UsageError("--lockstep and --realtime: choose one");
   o.realtime = a.flag("--realtime");
@@ -141,7 +145,8 @@ Options parse(int argc, char** argv) {
     o.config = exo::apps::controller_config(
         a.get("--config").value_or(ctl::default_controller_config_path()),
         mode == "assist" ? ExoMode::kAssist : ExoMode::kZeroTorque,
-        a.choice("--preset", "w1", {"w1", "w2", "w3"}), std::nullopt);
+        a.choice("--preset", "w1", {"w1", "w2", "w3"}), std::nullopt,
+        a.get("--controller").value_or("default"));
     o.source = a.get("--config").value_or("models/controller.yaml") + ", " + mode;
   }
   if (o.joints) {

@@ -4,6 +4,7 @@
 
 #include "exo/common/yaml_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -72,6 +73,8 @@ ControllerConfig parse(Section root) {
     c.balance.release_scale = s.number("release_scale", 0.0, 1.0, true);
     c.balance.release_cycles = s.integer("release_cycles", 1, 1000000);
     c.balance.min_std_m = s.number("min_std_m", 0.0, kInf, true);
+    c.balance.tracking_cycles =
+        static_cast<int>(std::lround(s.number("tracking_s", 0.0, 3600.0) * c.rate_hz));
     c.balance.calibration_samples = static_cast<int>(std::lround(c.calibration_s * c.rate_hz));
     if (c.balance.calibration_samples < 2) {
       s.fail("calibration_s", YAML::Node(c.calibration_s), "at least two control cycles");
@@ -115,6 +118,12 @@ ControllerConfig parse(Section root) {
     st.liftoff_force_n = s.number("liftoff_force_n", 0.0, st.touchdown_force_n, true);
     st.touchdown_timeout_s = s.number("touchdown_timeout_s", 0.0, 5.0);
     st.rearm_delay_s = s.number("rearm_delay_s", 0.0, 10.0);
+    st.start = s.choice("start", {"detection", "lift_off"}) == "lift_off"
+                   ? StepConfig::Start::kLiftOff
+                   : StepConfig::Start::kDetection;
+    st.lift_off_wait_s = s.number("lift_off_wait_s", 0.0, 5.0, true);
+    st.crossover = s.boolean("crossover");
+    st.crossover_ahead_m = s.number("crossover_ahead_m", 0.0, 1.0);
     s.done();
   }
   {
@@ -194,16 +203,61 @@ StepWeights find_weight_preset(const StepConfig& step, const std::string& name) 
   throw ConfigError("unknown weight preset '" + name + "': expected one of " + known);
 }
 
-ControllerConfig parse_controller_config(const std::string& yaml_text, const std::string& source) {
-  return parse(Section::parse(yaml_text, source));
+ControllerConfig parse_controller_config(const std::string& yaml_text, const std::string& source,
+                                         const std::string& preset) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw ConfigError(source + ": expected a map of sections");
+  // a preset: the file with some of its keys set otherwise (section.key: value)
+  YAML::Node presets = root["presets"];
+  std::vector<std::string> names{"default"};
+  if (presets) {
+    if (!presets.IsMap()) throw ConfigError(source + ": presets: expected a map of named presets");
+    for (const auto& kv : presets) names.push_back(kv.first.as<std::string>());
+  }
+  auto list = [&] {
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    return known;
+  };
+  for (const auto& kv : presets) {
+    const std::string name = kv.first.as<std::string>();
+    if (!kv.second.IsMap())
+      throw ConfigError(source + ": presets." + name + ": expected a map of section.key: value");
+    for (const auto& set : kv.second) {
+      const std::string key = set.first.as<std::string>();
+      const auto dot = key.find('.');
+      const std::string sec = dot == std::string::npos ? "" : key.substr(0, dot);
+      const std::string leaf = dot == std::string::npos ? "" : key.substr(dot + 1);
+      if (sec.empty() || leaf.empty() || sec == "presets" || !root[sec] || !root[sec].IsMap() ||
+          !root[sec][leaf]) {
+        throw ConfigError(source + ": presets." + name + "." + key +
+                          ": not a key of the file (a preset sets keys the file has, as "
+                          "section.key)");
+      }
+      if (name == preset) root[sec][leaf] = set.second;
+    }
+  }
+  if (std::find(names.begin(), names.end(), preset) == names.end()) {
+    throw ConfigError(source + ": unknown controller preset '" + preset + "': expected one of " +
+                      list());
+  }
+  root.remove("presets");
+  ControllerConfig c = parse(Section(source, "", root));
+  c.preset = preset;
+  return c;
 }
 
-ControllerConfig load_controller_config(const std::string& path) {
+ControllerConfig load_controller_config(const std::string& path, const std::string& preset) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the controller configuration file");
   std::stringstream text;
   text << in.rdbuf();
-  return parse_controller_config(text.str(), path);
+  return parse_controller_config(text.str(), path, preset);
 }
 
 std::string default_controller_config_path() {

@@ -133,7 +133,7 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
     }
     ++calibration_count_;
     support_centre_m_ = Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
-  } else if (step_active_) {
+  } else if (step_active_ && !plan_.waiting) {
     const int sw = static_cast<int>(plan_.swing_leg);
     const int st = 1 - sw;
     ankle_m_[sw] = ankle_m_[st] + (ankle_rel_m_[sw] - ankle_rel_m_[st]).head<2>();
@@ -167,6 +167,10 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
       }
       break;
     case Mode::kRecoveryStep:
+      if (plan_.waiting) {
+        wait_for_lift_off(s, status);
+        break;
+      }
       plan_.elapsed_s += dt_;
       update_step();
       {
@@ -194,7 +198,7 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
   qdot_des_ = s.qdot_radps;
   std::array<bool, kLegs> assisted{false, false};
   ik_status_ = IkStatus::kOk;
-  if (step_active_) {
+  if (step_active_ && !plan_.waiting) {
     const Leg sw = plan_.swing_leg;
     const int isw = static_cast<int>(sw);
     const int ist = 1 - isw;
@@ -270,10 +274,36 @@ void Controller::start_step(const SensorFrame& s, ControllerStatus& status) noex
   plan_.elapsed_s = 0.0;
   qp_.reset();
   step_active_ = true;
+  transition(Mode::kRecoveryStep, Reason::kBalanceLoss, status);
+  if (config_.step.start == StepConfig::Start::kLiftOff) {
+    // armed: the person's own lift-off starts the step (a foot already up starts it now)
+    plan_.waiting = true;
+    wait_for_lift_off(s, status);
+    return;
+  }
   // from now on the body pivots over the stance foot
   rebase_com();
-  transition(Mode::kRecoveryStep, Reason::kBalanceLoss, status);
   update_step();
+}
+
+// start: lift_off. The step begins with the leg the person lifts (its foot unloaded while the
+// other carries the body), its clock and plan from that moment; the exo stays transparent until
+// then, and lets the step go (no_lift_off) when no foot lifts within lift_off_wait_s.
+void Controller::wait_for_lift_off(const SensorFrame& s, ControllerStatus& status) noexcept {
+  for (int l = 0; l < kLegs; ++l) {
+    if (s.foot_force_n[l] < config_.step.liftoff_force_n &&
+        s.foot_force_n[1 - l] >= config_.step.touchdown_force_n) {
+      plan_.waiting = false;
+      plan_.swing_leg = static_cast<Leg>(l);
+      plan_.lifted = true;
+      plan_.elapsed_s = 0.0;
+      rebase_com();
+      update_step();
+      return;
+    }
+  }
+  plan_.waited_s += dt_;
+  if (plan_.waited_s > config_.step.lift_off_wait_s) end_step(Reason::kNoLiftOff, status);
 }
 
 void Controller::update_step() noexcept {
@@ -341,7 +371,7 @@ void Controller::track_user_steps(const SensorFrame& s) noexcept {
 // The pelvis centre (the legs' kinematic origin, paper eq. IK) in the world: from each ankle back
 // up its leg, weighted by the load the foot carries; during a recovery step from the stance ankle.
 Eigen::Vector2d Controller::pelvis_from_feet(const SensorFrame& s) const noexcept {
-  if (step_active_) {
+  if (step_active_ && !plan_.waiting) {
     const int st = 1 - static_cast<int>(plan_.swing_leg);
     return ankle_m_[st] - ankle_rel_m_[st].head<2>();
   }
@@ -364,7 +394,7 @@ void Controller::rebase_com() noexcept {
 }
 
 Eigen::Vector2d Controller::pendulum_base() const noexcept {
-  if (!step_active_) return support_centre_m_;
+  if (!step_active_ || plan_.waiting) return support_centre_m_;
   const int st = 1 - static_cast<int>(plan_.swing_leg);
   return ankle_m_[st] + Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
 }

@@ -57,11 +57,19 @@ StepQpProblem make_step_problem(const StepConfig& step, double omega,
   p.sigma_nominal = s.nominal;
   p.sigma_min = s.min;
   p.sigma_max = s.max;
-  // reach around the stance foot; the swing foot stays on its own side
-  const double side = side_sign(ctx.swing_leg);
+  // reach around the stance foot; the swing foot stays on its own side, or crosses over in front
+  // of the stance foot when the DCM is beyond it (step.crossover)
+  double side = side_sign(ctx.swing_leg);
   p.cop_min.x() = ctx.stance_centre_m.x() - step.max_backward_m;
   p.cop_max.x() = ctx.stance_centre_m.x() + step.max_forward_m;
-  const double inner = ctx.stance_centre_m.y() + side * step.min_width_m;
+  double min_width = step.min_width_m;
+  if (step.crossover && side * (ctx.dcm_m.y() - ctx.stance_centre_m.y()) < 0.0) {
+    side = -side;
+    min_width = 0.0;
+    p.cop_min.x() = std::max(p.cop_min.x(), ctx.stance_centre_m.x() + step.crossover_ahead_m);
+    p.cop_max.x() = std::max(p.cop_max.x(), p.cop_min.x());
+  }
+  const double inner = ctx.stance_centre_m.y() + side * min_width;
   const double outer = ctx.stance_centre_m.y() + side * step.max_width_m;
   p.cop_min.y() = std::min(inner, outer);
   p.cop_max.y() = std::max(inner, outer);

@@ -165,5 +165,53 @@ TEST(BalanceDetector, NonFiniteSamplesAreIgnored) {
   EXPECT_EQ(d.covariance(), before);
 }
 
+// Quiet standing over minutes: the 2 s calibration sees less sway than there is later (it grows
+// to twice its first seconds' size over a minute) and the stance drifts 1 cm. With the ellipse
+// fixed at calibration (the paper) that is a balance loss; tracking the sway, 10 minutes pass
+// without one.
+TEST(BalanceDetector, TrackingTheSwayKeepsTenMinutesOfDriftingStandingQuiet) {
+  auto first_trigger_s = [](int tracking_cycles) {
+    BalanceDetectorParams p = params();
+    p.calibration_samples = 2000;
+    p.min_std_m = 0.002;
+    p.tracking_cycles = tracking_cycles;
+    BalanceDetector d(p);
+    Sway sway(7, {0.0, 0.0}, sway_covariance());
+    const Eigen::Vector2d centre(0.02, 0.0);
+    for (int k = 0; k < p.calibration_samples; ++k) (void)d.update(centre + 0.5 * sway.next());
+    for (int k = 0; k < 600000; ++k) {
+      const double ramp = std::min(1.0, k / 60000.0);  // over the first minute
+      const Eigen::Vector2d x =
+          centre + (0.5 + 0.5 * ramp) * sway.next() + 0.01 * ramp * Eigen::Vector2d(1.0, 0.5);
+      if (d.update(x) == DetectorState::kBalanceLost) return k * 1e-3;
+    }
+    return -1.0;
+  };
+  EXPECT_GT(first_trigger_s(0), 0.0) << "the fixed ellipse must trigger, or the test shows nothing";
+  EXPECT_EQ(first_trigger_s(20000), -1.0) << "tracked over 20 s: no balance loss in 10 min";
+}
+
+// The tracking learns only from samples well inside the ellipse, slowly: a push is detected on the
+// same cycle as without it.
+TEST(BalanceDetector, TrackingDoesNotDelayTheDetectionOfAPush) {
+  auto detected_at = [](int tracking_cycles) {
+    BalanceDetectorParams p = params();
+    p.tracking_cycles = tracking_cycles;
+    BalanceDetector d(p);
+    Sway sway(9, {0.02, 0.0}, sway_covariance());
+    for (int k = 0; k < p.calibration_samples + 30000; ++k) (void)d.update(sway.next());
+    const Eigen::Vector2d onset = sway.next();
+    for (int k = 1; k < 2000; ++k) {
+      if (d.update(onset + 0.3e-3 * k * Eigen::Vector2d(0.0, 1.0)) == DetectorState::kBalanceLost)
+        return k;
+    }
+    return -1;
+  };
+  const int fixed = detected_at(0), tracked = detected_at(20000);
+  ASSERT_GT(fixed, 0);
+  ASSERT_GT(tracked, 0);
+  EXPECT_NEAR(tracked, fixed, 3) << "a 0.3 m/s DCM runaway, cycles after onset";
+}
+
 }  // namespace
 }  // namespace exo::controller

@@ -123,6 +123,34 @@ TEST(Config, PresetsAreNamedAndChecked) {
   EXPECT_THROW((void)find_weight_preset(c.step, "w4"), ConfigError);
 }
 
+// The paper's controller stays reachable as it was published; the file's defaults differ from it
+// only in the keys its `paper` preset sets back.
+TEST(Config, ThePaperPresetSetsThePublishedRulesBack) {
+  const ControllerConfig d = load_controller_config(kPath);
+  const ControllerConfig p = load_controller_config(kPath, "paper");
+  EXPECT_EQ(d.preset, "default");
+  EXPECT_EQ(p.preset, "paper");
+  EXPECT_EQ(p.balance.tracking_cycles, 0) << "the paper's ellipse is fixed at calibration";
+  EXPECT_GT(d.balance.tracking_cycles, 0);
+  EXPECT_EQ(p.com_model, ComModel::kTrunkPendulum);
+  EXPECT_EQ(p.rate_hz, d.rate_hz);
+  EXPECT_EQ(p.step.weight_preset, d.step.weight_preset);
+  const std::string unknown = [] {
+    try {
+      (void)load_controller_config(kPath, "papr");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(unknown.find("unknown controller preset 'papr': expected one of default, paper"),
+            std::string::npos)
+      << unknown;
+  const std::string bad = error_of(edit("\n  paper:\n", "\n  paper:\n    step.no_such_key: 1\n"));
+  EXPECT_NE(bad.find("presets.paper.step.no_such_key: not a key of the file"), std::string::npos)
+      << bad;
+}
+
 TEST(Config, NotYamlAndMissingFile) {
   EXPECT_NE(error_of("a: [1, 2").find("not valid YAML"), std::string::npos);
   EXPECT_NE(error_of("- 1\n- 2\n").find("expected a map"), std::string::npos);

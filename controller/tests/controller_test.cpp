@@ -13,10 +13,12 @@ namespace {
 
 using testing::SyntheticBody;
 
+// The paper's rules (preset paper): the step begins at the balance loss.
 class ControllerTest : public ::testing::Test {
  protected:
-  ControllerConfig config =
-      load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
+  explicit ControllerTest(const std::string& preset = "paper")
+      : config(load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml", preset)) {}
+  ControllerConfig config;
   Controller controller{config};
   SyntheticBody body{config};
   JointCommand command;
@@ -280,6 +282,68 @@ TEST_F(ControllerTest, SameInputsGiveIdenticalOutputs) {
     ASSERT_EQ(sa.dcm_m, sb.dcm_m) << k;
   }
   EXPECT_GE(sa.transitions, 2u);
+}
+
+// The shipped default (step.start: lift_off): the balance loss arms the step, the person's lift-off
+// begins it, with the leg they lift.
+class ControllerLiftOffTest : public ControllerTest {
+ protected:
+  ControllerLiftOffTest() : ControllerTest("default") {}
+};
+
+TEST_F(ControllerLiftOffTest, TheArmedStepWaitsTransparentlyAndAssistsTheLegThePersonLifts) {
+  ASSERT_EQ(config.step.start, StepConfig::Start::kLiftOff);
+  calibrate();
+  body.push({0.5, 0.0});
+  ASSERT_GT(run_until_mode_changes(200), 0) << "no balance loss detected";
+  EXPECT_EQ(status.mode, Mode::kRecoveryStep);
+  EXPECT_TRUE(status.plan.waiting);
+  // 0.2 s with both feet down: armed, transparent
+  for (int k = 0; k < 200; ++k) {
+    ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+    ASSERT_TRUE(status.plan.waiting) << k;
+    for (double t : command.tau_desired_nm) ASSERT_EQ(t, 0.0) << "transparent while armed";
+  }
+  // the person lifts the leg the paper's rule would not take (the other than the preferred)
+  const int sw = 1 - static_cast<int>(config.step.preferred_leg);
+  body.frame().foot_force_n[sw] = 0.0;
+  body.frame().foot_force_n[1 - sw] = 660.0;
+  ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+  EXPECT_FALSE(status.plan.waiting);
+  EXPECT_EQ(static_cast<int>(status.plan.swing_leg), sw) << "the leg the person lifted";
+  EXPECT_TRUE(status.plan.lifted);
+  EXPECT_NEAR(status.plan.elapsed_s, 0.0, 1e-9) << "its clock starts at the lift-off";
+  EXPECT_EQ(status.plan.qp_status, QpStatus::kOptimal);
+  EXPECT_GT(status.plan.cop_target_m.x(), status.foot_centre_m[sw].x() + 0.15) << "forward";
+  double max_hip_flex_torque = 0.0;
+  while (status.plan.elapsed_s < 0.8 * status.plan.duration_s) {
+    ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+    ASSERT_EQ(status.mode, Mode::kRecoveryStep);
+    max_hip_flex_torque = std::max(max_hip_flex_torque, command.tau_desired_nm[sw * 3 + 1]);
+    for (int j = 0; j < kJointsPerLeg; ++j)
+      ASSERT_EQ(command.tau_desired_nm[(1 - sw) * 3 + j], 0.0) << "stance leg transparent";
+  }
+  EXPECT_GT(max_hip_flex_torque, 2.0) << "the lifted leg is assisted forward";
+  body.frame().foot_force_n[sw] = 300.0;
+  ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+  EXPECT_EQ(status.mode, Mode::kZeroTorque);
+  EXPECT_EQ(status.reason, Reason::kTouchdown);
+}
+
+TEST_F(ControllerLiftOffTest, NoLiftOffWithinTheWaitLetsTheStepGoWithoutATorque) {
+  calibrate();
+  body.push({0.5, 0.0});
+  ASSERT_GT(run_until_mode_changes(200), 0);
+  double most = 0.0;
+  int k = 0;
+  for (; k < 3000 && status.mode == Mode::kRecoveryStep; ++k) {
+    ASSERT_EQ(controller.tick(body.step(), command, status), TickResult::kOk);
+    for (double t : command.tau_desired_nm) most = std::max(most, std::abs(t));
+  }
+  EXPECT_EQ(status.mode, Mode::kZeroTorque);
+  EXPECT_EQ(status.reason, Reason::kNoLiftOff);
+  EXPECT_NEAR(k * 0.001, config.step.lift_off_wait_s, 0.003) << "after the wait";
+  EXPECT_EQ(most, 0.0) << "nothing drags a leg the person does not lift";
 }
 
 }  // namespace

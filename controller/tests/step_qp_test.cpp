@@ -423,6 +423,34 @@ TEST(StepPlanner, LateralPushPicksTheLateralLegAndALateralStep) {
   }
 }
 
+// The person steps with the far leg because the near one carries the body (a crossover): with
+// step.crossover the far leg's target crosses in front of the stance foot toward the fall; the
+// paper's bounds keep it on its own side, inward at the minimum width.
+TEST(StepPlanner, ACrossoverStepGoesInFrontOfTheStanceFootTowardTheFall) {
+  for (const bool crossover : {true, false}) {
+    ControllerConfig c = shipped_config();
+    c.step.crossover = crossover;
+    const auto feet = standing_foot_centres(c);
+    StepContext ctx;
+    ctx.swing_leg = Leg::kRight;  // the far leg of a push to the left
+    ctx.stance_centre_m = feet[0];
+    ctx.swing_start_m = feet[1];
+    ctx.support_centre_m = 0.5 * (feet[0] + feet[1]);
+    ctx.dcm_m = feet[0] + Eigen::Vector2d(0.05, 0.12);  // beyond the left foot, to the left
+    const StepQpProblem p = make_step_problem(c.step, 3.3, ctx);
+    StepQp qp;
+    StepQpSolution sol;
+    qp.solve(p, sol);
+    ASSERT_EQ(sol.status, QpStatus::kOptimal);
+    if (crossover) {
+      EXPECT_GT(sol.cop.y(), feet[0].y()) << "beyond the stance foot, toward the fall";
+      EXPECT_GE(sol.cop.x(), feet[0].x() + c.step.crossover_ahead_m - 1e-9) << "in front of it";
+    } else {
+      EXPECT_NEAR(sol.cop.y(), feet[0].y() - c.step.min_width_m, 1e-6) << "inward, at the bound";
+    }
+  }
+}
+
 TEST(StepPlanner, ForwardPushStepsForwardFurtherForAStrongerPush) {
   const ControllerConfig c = shipped_config();
   const auto weak = plan_standing_push(c, c.step.weights, {0.3, 0.0});

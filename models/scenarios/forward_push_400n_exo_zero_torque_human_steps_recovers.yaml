@@ -1,6 +1,6 @@
-# A 400 N forward push wearing the exo in zero-torque: the human steps and recovers (its assist twin falls, seed 1).
+# A 400 N forward push wearing the exo in zero-torque: the human steps and recovers (its assist twin recovers too).
 name: forward_push_400n_exo_zero_torque_human_steps_recovers
-description: "A 400 N, 0.1 s forward push (25 N s) wearing the exo in zero-torque: the virtual human steps and stands again; the controller detects the balance loss and plans a step it does not drive. Its assist twin falls (seed 1): near the threshold one draw of the sway decides (docs/human_model.md \"Assistance\" has the pushes where assistance helps over 40 seeds)."
+description: "A 400 N, 0.1 s forward push (25 N s) wearing the exo in zero-torque: the virtual human steps and stands again; the controller detects the balance loss and plans a step it does not drive. Its assist twin recovers too (docs/human_model.md \"Assistance\" has the pushes where assistance helps over 40 seeds)."
 duration_s: 10.0
 seed: 1
 human: {height_m: 1.68, mass_kg: 67.7, strength_scale: 1.0, reflex_delay_s: 0.04, cns_delay_s: 0.10, stepping: true}

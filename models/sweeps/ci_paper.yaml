@@ -3,7 +3,7 @@
 name: ci_paper
 base: ../scenarios/forward_push_200n_exo_assist.yaml
 keep_logs: true
-fixed: {duration_s: 4.5, human.stepping: true, push.force_n: 550, exo.preset: w3}
+fixed: {duration_s: 4.5, human.stepping: true, push.force_n: 550, exo.preset: w3, exo.controller: paper}
 parameters:
   exo.mode: [zero_torque, assist]
   push.direction_deg: [3, 5]

@@ -6,7 +6,7 @@
 name: paper_assist
 base: ../scenarios/forward_push_200n_exo_assist.yaml
 keep_logs: true
-fixed: {duration_s: 6.0, human.stepping: true, exo.preset: w3}
+fixed: {duration_s: 6.0, human.stepping: true, exo.preset: w3, exo.controller: paper}
 parameters:
   exo.mode: [zero_torque, assist]
   push.force_n: {min: 500, max: 650, count: 7}

@@ -4,7 +4,7 @@
 #   scripts/reproduce.sh weights
 name: paper_weights
 base: ../scenarios/forward_push_200n_exo_assist.yaml
-fixed: {duration_s: 5.0, exo.mode: assist}
+fixed: {duration_s: 5.0, exo.mode: assist, exo.controller: paper}
 parameters:
   exo.preset: [w1, w2, w3]
   push.force_n: {min: 150, max: 550, count: 9}

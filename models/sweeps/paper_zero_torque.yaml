@@ -7,7 +7,7 @@
 #   scripts/reproduce.sh zero_torque
 name: paper_zero_torque
 base: ../scenarios/forward_push_500n_exo_zero_torque_human_steps_recovers.yaml
-fixed: {duration_s: 6.0, exo.mode: zero_torque, human.stepping: true}
+fixed: {duration_s: 6.0, exo.mode: zero_torque, human.stepping: true, exo.controller: paper}
 cases:
   s1: {human.height_m: 1.645, human.mass_kg: 62.16}
   s2: {human.height_m: 1.683, human.mass_kg: 67.67}

@@ -2,6 +2,7 @@
 
 #include "step_metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -238,6 +239,17 @@ struct Recorder::Impl {
             step_push_end = std::max(step_push_end, p.start_s + p.duration_s);
       }
       if (in_step) {
+        // when the swing foot left the ground (the step began at the balance loss); with the
+        // step begun at the person's lift-off (step.start: lift_off) its leg is known from then
+        if (status.plan.lifted && !current_step.contains("foot_off_time_s")) {
+          const int sw = status.plan.swing_leg == ctl::Leg::kLeft ? 0 : 1;
+          current_step["foot_off_time_s"] = truth.time_s;
+          if (current_step["leg"] != ctl::leg_name(status.plan.swing_leg)) {
+            current_step["leg"] = ctl::leg_name(status.plan.swing_leg);
+            current_step["swing_from_m"] = {truth.foot_centre_m[sw].x(),
+                                            truth.foot_centre_m[sw].y()};
+          }
+        }
         const json position = {status.plan.cop_target_m.x(), status.plan.cop_target_m.y()};
         current_step["planned_position_m"] = position;
         current_step["planned_duration_s"] = status.plan.duration_s;
@@ -386,6 +398,9 @@ struct Recorder::Impl {
     summary["fall_time_s"] = fall_time ? json(*fall_time) : json(nullptr);
     summary["steps"] = landed;
     summary["controller_steps"] = steps;
+    // recovery steps the person did not take: the foot never lifted
+    summary["controller_steps_no_lift_off"] = std::count_if(
+        steps.begin(), steps.end(), [](const json& st) { return !st.value("foot_lifted", true); });
     summary["balance_loss_time_s"] = balance_loss_time ? json(*balance_loss_time) : json(nullptr);
     summary["settle_s"] = sc.sim.settle_s;
     summary["max_com_drift_m"] = max_drift;
@@ -400,6 +415,7 @@ struct Recorder::Impl {
     summary["exo_positive_work_j"] = exo_work;
     summary["realtime_factor"] = (static_cast<double>(ticks) * dt) / wall;
     summary["controller_com_model"] = com_model ? json(ctl::to_string(*com_model)) : json(nullptr);
+    summary["controller_preset"] = com_model ? json(sc.controller) : json(nullptr);
     summary["controller_dcm_error_m"] =
         error_ticks > 0 ? json{{"rms", std::sqrt(error_sq / static_cast<double>(error_ticks))},
                                {"max", error_max},

@@ -92,6 +92,16 @@ Scenario load_scenario(const std::string& path) {
     sc.mode = parse_exo_mode(e.choice("mode", kExoModeNames));
     sc.preset = e.choice("preset", kPresetNames);
     if (e.has("com_model")) sc.com_model = e.choice("com_model", kComModelNames);
+    if (e.has("controller")) {
+      sc.controller = e.text("controller");
+      try {
+        (void)controller::load_controller_config(controller::default_controller_config_path(),
+                                                 sc.controller);
+      } catch (const common::ConfigError& err) {
+        e.fail("controller", YAML::Node(sc.controller),
+               std::string("a preset of the controller configuration (") + err.what() + ")");
+      }
+    }
     e.done();
   }
   sc.sim.with_exo = sc.mode != ExoMode::kNone;
@@ -133,8 +143,9 @@ Scenario load_scenario(const std::string& path) {
 
 controller::ControllerConfig controller_config(const std::string& path, ExoMode mode,
                                                const std::string& preset,
-                                               const std::optional<std::string>& com_model) {
-  controller::ControllerConfig cc = controller::load_controller_config(path);
+                                               const std::optional<std::string>& com_model,
+                                               const std::string& controller) {
+  controller::ControllerConfig cc = controller::load_controller_config(path, controller);
   cc.step.weights = controller::find_weight_preset(cc.step, preset);
   cc.step.weight_preset = preset;
   if (com_model) cc.com_model = controller::parse_com_model(*com_model);
@@ -148,7 +159,7 @@ controller::ControllerConfig controller_config(const std::string& path, ExoMode 
 
 controller::ControllerConfig controller_config_for(const Scenario& sc) {
   return controller_config(controller::default_controller_config_path(), sc.mode, sc.preset,
-                           sc.com_model);
+                           sc.com_model, sc.controller);
 }
 
 const char* to_string(ExoMode mode) noexcept {

@@ -78,6 +78,7 @@ struct Scenario {
   ExoMode mode = ExoMode::kNone;
   std::string preset;
   std::optional<std::string> com_model;  ///< overrides the controller's estimator.com_model
+  std::string controller = "default";    ///< the controller.yaml preset (default, paper)
   std::vector<sim::Push> pushes;
   Criteria criteria;
   /// the stance as given (kind, sizes, lead foot); sim.stance holds the feet it makes
@@ -100,14 +101,15 @@ struct Scenario {
 [[nodiscard]] Scenario load_scenario(const std::string& path);
 
 /// The controller configuration of a scenario: models/controller.yaml (or EXO_CONTROLLER_CONFIG)
-/// with the scenario's weight preset and CoM model; in zero-torque mode without stiffness.
+/// in the scenario's controller preset, with its weight preset and CoM model; in zero-torque mode
+/// without stiffness.
 [[nodiscard]] controller::ControllerConfig controller_config_for(const Scenario& sc);
 
-/// The controller configuration of a file with a weight preset, an optional CoM model and the
-/// mode (zero torque: no stiffness).
+/// The controller configuration of a file in a controller preset ("default", "paper") with a
+/// weight preset, an optional CoM model and the mode (zero torque: no stiffness).
 [[nodiscard]] controller::ControllerConfig controller_config(
     const std::string& path, ExoMode mode, const std::string& preset,
-    const std::optional<std::string>& com_model);
+    const std::optional<std::string>& com_model, const std::string& controller = "default");
 
 /// "none", "zero_torque" or "assist".
 [[nodiscard]] const char* to_string(ExoMode mode) noexcept;

@@ -385,6 +385,8 @@ const std::vector<OutcomeColumn>& outcome_columns() {
       {"first_step_width_m", [](const json& s) { return first_of(s, "width_m"); }},
       {"first_step_time_s", [](const json& s) { return first_of(s, "time_s"); }},
       {"controller_steps", [](const json& s) { return json(s["controller_steps"].size()); }},
+      {"controller_steps_no_lift_off",
+       [](const json& s) { return s.value("controller_steps_no_lift_off", json(0)); }},
       {"plan_leg", [](const json& s) { return first_plan(s, "leg"); }},
       {"plan_x_m", [](const json& s) { return first_plan(s, "position_m", 0); }},
       {"plan_y_m", [](const json& s) { return first_plan(s, "position_m", 1); }},
@@ -605,16 +607,24 @@ void apply_param(Scenario& sc, const std::string& key, const std::string& value,
     sc.preset = choice(kPresetNames);
   } else if (key == "exo.com_model") {
     sc.com_model = choice(kComModelNames);
+  } else if (key == "exo.controller") {
+    try {
+      (void)controller::load_controller_config(controller::default_controller_config_path(), value);
+    } catch (const ConfigError& e) {
+      throw ConfigError(where + ": key '" + key + "': value '" + value + "': " + e.what());
+    }
+    sc.controller = value;
   } else {
-    throw ConfigError(where + ": unknown parameter '" + key +
-                      "' (known: duration_s, seed, push.force_n, push.impulse_ns, "
-                      "push.direction_deg, push.duration_s, push.start_s, human.height_m, "
-                      "human.mass_kg, human.strength_scale, human.reflex_delay_s, "
-                      "human.cns_delay_s, human.step_reaction_delay_s, human.stepping, "
-                      "human.sway_scale, human.swing_duration_s, human.step_length_gain, "
-                      "human.max_steps, human.ankle_stiffness_mgh, "
-                      "stance.kind, stance.length_m, stance.width_m, stance.lead, push.torque_nm, "
-                      "cuffs.stiffness_scale, exo.mode, exo.preset, exo.com_model)");
+    throw ConfigError(
+        where + ": unknown parameter '" + key +
+        "' (known: duration_s, seed, push.force_n, push.impulse_ns, "
+        "push.direction_deg, push.duration_s, push.start_s, human.height_m, "
+        "human.mass_kg, human.strength_scale, human.reflex_delay_s, "
+        "human.cns_delay_s, human.step_reaction_delay_s, human.stepping, "
+        "human.sway_scale, human.swing_duration_s, human.step_length_gain, "
+        "human.max_steps, human.ankle_stiffness_mgh, "
+        "stance.kind, stance.length_m, stance.width_m, stance.lead, push.torque_nm, "
+        "cuffs.stiffness_scale, exo.mode, exo.preset, exo.com_model, exo.controller)");
   }
 }
 

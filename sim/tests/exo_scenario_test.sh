@@ -39,10 +39,16 @@ PY
 done
 [ "$n" -ge 8 ] || fail "only $n scenarios shipped"
 
-# 1b. interaction: in assist mode the cuffs push the human's swing thigh the way the exo drives
-# the hip (thigh cuff force along x on the human ~ a hip flexion moment), and harder than in
-# zero-torque mode
-python3 - "$tmp/forward_push_200n_exo_assist" "$tmp/forward_push_200n_exo_zero_torque_detects" <<'PY' || fail "assist interaction"
+# 1b. interaction: when the exo leads a step (the paper's controller, at a 200 N push the person
+# would absorb) the cuffs push the human's swing thigh the way the exo drives the hip (thigh cuff
+# force along x on the human ~ a hip flexion moment), and harder than in zero-torque mode
+for s in forward_push_200n_exo_assist forward_push_200n_exo_zero_torque_detects; do
+  sed 's/exo: {mode: \([a-z_]*\), preset: w3}/exo: {mode: \1, preset: w3, controller: paper}/' \
+    "$models/scenarios/$s.yaml" > "$tmp/paper_$s.yaml"
+  grep -q "controller: paper" "$tmp/paper_$s.yaml" || fail "1b: the exo line of $s changed"
+  "$run" run "$tmp/paper_$s.yaml" --out "$tmp/paper_$s" > /dev/null
+done
+python3 - "$tmp/paper_forward_push_200n_exo_assist" "$tmp/paper_forward_push_200n_exo_zero_torque_detects" <<'PY' || fail "assist interaction"
 import csv, json, os, sys
 assist, zero = sys.argv[1], sys.argv[2]
 c = list(csv.DictReader(open(os.path.join(assist, "controller.csv"))))
@@ -112,9 +118,16 @@ print("lateral push: the %s foot stepped %.2f m to the right and stood; at 375 N
       % (own[0]["leg"], -dy, len(big["steps"])))
 PY
 
-# 1e. the impaired user wearing the exo: the user follows the step the controller leads, with the
-# controller's leg, earlier than its own step in zero-torque; at 400 N and 500 N it falls either way
-# (the capture maps find no push that zero-torque falls from and assistance recovers from)
+# 1e. the impaired user wearing the exo. The default controller assists the step the person takes,
+# with the person's leg, from the person's lift-off (step.start: lift_off); the paper's
+# (exo.controller: paper) leads the step at its balance loss and the person follows it, earlier
+# than the person's own step in zero torque. At 400 N and 500 N the user falls either way
+for force in 400 500; do
+  sed 's/exo: {mode: assist, preset: w3}/exo: {mode: assist, preset: w3, controller: paper}/' \
+    "$models/scenarios/forward_push_${force}n_impaired_exo_assist_falls.yaml" > "$tmp/paper_$force.yaml"
+  grep -q "controller: paper" "$tmp/paper_$force.yaml" || fail "1e: the exo line of the $force N scenario changed"
+  "$run" run "$tmp/paper_$force.yaml" --out "$tmp/paper_$force" > /dev/null
+done
 python3 - "$tmp" <<'PY' || fail "impaired user, assisted step"
 import json, os, sys
 def summary(name):
@@ -124,22 +137,49 @@ def own(s):
 for force in (400, 500):
     a = summary("forward_push_%dn_impaired_exo_assist_falls" % force)
     z = summary("forward_push_%dn_impaired_exo_zero_torque_falls" % force)
-    assert a["fell"] is True and z["fell"] is True, (a["fell"], z["fell"])
-    sa, sz = own(a), own(z)
-    assert sa["leg"] == a["controller_steps"][0]["leg"], (sa, a["controller_steps"][0])
-    assert sa["lift_off_time_s"] < sz["lift_off_time_s"] - 0.1, (sa, sz)
-    print("impaired user, %d N: assisted step with the controller's %s leg at %.3f s, its own in zero-torque at %.3f s; falls at %.2f s and %.2f s"
-          % (force, sa["leg"], sa["lift_off_time_s"], sz["lift_off_time_s"], a["fall_time_s"], z["fall_time_s"]))
+    p = summary("paper_%d" % force)
+    assert a["fell"] is True and z["fell"] is True and p["fell"] is True, (a["fell"], z["fell"], p["fell"])
+    assert a["controller_preset"] == "default" and p["controller_preset"] == "paper"
+    sa, sz, sp = own(a), own(z), own(p)
+    assisted = [c for c in a["controller_steps"] if c["foot_lifted"]][0]
+    assert assisted["leg"] == sa["leg"], (assisted, sa)
+    assert abs(assisted["foot_off_time_s"] - sa["lift_off_time_s"]) < 0.02, (assisted, sa)
+    assert sp["leg"] == p["controller_steps"][0]["leg"], (sp, p["controller_steps"][0])
+    assert sp["lift_off_time_s"] < sz["lift_off_time_s"] - 0.1, (sp, sz)
+    print("impaired user, %d N: default assists its own %s step from %.3f s; the paper's leads its %s leg at %.3f s, its own in zero torque at %.3f s; falls at %.2f / %.2f / %.2f s"
+          % (force, sa["leg"], assisted["foot_off_time_s"], sp["leg"], sp["lift_off_time_s"], sz["lift_off_time_s"], a["fall_time_s"], p["fall_time_s"], z["fall_time_s"]))
+PY
+
+# 1g. no false alarm in quiet standing: the default detector follows the sway (balance_loss
+# .tracking_s) and a minute passes without a balance loss; the paper's ellipse, fixed at its 2 s
+# calibration, fires (docs/controller.md: 10 minutes, 31 / 14 / 11 false detections for three
+# subjects, none with the default)
+s="$models/scenarios/quiet_standing_60s_exo_zero_torque.yaml"
+sed -e 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, controller: paper}/' \
+    -e 's/, max_controller_steps: 0}/}/' "$s" > "$tmp/quiet_paper.yaml"
+grep -q "controller: paper" "$tmp/quiet_paper.yaml" || fail "1g: $s changed its exo line"
+"$run" run "$tmp/quiet_paper.yaml" --out "$tmp/quiet_paper" > /dev/null
+python3 - "$tmp/quiet_standing_60s_exo_zero_torque" "$tmp/quiet_paper" <<'PY' || fail "false alarms in quiet standing"
+import json, os, sys
+d = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+p = json.load(open(os.path.join(sys.argv[2], "summary.json")))
+assert d["balance_loss_time_s"] is None and len(d["controller_steps"]) == 0, d["controller_steps"]
+assert p["balance_loss_time_s"] is not None, "the paper's detector must fire, or this shows nothing"
+print("60 s of quiet standing: no balance loss (default), the paper's first at %.1f s" % p["balance_loss_time_s"])
 PY
 
 # 1f. the controller's CoM model: on the same run the estimate through the legs' kinematics tracks
 # the true DCM during and after the push far better than the paper's rigid pendulum tilted with the
-# trunk (the trunk bends at the hips when pushed); both are reported in the summary
+# trunk (the trunk bends at the hips when pushed); both are reported in the summary. With the
+# paper's rules (the step begins at the detection): with the default's lift-off start the legs'
+# estimate jumps after a touchdown (docs/controller.md, "Known problems")
 s="$models/scenarios/forward_push_500n_exo_zero_torque_human_steps_recovers.yaml"
 grep -q "exo: {mode: zero_torque, preset: w3}" "$s" || fail "1f: $s changed its exo line"
-sed 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, com_model: leg_kinematics}/' "$s" > "$tmp/kinematic.yaml"
+sed 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, controller: paper}/' "$s" > "$tmp/pendulum.yaml"
+sed 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, controller: paper, com_model: leg_kinematics}/' "$s" > "$tmp/kinematic.yaml"
+"$run" run "$tmp/pendulum.yaml" --out "$tmp/pendulum" > /dev/null
 "$run" run "$tmp/kinematic.yaml" --out "$tmp/kinematic" > /dev/null
-python3 - "$tmp/forward_push_500n_exo_zero_torque_human_steps_recovers" "$tmp/kinematic" <<'PY' || fail "CoM model comparison"
+python3 - "$tmp/pendulum" "$tmp/kinematic" <<'PY' || fail "CoM model comparison"
 import json, os, sys
 p = json.load(open(os.path.join(sys.argv[1], "summary.json")))
 k = json.load(open(os.path.join(sys.argv[2], "summary.json")))

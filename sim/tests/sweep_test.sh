@@ -92,6 +92,14 @@ grep -q "24 runs (24 resumed, 0 failed)" "$tmp/cap2.err" || fail "capture resume
 if /usr/bin/python3 -c "import matplotlib" 2> /dev/null; then
   /usr/bin/python3 "$scripts/plot_capture.py" "$tmp/cap" > /dev/null || fail "plot_capture.py"
   [ -s "$tmp/cap/capture_map.png" ] && [ "$(wc -l < "$tmp/cap/capture_bound.csv")" -eq 9 ] || fail "no map or bound"
+  # another map beside it (--with): its conditions get the name appended
+  cp -r "$tmp/cap" "$tmp/cap_other"
+  /usr/bin/python3 "$scripts/plot_capture.py" "$tmp/cap" --with "$tmp/cap_other" other > /dev/null ||
+    fail "plot_capture.py --with"
+  [ "$(wc -l < "$tmp/cap/capture_bound.csv")" -eq 17 ] && grep -q ",assist_other," "$tmp/cap/capture_bound.csv" ||
+    fail "--with: $(cat "$tmp/cap/capture_bound.csv")"
+  /usr/bin/python3 "$scripts/plot_capture.py" "$tmp/cap" --with "$tmp/cap_other" 2> /dev/null &&
+    fail "--with without a name must be refused"
   plotted="capture_map.png and capture_bound.csv written"
 else
   plotted="plot skipped: no matplotlib for /usr/bin/python3"

@@ -15,6 +15,11 @@ struct BalanceDetectorParams {
   double release_scale = 0.5;      ///< release when m^2 < release_scale * scale * 5.991
   int release_cycles = 100;        ///< ... for this many consecutive cycles
   double min_std_m = 0.002;        ///< min_std^2 is added to the calibrated variances
+  /// After calibration, while balanced and inside the release threshold, the ellipse's mean and
+  /// covariance follow the DCM with this time constant, cycles (0: fixed at calibration, the
+  /// paper): a stance that drifts slowly, or sways more than in its first seconds, is still
+  /// quiet standing.
+  int tracking_cycles = 0;
 };
 
 enum class DetectorState : std::uint8_t { kCalibrating = 0, kBalanced = 1, kBalanceLost = 2 };
@@ -46,6 +51,8 @@ class BalanceDetector {
   [[nodiscard]] const Eigen::Matrix2d& covariance() const noexcept { return covariance_; }
 
  private:
+  void set_covariance() noexcept;
+
   BalanceDetectorParams params_;
   DetectorState state_ = DetectorState::kCalibrating;
   int samples_ = 0;
@@ -53,6 +60,7 @@ class BalanceDetector {
   Eigen::Matrix2d m2_ = Eigen::Matrix2d::Zero();  // Welford sum of outer products
   Eigen::Matrix2d covariance_ = Eigen::Matrix2d::Identity();
   Eigen::Matrix2d information_ = Eigen::Matrix2d::Identity();
+  Eigen::Matrix2d tracked_ = Eigen::Matrix2d::Zero();  // the tracked covariance, before the floor
   double distance2_ = 0.0;
   int above_ = 0;
   int below_ = 0;

@@ -43,6 +43,19 @@ struct StepConfig {
   double liftoff_force_n = 50.0;        ///< swing-foot load below which the foot has lifted
   double touchdown_timeout_s = 0.2;     ///< the step ends this long after T without contact
   double rearm_delay_s = 0.3;           ///< after touchdown, no new step for this long
+  /// When a recovery step begins. kDetection (the paper): at the balance loss, with the leg the
+  /// DCM's side picks, and it ends (no_lift_off) if the foot has not lifted by
+  /// touchdown_min_fraction of T. kLiftOff: the balance loss arms it and it begins when the
+  /// person lifts a foot (that leg, its clock from then), or ends no_lift_off after
+  /// lift_off_wait_s.
+  enum class Start : std::uint8_t { kDetection, kLiftOff } start = Start::kDetection;
+  double lift_off_wait_s = 0.45;
+  /// A swing leg whose DCM lies beyond the stance foot (the fall goes to the stance side) crosses
+  /// over in front of it: its target's width bounds mirror to the fall's side, at least
+  /// crossover_ahead_m ahead of the stance foot. false (the paper): it stays on its own side, at
+  /// min_width_m or more.
+  bool crossover = false;
+  double crossover_ahead_m = 0.15;
 };
 
 /// Where the CoM estimate comes from (models/controller.yaml estimator.com_model).
@@ -61,6 +74,9 @@ enum class ComModel : std::uint8_t {
 
 /// The whole controller configuration (models/controller.yaml). Immutable after loading.
 struct ControllerConfig {
+  /// the file's preset: "default" (the file as it is) or one of its `presets` (e.g. "paper", the
+  /// controller as published), which set some of its keys otherwise
+  std::string preset = "default";
   double rate_hz = 1000.0;
   double gravity_m_per_s2 = 9.81;
   double com_height_m = 0.93;
@@ -79,12 +95,15 @@ struct ControllerConfig {
 };
 
 /// Loads and validates a controller configuration file. Every key is required, unknown keys are
-/// rejected. Throws ConfigError.
-[[nodiscard]] ControllerConfig load_controller_config(const std::string& path);
+/// rejected. preset: "default" (the file as it is) or a name under the file's `presets`, whose
+/// section.key entries replace the file's values. Throws ConfigError.
+[[nodiscard]] ControllerConfig load_controller_config(const std::string& path,
+                                                      const std::string& preset = "default");
 
 /// Same, from YAML text; source names the origin in error messages.
 [[nodiscard]] ControllerConfig parse_controller_config(const std::string& yaml_text,
-                                                       const std::string& source);
+                                                       const std::string& source,
+                                                       const std::string& preset = "default");
 
 /// Looks up a weight preset by name; throws ConfigError naming the known presets.
 [[nodiscard]] StepWeights find_weight_preset(const StepConfig& step, const std::string& name);

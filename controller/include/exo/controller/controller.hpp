@@ -63,6 +63,8 @@ struct StepPlan {
   bool frozen = false;       ///< remaining time below min_remaining_s: no more re-planning
   bool overdue = false;      ///< the step has run past T_max: the plan says touch down now
   bool lifted = false;       ///< the swing foot has unloaded (below liftoff_force_n) since start
+  bool waiting = false;      ///< armed, waiting for the person to lift a foot (start: lift_off)
+  double waited_s = 0.0;     ///< how long it has waited
   QpStatus qp_status = QpStatus::kOptimal;
   ActiveSet active{};
   double equality_residual = 0.0;
@@ -123,6 +125,7 @@ class Controller {
  private:
   void transition(Mode mode, Reason reason, ControllerStatus& status) noexcept;
   void start_step(const SensorFrame& sensors, ControllerStatus& status) noexcept;
+  void wait_for_lift_off(const SensorFrame& sensors, ControllerStatus& status) noexcept;
   void update_step() noexcept;
   void end_step(Reason reason, ControllerStatus& status) noexcept;
   void fill_status(ImpedanceStatus impedance, ControllerStatus& status) const noexcept;
