@@ -30,7 +30,12 @@ export EXO_DDS_DOMAIN=$((40 + $$ % 60))
 port=$((47200 + ($$ % 400) * 2))
 rt=()
 if chrt -f 1 true 2>/dev/null; then rt=(--rt-priority 20); fi
-sc=$models/scenarios/forward_push_200n_exo_assist.yaml
+# the paper's controller (it leads a step at the 200 N push, which the person would absorb: the
+# bench joint gets a torque to follow; the default assists only steps the person takes)
+sed 's/exo: {mode: assist, preset: w3}/exo: {mode: assist, preset: w3, controller: paper}/' \
+  "$models/scenarios/forward_push_200n_exo_assist.yaml" > "$tmp/push_paper.yaml"
+grep -q "controller: paper" "$tmp/push_paper.yaml" || fail "the push scenario's exo line changed"
+sc=$tmp/push_paper.yaml
 # the example joint maps on this run's own ports, with a TPDO timeout of 50 cycles: this shared
 # 2-core host stops the real-time processes now and then (SYNC gaps p99 1.5 ms, up to ~4 ms often,
 # once 29 ms in a run.sh --hil run: both exo_sim and exo_controller, in timing_*.csv), and these
