@@ -122,9 +122,17 @@ print(f"ok 1: bench HIL over CAN: the push scenario passes; bench knee torque pe
 PY
 
 # --- 2. an EMCY mid-run, then a reset -------------------------------------------------------------
+# the drive faults at 1 s; the push at 3 s comes while it is faulted; the reset follows 2.5 s after
+# the controller reported the fault (not a wall-clock time from the start: joining DDS takes
+# 0-1 s), and a second push at 5 s gives a step with torque after it
 d=$tmp/emcy
-run_mixed "$d" 5 "$tmp/bench50.yaml" --emcy-after-s 1.0
-sleep 3.5
+sed 's/^  - {start_s: 3.0, duration_s: 0.1, force_n: 200, direction_deg: 0, profile: half_sine}$/&\n  - {start_s: 5.0, duration_s: 0.1, force_n: 200, direction_deg: 0, profile: half_sine}/' \
+  "$tmp/push_paper.yaml" > "$tmp/push_twice.yaml"
+[ "$(grep -c "start_s:" "$tmp/push_twice.yaml")" -eq 2 ] || fail "emcy: the second push"
+sc_one=$sc sc=$tmp/push_twice.yaml
+run_mixed "$d" 7 "$tmp/bench50.yaml" --emcy-after-s 1.0
+for _ in $(seq 100); do grep -q "zero torque until reset" "$d/ctl.err" 2> /dev/null && break; sleep 0.1; done
+sleep 2.5
 kill -USR1 "$ctl"
 wait "$sim" || fail "emcy: exo_sim exit $?"
 wait "$ctl" || fail "emcy: exo_controller exit $?"
@@ -155,8 +163,10 @@ later = [i for i in range(faulted[-1], len(rows)) if state[i] == "operational"]
 assert later and max(abs(knee[i]) for i in later) > 1.0, "no torque after the reset"
 t = lambda i: float(rows[i]["time_s"])
 print(f"ok 2: EMCY mid-run: the bench knee faulted at t = {t(faulted[0]):.3f} s, zero torque until "
-      f"the reset at {t(faulted[-1]):.3f} s (the push at 3 s included), torque again after it")
+      f"the reset at {t(faulted[-1]):.3f} s (the push at 3 s included), torque again after it (5 s)")
 PY
+
+sc=$sc_one
 
 # --- 3. every joint on a drive, one bus per leg --------------------------------------------------
 d=$tmp/can; mkdir -p "$d"
