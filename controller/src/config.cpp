@@ -221,13 +221,20 @@ ControllerConfig parse_controller_config(const std::string& yaml_text, const std
   }
   auto list = [&] {
     std::string known;
-    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    for (const auto& n : names) known.append(known.empty() ? "" : ", ").append(n);
     return known;
+  };
+  // the path of a preset's entry in messages: SOURCE: presets.NAME[.KEY]
+  auto where = [&](const std::string& name, const std::string& key) {
+    std::string w = source;
+    w.append(": presets.").append(name);
+    if (!key.empty()) w.append(".").append(key);
+    return w;
   };
   for (const auto& kv : presets) {
     const std::string name = kv.first.as<std::string>();
     if (!kv.second.IsMap())
-      throw ConfigError(source + ": presets." + name + ": expected a map of section.key: value");
+      throw ConfigError(where(name, "") + ": expected a map of section.key: value");
     for (const auto& set : kv.second) {
       const std::string key = set.first.as<std::string>();
       const auto dot = key.find('.');
@@ -235,7 +242,7 @@ ControllerConfig parse_controller_config(const std::string& yaml_text, const std
       const std::string leaf = dot == std::string::npos ? "" : key.substr(dot + 1);
       if (sec.empty() || leaf.empty() || sec == "presets" || !root[sec] || !root[sec].IsMap() ||
           !root[sec][leaf]) {
-        throw ConfigError(source + ": presets." + name + "." + key +
+        throw ConfigError(where(name, key) +
                           ": not a key of the file (a preset sets keys the file has, as "
                           "section.key)");
       }
