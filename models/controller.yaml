@@ -24,10 +24,13 @@ estimator:
   accel_gate_g: 0.2             # accelerometer ignored while | |a| - g | > 0.2 g (impacts)
   com_velocity_cutoff_hz: 15.0  # low-pass on the finite-difference CoM velocity
   # trunk_pendulum: the paper's CoM, a rigid pendulum of length com_height_m over the support tilted
-  # by the back module's roll and pitch. leg_kinematics: the pelvis reached from the loaded ankles
-  # through the legs' encoders and the IMU tilt, so a trunk bending at the hips is not a leaning
-  # body. Measured on forward_push_400n_impaired_exo_assist_falls, 0-0.3 s after the push:
-  # |DCM estimate - true DCM| RMS 0.187 m (trunk_pendulum) vs 0.025 m (leg_kinematics) (README).
+  # by the back module's roll and pitch. leg_kinematics: the pelvis reached from the loaded ankle
+  # (the anchor foot) through the legs' encoders and the IMU tilt, so a trunk bending at the hips
+  # is not a leaning body. fused: the pendulum's DCM detects the balance loss, the legs' chooses
+  # the leg and plans. Measured on 24 pushes (docs/controller.md, "Leg and direction"): DCM error
+  # RMS 0.077 m (trunk_pendulum) vs 0.024 m (legs, fused); detection 47 ms (trunk_pendulum, fused)
+  # vs 68 ms (legs). Kept: with the legs' plans the run.sh pair recovers in 11 of 40 seeds, with
+  # the pendulum's in 26 (zero torque 21).
   com_model: trunk_pendulum
 
 balance_loss:

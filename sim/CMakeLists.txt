@@ -110,6 +110,11 @@ if(EXO_BUILD_TESTS)
   add_test(NAME exo_grid_report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/grid_report_test.sh
                                         ${CMAKE_SOURCE_DIR}/scripts)
   set_tests_properties(exo_grid_report PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  # the controller's rules compared (scripts/rules_table.py) on a 2-run sweep
+  add_test(NAME exo_rules_table COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/rules_table_test.sh
+                                        $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
+                                        ${CMAKE_SOURCE_DIR}/scripts)
+  set_tests_properties(exo_rules_table PROPERTIES TIMEOUT 120)
   add_test(NAME exo_scenario_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_scenario_test.sh
                                          $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})
   set_tests_properties(exo_scenario_cli PROPERTIES TIMEOUT 600)

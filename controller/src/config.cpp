@@ -57,7 +57,8 @@ ControllerConfig parse(Section root) {
     c.attitude.ki = s.number("mahony_ki", 0.0, kInf);
     c.attitude.max_accel_error_g = s.number("accel_gate_g", 0.0, kInf, true);
     c.com_velocity_cutoff_hz = s.number("com_velocity_cutoff_hz", 0.0, c.rate_hz / 2.0, true);
-    c.com_model = parse_com_model(s.choice("com_model", {"trunk_pendulum", "leg_kinematics"}));
+    c.com_model =
+        parse_com_model(s.choice("com_model", {"trunk_pendulum", "leg_kinematics", "fused"}));
     s.done();
   }
   {
@@ -185,13 +186,23 @@ ControllerConfig parse(Section root) {
 }  // namespace
 
 const char* to_string(ComModel model) noexcept {
-  return model == ComModel::kLegKinematics ? "leg_kinematics" : "trunk_pendulum";
+  switch (model) {
+    case ComModel::kTrunkPendulum:
+      return "trunk_pendulum";
+    case ComModel::kLegKinematics:
+      return "leg_kinematics";
+    case ComModel::kFused:
+      return "fused";
+  }
+  return "unknown";
 }
 
 ComModel parse_com_model(const std::string& name) {
   if (name == "trunk_pendulum") return ComModel::kTrunkPendulum;
   if (name == "leg_kinematics") return ComModel::kLegKinematics;
-  throw ConfigError("unknown CoM model '" + name + "': expected trunk_pendulum or leg_kinematics");
+  if (name == "fused") return ComModel::kFused;
+  throw ConfigError("unknown CoM model '" + name +
+                    "': expected trunk_pendulum, leg_kinematics or fused");
 }
 
 StepWeights find_weight_preset(const StepConfig& step, const std::string& name) {

@@ -67,6 +67,7 @@ Controller::Controller(const ControllerConfig& config)
       omega_(lipm_omega(config.gravity_m_per_s2, config.com_height_m)),
       attitude_(config.attitude),
       com_(ComEstimatorParams{config.com_height_m, config.com_velocity_cutoff_hz}),
+      legs_com_(ComEstimatorParams{config.com_height_m, config.com_velocity_cutoff_hz}),
       detector_(config.balance),
       swing_(config.swing) {
   reset();
@@ -75,6 +76,8 @@ Controller::Controller(const ControllerConfig& config)
 void Controller::reset() noexcept {
   attitude_ = AttitudeFilter(config_.attitude);
   com_.reset();
+  legs_com_.reset();
+  anchor_ = 0;
   detector_.reset();
   qp_.reset();
   mode_ = Mode::kCalibrating;
@@ -133,22 +136,25 @@ TickResult Controller::tick(const SensorFrame& s, JointCommand& command,
     }
     ++calibration_count_;
     support_centre_m_ = Eigen::Vector2d(config_.foot_centre_forward_m, 0.0);
-  } else if (step_active_ && !plan_.waiting) {
-    const int sw = static_cast<int>(plan_.swing_leg);
-    const int st = 1 - sw;
-    ankle_m_[sw] = ankle_m_[st] + (ankle_rel_m_[sw] - ankle_rel_m_[st]).head<2>();
   } else {
-    track_user_steps(s);
+    if (uses_legs()) update_anchor(s);
+    if (step_active_ && !plan_.waiting) {
+      const int sw = static_cast<int>(plan_.swing_leg);
+      const int st = 1 - sw;
+      ankle_m_[sw] = ankle_m_[st] + (ankle_rel_m_[sw] - ankle_rel_m_[st]).head<2>();
+    } else {
+      track_user_steps(s);
+    }
   }
   // CoM (paper III-B: the rigid pendulum over the stance foot, or over the centre of both feet in
-  // double support; or the pelvis through the legs' kinematics), DCM (eq. 2)
-  if (config_.com_model == ComModel::kLegKinematics) {
-    com_.update_point(pelvis_from_feet(s), dt_);
-  } else {
-    com_.update(attitude_.roll(), attitude_.pitch(), pendulum_base(), dt_);
-  }
-  dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
-  const DetectorState detector = detector_.update(dcm_m_ - support_centre_m_);
+  // double support; or the pelvis through the legs' kinematics; or both), DCM (eq. 2)
+  if (uses_legs()) legs_com_.update_point(pelvis_from_feet(), dt_);
+  if (uses_pendulum()) com_.update(attitude_.roll(), attitude_.pitch(), pendulum_base(), dt_);
+  dcm_m_ = dcm(plan_com().com(), plan_com().velocity(), omega_);
+  // fused: the pendulum's DCM detects (it moves first), the legs' plans
+  const Eigen::Vector2d detect_dcm =
+      config_.com_model == ComModel::kFused ? dcm(com_.com(), com_.velocity(), omega_) : dcm_m_;
+  const DetectorState detector = detector_.update(detect_dcm - support_centre_m_);
 
   // mode logic
   switch (mode_) {
@@ -244,8 +250,8 @@ void Controller::fill_status(ImpedanceStatus impedance, ControllerStatus& status
   status.transitions = transitions_;
   status.roll_rad = attitude_.roll();
   status.pitch_rad = attitude_.pitch();
-  status.com_m = com_.com();
-  status.com_velocity_mps = com_.velocity();
+  status.com_m = plan_com().com();
+  status.com_velocity_mps = plan_com().velocity();
   status.dcm_m = dcm_m_;
   status.support_centre_m = support_centre_m_;
   for (int l = 0; l < kLegs; ++l) status.foot_centre_m[l] = ankle_m_[l] + centre_offset;
@@ -368,18 +374,33 @@ void Controller::track_user_steps(const SensorFrame& s) noexcept {
   }
 }
 
-// The pelvis centre (the legs' kinematic origin, paper eq. IK) in the world: from each ankle back
-// up its leg, weighted by the load the foot carries; during a recovery step from the stance ankle.
-Eigen::Vector2d Controller::pelvis_from_feet(const SensorFrame& s) const noexcept {
+// The legs' estimate takes one foot as fixed on the ground, the anchor: the stance foot of a
+// recovery step, otherwise the foot that carries most of the load (over 2/3 of both, so that the
+// load's oscillation at an impact does not toggle it). The pelvis is reached from the anchor alone:
+// averaging both feet by their loads turned any disagreement of the two (a foot that slid, the
+// cuffs' give) into a velocity as the load swung between them (the DCM 1.33 m off within 0.1 s of
+// a touchdown). On a change of anchor the new one is put where the old one's kinematics see it,
+// so the estimate stays continuous.
+void Controller::update_anchor(const SensorFrame& s) noexcept {
+  constexpr double kAnchorShare = 2.0 / 3.0;
+  int next = anchor_;
   if (step_active_ && !plan_.waiting) {
-    const int st = 1 - static_cast<int>(plan_.swing_leg);
-    return ankle_m_[st] - ankle_rel_m_[st].head<2>();
+    next = 1 - static_cast<int>(plan_.swing_leg);
+  } else {
+    const double fa = std::max(s.foot_force_n[anchor_], 0.0);
+    const double fo = std::max(s.foot_force_n[1 - anchor_], 0.0);
+    if (fo >= config_.step.touchdown_force_n && fo > kAnchorShare * (fa + fo)) next = 1 - anchor_;
   }
-  const double f0 = std::max(s.foot_force_n[0], 0.0);
-  const double f1 = std::max(s.foot_force_n[1], 0.0);
-  const double w0 = f0 + f1 > 1.0 ? f0 / (f0 + f1) : 0.5;
-  return w0 * (ankle_m_[0] - ankle_rel_m_[0].head<2>()) +
-         (1.0 - w0) * (ankle_m_[1] - ankle_rel_m_[1].head<2>());
+  if (next != anchor_) {
+    ankle_m_[next] = ankle_m_[anchor_] + (ankle_rel_m_[next] - ankle_rel_m_[anchor_]).head<2>();
+    anchor_ = next;
+  }
+}
+
+// The pelvis centre (the legs' kinematic origin, paper eq. IK) in the world, from the anchor ankle
+// back up its leg.
+Eigen::Vector2d Controller::pelvis_from_feet() const noexcept {
+  return ankle_m_[anchor_] - ankle_rel_m_[anchor_].head<2>();
 }
 
 Eigen::Vector2d Controller::feet_centre() const noexcept {
@@ -389,8 +410,8 @@ Eigen::Vector2d Controller::feet_centre() const noexcept {
 // The support changed (a step starts or ends): the rigid pendulum moves to its new base, keeping
 // its velocity; the kinematic estimate does not depend on a base.
 void Controller::rebase_com() noexcept {
-  if (config_.com_model == ComModel::kTrunkPendulum) com_.rebase(pendulum_base());
-  dcm_m_ = dcm(com_.com(), com_.velocity(), omega_);
+  if (uses_pendulum()) com_.rebase(pendulum_base());
+  dcm_m_ = dcm(plan_com().com(), plan_com().velocity(), omega_);
 }
 
 Eigen::Vector2d Controller::pendulum_base() const noexcept {

@@ -55,16 +55,22 @@ TEST(Config, ShippedFileLoadsWithThePapersValues) {
   EXPECT_EQ(c.com_model, ComModel::kTrunkPendulum);  // the paper's estimate by default
 }
 
-TEST(Config, ComModelIsOneOfTwo) {
+TEST(Config, ComModelIsOneOfThree) {
   EXPECT_EQ(parse_controller_config(edit("com_model: trunk_pendulum", "com_model: leg_kinematics"),
                                     "test.yaml")
                 .com_model,
             ComModel::kLegKinematics);
+  EXPECT_EQ(
+      parse_controller_config(edit("com_model: trunk_pendulum", "com_model: fused"), "test.yaml")
+          .com_model,
+      ComModel::kFused);
   const std::string e = error_of(edit("com_model: trunk_pendulum", "com_model: imu"));
   EXPECT_EQ(e,
             "test.yaml: key 'estimator.com_model': value 'imu': expected one of trunk_pendulum, "
-            "leg_kinematics");
+            "leg_kinematics, fused");
   EXPECT_EQ(parse_com_model("leg_kinematics"), ComModel::kLegKinematics);
+  EXPECT_EQ(parse_com_model("fused"), ComModel::kFused);
+  EXPECT_STREQ(to_string(ComModel::kFused), "fused");
   EXPECT_THROW((void)parse_com_model("pendulum"), ConfigError);
 }
 

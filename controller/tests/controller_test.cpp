@@ -130,9 +130,12 @@ TEST_F(ControllerTest, ContactEarlyInTheSwingIsNotATouchdown) {
 
 // The trunk bends forward at the hips while the legs stay vertical (the hips flex by as much as
 // the back module pitches): the paper's rigid pendulum reads a leaning body, the legs' kinematics
-// see the pelvis stay over the feet.
+// see the pelvis stay over the feet. Fused, the pendulum's lean reaches the detector and the legs'
+// estimate is the one reported and planned with.
 TEST(ControllerComModel, LegKinematicsSeeTheTrunkBendAtTheHipsAsNoLean) {
-  for (const ComModel model : {ComModel::kTrunkPendulum, ComModel::kLegKinematics}) {
+  std::array<double, 3> distance2{};
+  for (const ComModel model :
+       {ComModel::kTrunkPendulum, ComModel::kLegKinematics, ComModel::kFused}) {
     ControllerConfig config =
         load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
     config.com_model = model;
@@ -166,6 +169,55 @@ TEST(ControllerComModel, LegKinematicsSeeTheTrunkBendAtTheHipsAsNoLean) {
       EXPECT_NEAR(moved, 0.0, 0.01) << to_string(model);
     }
     EXPECT_NEAR(status.com_velocity_mps.norm(), 0.0, 0.02) << to_string(model);
+    // the detector's distance: the pendulum's 0.13 m lean lies outside the 95 % sway ellipse;
+    // fused, the detector sees exactly the pendulum's
+    distance2[static_cast<int>(model)] = status.balance_distance2;
+  }
+  const double pendulum = distance2[static_cast<int>(ComModel::kTrunkPendulum)];
+  EXPECT_GT(pendulum, 5.991);
+  EXPECT_LT(distance2[static_cast<int>(ComModel::kLegKinematics)], 0.2 * pendulum);
+  EXPECT_DOUBLE_EQ(distance2[static_cast<int>(ComModel::kFused)], pendulum);
+}
+
+// The legs' estimate reaches the pelvis from one foot, the anchor. When the two feet's kinematics
+// disagree (a foot slid, the cuffs gave) and the load swings between them as at an impact, the
+// estimate stays continuous: averaging the two by their loads made a velocity of every swing.
+TEST(ControllerComModel, LegsEstimateStaysContinuousWhileTheLoadSwingsBetweenFeetThatDisagree) {
+  for (const ComModel model : {ComModel::kLegKinematics, ComModel::kFused}) {
+    ControllerConfig config =
+        load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
+    config.com_model = model;
+    config.balance.threshold_scale = 1e9;  // no recovery step: only the estimate is compared
+    Controller c(config);
+    SyntheticBody body(config, 3);
+    JointCommand command;
+    ControllerStatus status;
+    for (int k = 0; k < 3000; ++k) ASSERT_EQ(c.tick(body.step(), command, status), TickResult::kOk);
+    ASSERT_EQ(status.mode, Mode::kZeroTorque);
+    SensorFrame f = body.frame();
+    const double dt = config.dt_s();
+    auto tick = [&](double left_n, double right_n) {
+      f.foot_force_n = {left_n, right_n};
+      f.time_s += dt;
+      ++f.sequence;
+      ASSERT_EQ(c.tick(f, command, status), TickResult::kOk);
+    };
+    // the right hip flexes by 0.1 rad while the left foot carries the body: the right foot's
+    // kinematics now put it 8 cm ahead of where it was set down
+    for (int k = 1; k <= 100; ++k) {
+      f.q_rad[4] += 0.001;
+      tick(600.0, 60.0);
+    }
+    for (int k = 0; k < 200; ++k) tick(600.0, 60.0);  // the velocity filter settles
+    const Eigen::Vector2d before = status.com_m;
+    double max_speed = 0.0;
+    for (int k = 0; k < 200; ++k) {  // the load swings every 10 ms
+      const bool left = (k / 10) % 2 == 0;
+      tick(left ? 550.0 : 110.0, left ? 110.0 : 550.0);
+      max_speed = std::max(max_speed, status.com_velocity_mps.norm());
+    }
+    EXPECT_LT(max_speed, 0.05) << to_string(model);
+    EXPECT_LT((status.com_m - before).norm(), 0.005) << to_string(model);
   }
 }
 

@@ -80,7 +80,7 @@ struct Recorder::Impl {
   bool last_lifted = false;
   std::optional<Csv> truth_csv, human_csv, cuff_csv, exo_csv, ctl_csv;
   RunEnd end;
-  std::optional<double> fall_time, balance_loss_time;
+  std::optional<double> fall_time, balance_loss_time, error_at_detection;
   Eigen::Vector2d com0 = Eigen::Vector2d::Zero(), dcm0 = Eigen::Vector2d::Zero();
   double com_height0 = 0.0;
   double max_drift = 0.0, max_dcm = 0.0, effort = 0.0, exo_work = 0.0;
@@ -226,7 +226,14 @@ struct Recorder::Impl {
       }
       if (status.mode == ctl::Mode::kRecoveryStep && !in_step) {
         in_step = true;
-        if (!balance_loss_time) balance_loss_time = truth.time_s;
+        if (!balance_loss_time) {
+          balance_loss_time = truth.time_s;
+          // what the swing-leg choice and the plan start from (calibration offset removed)
+          if (calibration_ticks > 0) {
+            error_at_detection =
+                (d - estimate_offset / static_cast<double>(calibration_ticks)).norm();
+          }
+        }
         const int sw = status.plan.swing_leg == ctl::Leg::kLeft ? 0 : 1;
         // the swing foot where the step starts: the reference of the step's direction
         current_step =
@@ -417,11 +424,13 @@ struct Recorder::Impl {
     summary["controller_com_model"] = com_model ? json(ctl::to_string(*com_model)) : json(nullptr);
     summary["controller_preset"] = com_model ? json(sc.controller) : json(nullptr);
     summary["controller_dcm_error_m"] =
-        error_ticks > 0 ? json{{"rms", std::sqrt(error_sq / static_cast<double>(error_ticks))},
-                               {"max", error_max},
-                               {"from_s", error_from},
-                               {"to_s", std::min(error_to, fall_time.value_or(error_to))}}
-                        : json(nullptr);
+        error_ticks > 0
+            ? json{{"rms", std::sqrt(error_sq / static_cast<double>(error_ticks))},
+                   {"max", error_max},
+                   {"at_detection", error_at_detection ? json(*error_at_detection) : json(nullptr)},
+                   {"from_s", error_from},
+                   {"to_s", std::min(error_to, fall_time.value_or(error_to))}}
+            : json(nullptr);
 
     // pass criteria
     json failures = json::array();

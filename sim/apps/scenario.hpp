@@ -51,7 +51,8 @@ namespace limits {}  // namespace limits
 /// The names of the exo modes (exo.mode) and of the weight presets (exo.preset).
 inline const std::vector<std::string> kExoModeNames = {"none", "zero_torque", "assist"};
 inline const std::vector<std::string> kPresetNames = {"w1", "w2", "w3"};
-inline const std::vector<std::string> kComModelNames = {"trunk_pendulum", "leg_kinematics"};
+inline const std::vector<std::string> kComModelNames = {"trunk_pendulum", "leg_kinematics",
+                                                        "fused"};
 /// The kinds of initial stance (a scenario's stance.kind).
 inline const std::vector<std::string> kStanceKinds = {"side_by_side", "staggered", "tandem",
                                                       "angled"};

@@ -380,6 +380,11 @@ const std::vector<OutcomeColumn>& outcome_columns() {
       {"fall_time_s", [](const json& s) { return s["fall_time_s"]; }},
       {"recovery_time_s", [](const json& s) { return s["recovery_time_s"]; }},
       {"balance_loss_time_s", [](const json& s) { return s["balance_loss_time_s"]; }},
+      {"dcm_error_at_detection_m",
+       [](const json& s) {
+         const json& e = s["controller_dcm_error_m"];
+         return e.is_object() ? e.value("at_detection", json(nullptr)) : json(nullptr);
+       }},
       {"steps_after_push", [](const json& s) { return json(s["step_metrics"].value("count", 0)); }},
       {"first_step_length_m", [](const json& s) { return first_of(s, "length_m"); }},
       {"first_step_width_m", [](const json& s) { return first_of(s, "width_m"); }},

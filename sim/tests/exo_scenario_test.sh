@@ -171,26 +171,34 @@ PY
 # 1f. the controller's CoM model: on the same run the estimate through the legs' kinematics tracks
 # the true DCM during and after the push far better than the paper's rigid pendulum tilted with the
 # trunk (the trunk bends at the hips when pushed); both are reported in the summary. With the
-# paper's rules (the step begins at the detection): with the default's lift-off start the legs'
-# estimate jumps after a touchdown (docs/controller.md, "Known problems")
+# paper's rules (the step begins at the detection), and with the default's lift-off start, where
+# the legs' estimate jumped by up to 1.33 m after a touchdown while it averaged both feet by their
+# loads (docs/controller.md, "The legs' estimate after a touchdown")
 s="$models/scenarios/forward_push_500n_exo_zero_torque_human_steps_recovers.yaml"
 grep -q "exo: {mode: zero_torque, preset: w3}" "$s" || fail "1f: $s changed its exo line"
 sed 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, controller: paper}/' "$s" > "$tmp/pendulum.yaml"
 sed 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, controller: paper, com_model: leg_kinematics}/' "$s" > "$tmp/kinematic.yaml"
+sed 's/exo: {mode: zero_torque, preset: w3}/exo: {mode: zero_torque, preset: w3, com_model: leg_kinematics}/' "$s" > "$tmp/kinematic_lift_off.yaml"
 "$run" run "$tmp/pendulum.yaml" --out "$tmp/pendulum" > /dev/null
 "$run" run "$tmp/kinematic.yaml" --out "$tmp/kinematic" > /dev/null
-python3 - "$tmp/pendulum" "$tmp/kinematic" <<'PY' || fail "CoM model comparison"
+"$run" run "$tmp/kinematic_lift_off.yaml" --out "$tmp/kinematic_lift_off" > /dev/null
+python3 - "$tmp/pendulum" "$tmp/kinematic" "$tmp/kinematic_lift_off" <<'PY' || fail "CoM model comparison"
 import json, os, sys
-p = json.load(open(os.path.join(sys.argv[1], "summary.json")))
-k = json.load(open(os.path.join(sys.argv[2], "summary.json")))
+p, k, l = (json.load(open(os.path.join(d, "summary.json"))) for d in sys.argv[1:4])
 assert p["controller_com_model"] == "trunk_pendulum" and k["controller_com_model"] == "leg_kinematics"
-ep, ek = p["controller_dcm_error_m"], k["controller_dcm_error_m"]
+assert l["controller_preset"] == "default" and l["controller_com_model"] == "leg_kinematics", l
+ep, ek, el = p["controller_dcm_error_m"], k["controller_dcm_error_m"], l["controller_dcm_error_m"]
 assert ep["from_s"] == 3.0 and ek["from_s"] == 3.0, (ep, ek)
 # measured 2026-12-18: RMS 0.093 m through the legs against 0.260 m for the pendulum
 assert ek["rms"] < 0.1 and ek["rms"] < 0.4 * ep["rms"], (ep, ek)
 assert ek["max"] < ep["max"], (ep, ek)
-print("DCM estimate error RMS / max: trunk pendulum %.3f / %.3f m, leg kinematics %.3f / %.3f m"
-      % (ep["rms"], ep["max"], ek["rms"], ek["max"]))
+# the error at the detection is reported, and smaller through the legs (0.063 against 0.093 m)
+assert 0 < ek["at_detection"] < ep["at_detection"], (ep, ek)
+# lift-off start: 0.143 / 0.417 m (it was 0.189 / 1.33 m before the estimate kept to one foot)
+assert el["rms"] < 0.2 and el["max"] < 0.6, el
+print("DCM estimate error RMS / max: trunk pendulum %.3f / %.3f m, leg kinematics %.3f / %.3f m "
+      "(with the lift-off start %.3f / %.3f m)"
+      % (ep["rms"], ep["max"], ek["rms"], ek["max"], el["rms"], el["max"]))
 PY
 
 # 2. determinism: the same scenario and seed twice give byte-identical logs

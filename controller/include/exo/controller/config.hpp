@@ -66,10 +66,13 @@ enum class ComModel : std::uint8_t {
   /// the pelvis reached from the supporting ankles through the legs' joint encoders and the IMU
   /// tilt: the trunk may bend at the hips without moving the estimate
   kLegKinematics,
+  /// both: the pendulum's DCM for the balance-loss detection (it moves first), the legs' for the
+  /// swing-leg choice and the step's plan (closer to the true DCM)
+  kFused,
 };
 
 [[nodiscard]] const char* to_string(ComModel model) noexcept;
-/// "trunk_pendulum" or "leg_kinematics"; throws ConfigError naming both otherwise.
+/// "trunk_pendulum", "leg_kinematics" or "fused"; throws ConfigError naming them otherwise.
 [[nodiscard]] ComModel parse_com_model(const std::string& name);
 
 /// The whole controller configuration (models/controller.yaml). Immutable after loading.

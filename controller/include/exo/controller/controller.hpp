@@ -134,14 +134,26 @@ class Controller {
   [[nodiscard]] Eigen::Vector2d feet_centre() const noexcept;
   void rebase_com() noexcept;
   void track_user_steps(const SensorFrame& s) noexcept;
-  [[nodiscard]] Eigen::Vector2d pelvis_from_feet(const SensorFrame& s) const noexcept;
+  void update_anchor(const SensorFrame& s) noexcept;
+  [[nodiscard]] Eigen::Vector2d pelvis_from_feet() const noexcept;
+  [[nodiscard]] bool uses_legs() const noexcept {
+    return config_.com_model != ComModel::kTrunkPendulum;
+  }
+  [[nodiscard]] bool uses_pendulum() const noexcept {
+    return config_.com_model != ComModel::kLegKinematics;
+  }
+  /// the estimate the swing-leg choice and the step's plan use (the detector's with one model)
+  [[nodiscard]] const ComEstimator& plan_com() const noexcept {
+    return uses_legs() ? legs_com_ : com_;
+  }
 
   ControllerConfig config_;
   double dt_ = 1e-3;
   double omega_ = 1.0;
 
   AttitudeFilter attitude_;
-  ComEstimator com_;
+  ComEstimator com_;       ///< the trunk pendulum (trunk_pendulum, fused)
+  ComEstimator legs_com_;  ///< the pelvis through the legs (leg_kinematics, fused)
   BalanceDetector detector_;
   StepQp qp_;
   SwingTrajectory swing_;
@@ -161,7 +173,9 @@ class Controller {
   std::array<Eigen::Vector3d, kLegs> fk_trunk_m_{};   // ankle in the trunk frame
   std::array<Eigen::Vector3d, kLegs> ankle_rel_m_{};  // ankle relative to the trunk, world axes
   Eigen::Matrix3d tilt_ = Eigen::Matrix3d::Identity();
-  Eigen::Vector2d dcm_m_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d dcm_m_ = Eigen::Vector2d::Zero();  ///< the plan's DCM (plan_com)
+  /// the foot the legs' estimate reaches the pelvis from, taken as fixed on the ground
+  int anchor_ = 0;
 
   double hold_off_s_ = 0.0;
   bool step_active_ = false;
