@@ -42,6 +42,21 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # Where the shipped models and configuration live, so tools find their defaults
 # when run from the build tree.
 set(EXO_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
+# Where every program and benchmark is built: build/<preset>/bin
+set(EXO_BIN_DIR "${CMAKE_BINARY_DIR}/bin")
+
+# what the programs answer to --version: the project's version and the commit, written at every
+# build (only when they change)
+set(EXO_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/version/exo_version.cpp)
+add_custom_target(exo_version_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${EXO_VERSION_CPP} -P ${CMAKE_SOURCE_DIR}/cmake/exo_version.cmake
+  BYPRODUCTS ${EXO_VERSION_CPP}
+  COMMENT "exohil version ${PROJECT_VERSION} and commit"
+  VERBATIM)
+add_library(exo_version STATIC ${EXO_VERSION_CPP})
+target_include_directories(exo_version PUBLIC ${CMAKE_SOURCE_DIR}/apps)
+add_dependencies(exo_version exo_version_info)
 
 if(EXO_BUILD_TESTS)
   enable_testing()
@@ -55,6 +70,18 @@ add_subdirectory(sim)
 add_subdirectory(dds)
 add_subdirectory(hil)
 add_subdirectory(monitor)
+add_subdirectory(apps)
+
+# No library includes a layer above it (../shared/DESIGN.md): checked at every build, and the
+# check itself by a test with a planted violation
+add_custom_target(exo_layers ALL
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "checking the layers' includes"
+  VERBATIM)
+if(EXO_BUILD_TESTS)
+  add_test(NAME exo_layers_check COMMAND ${CMAKE_SOURCE_DIR}/tests/layers_test.sh
+                                         ${CMAKE_SOURCE_DIR} ${CMAKE_COMMAND})
+endif()
 
 if(EXO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -19,9 +19,6 @@ target_link_libraries(exo_controller PUBLIC Eigen3::Eigen exo_common PRIVATE exo
 target_compile_definitions(exo_controller PUBLIC EIGEN_RUNTIME_NO_MALLOC
                            PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
 
-add_executable(exo_plan apps/exo_plan.cpp)
-target_link_libraries(exo_plan PRIVATE exo_controller nlohmann_json::nlohmann_json exo_warnings)
-
 if(EXO_BUILD_TESTS)
   add_executable(exo_controller_tests
     tests/attitude_test.cpp
@@ -54,7 +51,4 @@ if(EXO_BUILD_TESTS)
                              EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   target_compile_options(exo_controller_alloc_test_asserts PRIVATE -UNDEBUG)
   gtest_discover_tests(exo_controller_alloc_test_asserts TEST_SUFFIX .asserts DISCOVERY_TIMEOUT 60)
-
-  add_test(NAME exo_plan_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/exo_plan_cli_test.sh
-                                     $<TARGET_FILE:exo_plan> ${EXO_MODELS_DIR})
 endif()

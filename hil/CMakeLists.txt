@@ -17,11 +17,6 @@ target_include_directories(exo_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
 target_link_libraries(exo_hil PUBLIC exo_common Threads::Threads PRIVATE exo_warnings)
 
-add_executable(exo_drive_emu apps/exo_drive_emu.cpp)
-target_link_libraries(exo_drive_emu PRIVATE exo_hil exo_dds exo_warnings)
-target_include_directories(exo_drive_emu PRIVATE ${CMAKE_SOURCE_DIR}/sim/apps
-                                                 ${CMAKE_SOURCE_DIR}/dds/include)
-
 if(EXO_BUILD_TESTS)
   add_executable(exo_hil_tests tests/bus_test.cpp tests/sdo_test.cpp tests/master_test.cpp
                                tests/joint_map_test.cpp tests/alloc_test.cpp)
@@ -29,11 +24,6 @@ if(EXO_BUILD_TESTS)
                         exo_warnings)
   target_compile_definitions(exo_hil_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_hil_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
-
-  # the CAN back-ends in the real-time loop, processes on the user-space bus; serial: real time
-  add_test(NAME exo_hil_can_loop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/can_loop_test.sh
-                                         ${CMAKE_BINARY_DIR} ${EXO_MODELS_DIR})
-  set_tests_properties(exo_hil_can_loop PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
   # against the real Linux CAN stack: this host's kernel has none, so the tests run in a small
   # qemu VM with vcan0 (tests/vcan/run_in_vm.sh; scripts/vcan_vm_setup.sh prepares its kernel);

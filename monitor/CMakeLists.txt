@@ -15,6 +15,7 @@ target_link_libraries(exo_monitor PUBLIC exo_dds PRIVATE exo_sim nlohmann_json::
 # scripts/setup.sh; nothing is fetched at build or run time)
 set(EXO_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web)
 set(EXO_WWW_DIR ${CMAKE_CURRENT_BINARY_DIR}/www)
+set(EXO_WWW_DIR ${EXO_WWW_DIR} PARENT_SCOPE)  # for exo_monitor (apps/)
 set(EXO_ESBUILD ${EXO_WEB_DIR}/node_modules/esbuild/bin/esbuild)
 if(EXISTS ${EXO_ESBUILD})
   file(GLOB EXO_WEB_SOURCES CONFIGURE_DEPENDS ${EXO_WEB_DIR}/src/*)
@@ -32,16 +33,6 @@ if(EXISTS ${EXO_ESBUILD})
 else()
   message(WARNING "monitor/web/node_modules is missing (run scripts/setup.sh): exo_monitor is "
                   "built without its dashboard")
-endif()
-
-add_executable(exo_monitor_app apps/exo_monitor.cpp)
-set_target_properties(exo_monitor_app PROPERTIES OUTPUT_NAME exo_monitor)
-target_include_directories(exo_monitor_app PRIVATE ${CMAKE_BINARY_DIR}/generated/idl_text)
-target_link_libraries(exo_monitor_app PRIVATE exo_monitor exo_run_log exo_hil
-                      nlohmann_json::nlohmann_json exo_warnings)
-target_compile_definitions(exo_monitor_app PRIVATE EXO_MONITOR_WWW_DIR="${EXO_WWW_DIR}")
-if(TARGET exo_dashboard)
-  add_dependencies(exo_monitor_app exo_dashboard)
 endif()
 
 if(EXO_BUILD_TESTS)

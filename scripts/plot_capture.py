@@ -29,10 +29,8 @@ import math
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from exoplot import help_requested, plt, save  # noqa: E402
 
 # CoP reach of the double-stance support from its centre (m): toes ahead of the ankles, the heels
 # behind, the outer edge of a foot sideways (feet 0.18 m apart, 0.10 m wide)
@@ -63,10 +61,10 @@ def bound_ns(theta, mass, com_height, meta):
 
 
 def main(argv):
-    if len(argv) < 2 or (len(argv) - 2) % 3 != 0 or any(a != "--with" for a in argv[2::3]) \
-            or argv[1] in ("-h", "--help"):
+    help_requested(argv, __doc__)
+    if len(argv) < 2 or (len(argv) - 2) % 3 != 0 or any(a != "--with" for a in argv[2::3]):
         print(__doc__, file=sys.stderr)
-        return 0 if len(argv) == 2 and argv[1] in ("-h", "--help") else 2
+        return 2
     d = argv[1]
     try:
         meta = json.load(open(os.path.join(d, "capture.json")))
@@ -108,8 +106,7 @@ def main(argv):
         ax.legend(loc="lower left", bbox_to_anchor=(-0.15, -0.28), fontsize=8, ncol=2)
     fig.suptitle(f"{meta['name']}: capturability, {meta['push']['duration_s']:.2f} s pushes, "
                  f"bisection of {meta['iterations']} steps in {meta['impulse_ns']} N s", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "capture_map.png"), dpi=110)
+    save(fig, d, "capture_map.png")
     with open(os.path.join(d, "capture_bound.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["user", "condition", "direction_deg", "max_recovered_impulse_ns",

@@ -11,18 +11,13 @@ monotone in the push (no stand above a fall in the same direction) and whether m
 (45/315, 90/270, 135/225 degrees) give mirrored outcomes, every exception with its cause.
 scripts/reproduce.sh grid runs the sweeps and this. Needs matplotlib and numpy (/usr/bin/python3).
 """
-import math
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_paper import runs, save, write_csv  # noqa: E402
+from exoplot import help_requested, plt, runs, save, write_csv  # noqa: E402
 
 MIRRORS = [(45.0, 315.0), (90.0, 270.0), (135.0, 225.0)]
 NEAR_N = 50.0  # an exception within this of a direction's first fall is "at the threshold"
@@ -122,6 +117,7 @@ def figure(cells, out_dir):
 
 
 def main(argv):
+    help_requested(argv, __doc__)
     if len(argv) not in (3, 4):
         raise SystemExit(__doc__)
     grid_dir, out_dir = argv[1], argv[-1]

@@ -24,14 +24,10 @@ import math
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_paper import fmt, runs, save, write_csv  # noqa: E402
+from exoplot import fmt, help_requested, plt, runs, save, write_csv  # noqa: E402
 
 G = 9.81
 PUSH_SHAPE = 2.0 / math.pi       # impulse of a half-sine push: F T 2 / pi
@@ -478,6 +474,7 @@ def findings(out_dir, quiet_rows, bos, fits4, fits5, lat, mono, th, cap):
 
 
 def main(argv):
+    help_requested(argv, __doc__)
     if len(argv) != 4:
         raise SystemExit(__doc__)
     quiet_dir, push_dir, out_dir = argv[1:]

@@ -30,17 +30,15 @@ interaction  the right thigh and shank cuffs' interaction force and torque on th
 Needs matplotlib and numpy (Debian's python3-matplotlib, hence /usr/bin/python3).
 """
 import csv
-import glob
-import json
 import math
 import os
 import sys
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from exoplot import fmt, help_requested, plt, save, top_view_axes, write_csv  # noqa: E402
+from exoplot import runs as sweep_runs  # noqa: E402
 
 PAPER_ANGLE_RANGE_DEG = (-5.0, 10.0)  # paper Sec. V: mean angle differences within [-5, 10] deg
 VALID_STEP_M = 0.10                   # a landed step shorter than this is a shuffle, not a step
@@ -54,18 +52,7 @@ PRESET_COLOURS = {"w1": "tab:green", "w2": "tab:orange", "w3": "tab:purple"}
 
 def runs(sweep_dir):
     """(values, summary, run_dir) of every finished run of a sweep, in run order."""
-    out = []
-    for d in sorted(glob.glob(os.path.join(sweep_dir, "runs", "[0-9]*"))):
-        if d.endswith((".tmp", ".failed")) or not os.path.exists(os.path.join(d, "summary.json")):
-            continue
-        with open(os.path.join(d, "point.json")) as f:
-            values = json.load(f)["values"]
-        with open(os.path.join(d, "summary.json")) as f:
-            summary = json.load(f)
-        out.append((values, summary, d))
-    if not out:
-        raise SystemExit(f"plot_paper: {sweep_dir}: no finished runs (run the sweep first)")
-    return out
+    return sweep_runs(sweep_dir, "plot_paper")
 
 
 def push_of(s):
@@ -85,30 +72,7 @@ def mean_of(values, digits=1):
 
 
 def top_view(ax):
-    """Axes seen from above facing forward: +y (left) to the left, the feet at t = 0."""
-    ax.scatter([0.09, -0.09], [0, 0], marker="s", s=120, color="k", label="feet at t = 0")
-    ax.invert_xaxis()
-    ax.set_xlabel("y (m, + = left)")
-    ax.set_ylabel("x (m, forward)")
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
-
-
-def save(fig, out_dir, name):
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, name), dpi=110)
-    plt.close(fig)
-
-
-def write_csv(path, header, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
-
-
-def fmt(v, digits=4):
-    return "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
+    top_view_axes(ax)
 
 
 def wrap_deg(a):
@@ -597,6 +561,7 @@ def interaction(sweep_dir, out_dir):
 
 
 def main(argv):
+    help_requested(argv, __doc__)
     commands = {"weights": weights, "zero_torque": zero_torque, "assist": assist,
                 "interaction": interaction}
     if len(argv) != 4 or argv[1] not in commands:

@@ -19,29 +19,12 @@ import math
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from exoplot import help_requested, plt, read_csv, save  # noqa: E402
 
 JOINTS = ["left_hip_abd_add", "left_hip_flex_ext", "left_knee_flex_ext",
           "right_hip_abd_add", "right_hip_flex_ext", "right_knee_flex_ext"]
 CUFFS = ["trunk", "left_thigh", "left_shank", "left_foot", "right_thigh", "right_shank", "right_foot"]
-
-
-def read_csv(path):
-    """Columns of a CSV log as lists of floats (text columns kept as text)."""
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    head, data = rows[0], rows[1:]
-    cols = {}
-    for i, name in enumerate(head):
-        vals = [r[i] for r in data]
-        try:
-            cols[name] = [float(v) for v in vals]
-        except ValueError:
-            cols[name] = vals
-    return cols
 
 
 def shade_steps(ax, summary):
@@ -82,9 +65,7 @@ def top_view(d, summary, truth, ctl):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
     ax.set_title(title(summary), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "top_view.png"), dpi=110)
-    plt.close(fig)
+    save(fig, d, "top_view.png")
 
 
 def joint_plots(d, summary, exo, name, pairs, ylabel, scale):
@@ -102,9 +83,7 @@ def joint_plots(d, summary, exo, name, pairs, ylabel, scale):
         ax.set_xlabel("time [s]")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle(title(summary) + "; shaded: recovery steps", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, name), dpi=110)
-    plt.close(fig)
+    save(fig, d, name)
 
 
 def interaction(d, summary, cuffs):
@@ -125,9 +104,7 @@ def interaction(d, summary, cuffs):
     a2.set_xlabel("time [s]")
     a1.legend(fontsize=8, ncol=4)
     a1.set_title(title(summary) + "; shaded: recovery steps", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "interaction.png"), dpi=110)
-    plt.close(fig)
+    save(fig, d, "interaction.png")
 
 
 def drives_plot(d, summary):
@@ -163,9 +140,7 @@ def drives_plot(d, summary):
         ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title(summary) + "; red: drive not operational", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "drives.png"), dpi=110)
-    plt.close(fig)
+    save(fig, d, "drives.png")
 
 
 def plot_run(d):
@@ -201,15 +176,14 @@ def compare(out, runs):
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
     a1.set_title("the same push, with and without assistance", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "compare.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out, "compare.png")
 
 
 def main(argv):
-    if len(argv) < 2 or argv[1] in ("-h", "--help"):
-        print(__doc__)
-        return 0 if len(argv) >= 2 else 2
+    help_requested(argv, __doc__)
+    if len(argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
     runs = []
     for d in argv[1:]:
         if not os.path.exists(os.path.join(d, "summary.json")):

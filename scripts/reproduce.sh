@@ -48,7 +48,7 @@ else
   echo "building exo_scenario (release) ..."
   cmake --preset release > /dev/null
   cmake --build --preset release -j2 --target exo_scenario > /dev/null
-  bin=build/release/sim
+  bin=build/release/bin
 fi
 mkdir -p "$out/sweeps"
 

@@ -51,9 +51,9 @@ else
   cmake --preset release > /dev/null
   cmake --build --preset release -j2 --target exo_sim_app exo_controller_app exo_record exo_push \
     exo_drive_emu > /dev/null
-  bin=build/release/sim
+  bin=build/release/bin
 fi
-emu=$bin/../hil/exo_drive_emu
+emu=$bin/exo_drive_emu
 # the real-time runs under SCHED_FIFO where this machine allows it
 rt=()
 if [ -n "$hil" ] && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 20); fi

@@ -5,7 +5,7 @@
 # each. What it measures: the leg and direction of the first recovery step against the push, the
 # DCM estimate's error at the detection, the steps the person did not take (no_lift_off), the
 # detection latency and the falls.
-#   build/release/sim/exo_scenario sweep models/sweeps/controller_rules.yaml --out reports/rules -j 2
+#   build/release/bin/exo_scenario sweep models/sweeps/controller_rules.yaml --out reports/rules -j 2
 name: controller_rules
 base: ../scenarios/forward_push_200n_exo_assist.yaml
 fixed: {duration_s: 8.0}

@@ -1,6 +1,6 @@
 # A random sample of 200 pushes (strength, direction, duration, timing) on users of varied
 # height, mass and strength, with the exo in zero-torque or assist and cuffs softer or stiffer.
-#   build/release/sim/exo_scenario sweep models/sweeps/push_random.yaml --out reports/push_random -j 2
+#   build/release/bin/exo_scenario sweep models/sweeps/push_random.yaml --out reports/push_random -j 2
 # On a cluster: one task per shard, then merge:
 #   exo_scenario sweep models/sweeps/push_random.yaml --out out/shard_$SLURM_ARRAY_TASK_ID --shard $SLURM_ARRAY_TASK_ID/8
 #   exo_scenario merge --out out/results.csv out/shard_*

@@ -38,7 +38,7 @@ standing=$models/scenarios/quiet_standing_exo_zero_torque.yaml
 mkdir -p "$artifacts"
 
 start_monitor() {
-  "$build/monitor/exo_monitor" --port 0 --foxglove-port 0 "$@" 2> "$tmp/mon.err" & mon=$!; pids+=($mon)
+  "$build/bin/exo_monitor" --port 0 --foxglove-port 0 "$@" 2> "$tmp/mon.err" & mon=$!; pids+=($mon)
   for _ in $(seq 100); do
     grep -q "Foxglove bridge at" "$tmp/mon.err" && break
     sleep 0.1
@@ -51,8 +51,8 @@ start_monitor() {
 start_loop() {
   local n=$1 s=$2
   shift 2
-  "$build/sim/exo_controller" --hardware dds --scenario "$standing" --realtime --exit-with-sim "${rt[@]}" 2> "$tmp/ctl$n.err" & pids+=($!)
-  "$build/sim/exo_sim" --scenario "$standing" --realtime --wait-controller --duration-s "$s" "${rt[@]}" "$@" 2> "$tmp/sim$n.err" & sim=$!; pids+=($sim)
+  "$build/bin/exo_controller" --hardware dds --scenario "$standing" --realtime --exit-with-sim "${rt[@]}" 2> "$tmp/ctl$n.err" & pids+=($!)
+  "$build/bin/exo_sim" --scenario "$standing" --realtime --wait-controller --duration-s "$s" "${rt[@]}" "$@" 2> "$tmp/sim$n.err" & sim=$!; pids+=($sim)
 }
 stop_monitor() {
   kill -INT "$mon"
@@ -129,18 +129,18 @@ foxglove)
   ;;
 bad_input)
   # bad command lines: exit 2 or 3 with a message that names what is wrong
-  rc=0; "$build/monitor/exo_monitor" --port 70000 2> "$tmp/cli.err" || rc=$?
+  rc=0; "$build/bin/exo_monitor" --port 70000 2> "$tmp/cli.err" || rc=$?
   [ "$rc" -eq 2 ] && grep -q -- "--port" "$tmp/cli.err" || fail "--port 70000: exit $rc, $(cat "$tmp/cli.err")"
-  rc=0; "$build/monitor/exo_monitor" --bind not-an-address --port 0 --foxglove-port 0 2> "$tmp/cli.err" || rc=$?
+  rc=0; "$build/bin/exo_monitor" --bind not-an-address --port 0 --foxglove-port 0 2> "$tmp/cli.err" || rc=$?
   [ "$rc" -eq 3 ] && grep -q "not-an-address: not an IP address" "$tmp/cli.err" || fail "--bind: exit $rc, $(cat "$tmp/cli.err")"
-  rc=0; "$build/monitor/exo_monitor" --www /nonexistent --port 0 --foxglove-port 0 2> "$tmp/cli.err" || rc=$?
+  rc=0; "$build/bin/exo_monitor" --www /nonexistent --port 0 --foxglove-port 0 2> "$tmp/cli.err" || rc=$?
   [ "$rc" -eq 3 ] && grep -q "/nonexistent: no index.html" "$tmp/cli.err" || fail "--www: exit $rc, $(cat "$tmp/cli.err")"
-  rc=0; "$build/monitor/exo_monitor" --scenario /nonexistent.yaml 2> "$tmp/cli.err" || rc=$?
+  rc=0; "$build/bin/exo_monitor" --scenario /nonexistent.yaml 2> "$tmp/cli.err" || rc=$?
   [ "$rc" -eq 2 ] && grep -q "/nonexistent.yaml" "$tmp/cli.err" || fail "--scenario: exit $rc, $(cat "$tmp/cli.err")"
   echo "ok: bad command lines exit 2 or 3 and say why"
   start_monitor --client-queue-mb 2
   # a second monitor on the same ports: exit 3, naming the port
-  rc=0; "$build/monitor/exo_monitor" --port "$http" --foxglove-port 0 2> "$tmp/cli.err" || rc=$?
+  rc=0; "$build/bin/exo_monitor" --port "$http" --foxglove-port 0 2> "$tmp/cli.err" || rc=$?
   [ "$rc" -eq 3 ] && grep -q "127.0.0.1:$http" "$tmp/cli.err" || fail "port in use: exit $rc, $(cat "$tmp/cli.err")"
   echo "ok: $(head -1 "$tmp/cli.err")"
   start_loop 1 14

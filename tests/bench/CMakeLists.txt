@@ -1,3 +1,6 @@
+# The benchmarks, built into bin/ beside the programs (build/<preset>/bin/exo_*_bench).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${EXO_BIN_DIR})
+
 add_executable(exo_controller_bench controller_bench.cpp)
 target_link_libraries(exo_controller_bench PRIVATE exo_controller benchmark::benchmark exo_warnings)
 target_compile_definitions(exo_controller_bench PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
@@ -17,7 +20,7 @@ if(EXO_BUILD_TESTS)
 endif()
 
 add_executable(exo_dds_bench dds_bench.cpp)
-target_link_libraries(exo_dds_bench PRIVATE exo_dds exo_warnings)
+target_link_libraries(exo_dds_bench PRIVATE exo_dds exo_version exo_warnings)
 if(EXO_BUILD_TESTS)
   add_test(NAME exo_dds_bench_smoke COMMAND exo_dds_bench --samples 50 --domain 231)
 endif()
@@ -25,13 +28,13 @@ endif()
 # the loop over DDS against the in-process loop: tests/bench/loop_bench.sh BIN_DIR MODELS_DIR
 if(EXO_BUILD_TESTS)
   add_test(NAME exo_loop_bench_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loop_bench.sh
-                                             $<TARGET_FILE_DIR:exo_sim_app> ${EXO_MODELS_DIR} 1 1)
+                                             ${EXO_BIN_DIR} ${EXO_MODELS_DIR} 1 1)
   set_tests_properties(exo_loop_bench_smoke PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
 # the CAN back-end: bus load, the master's CPU time per cycle, RPDO -> TPDO round trips
 add_executable(exo_can_bench can_bench.cpp)
-target_link_libraries(exo_can_bench PRIVATE exo_hil exo_warnings)
+target_link_libraries(exo_can_bench PRIVATE exo_hil exo_version exo_warnings)
 if(EXO_BUILD_TESTS)
   add_test(NAME exo_can_bench_smoke COMMAND exo_can_bench --cycles 200 --round-trips 50)
 endif()

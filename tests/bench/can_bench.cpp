@@ -19,6 +19,7 @@
 
 #include "exo/hil/drive_emulator.hpp"
 #include "exo/hil/master.hpp"
+#include "version.hpp"
 
 namespace {
 
@@ -193,14 +194,34 @@ void round_trip(const std::string& spec, int n) {
 
 int main(int argc, char** argv) {
   int cycles = 20000, trips = 5000;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  constexpr const char* kUsage =
+      "usage: exo_can_bench [--cycles N] [--round-trips N]\n"
+      "  CAN: the bus load of each joint map, the master's CPU per cycle (--cycles, default\n"
+      "  20000) and the round trip RPDO1 + SYNC -> TPDO1 (--round-trips, default 5000).\n"
+      "  -h, --help: this text; --version: the version and commit.\n";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (a == "--version") {
+      exo::print_version("exo_can_bench");
+      return 0;
+    }
+  }
+  for (int i = 1; i < argc; i += 2) {
     const std::string k = argv[i];
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "exo_can_bench: %s needs a value\n%s", k.c_str(), kUsage);
+      return 2;
+    }
     if (k == "--cycles")
       cycles = std::max(10, std::atoi(argv[i + 1]));
     else if (k == "--round-trips")
       trips = std::max(10, std::atoi(argv[i + 1]));
     else {
-      std::fprintf(stderr, "usage: exo_can_bench [--cycles N] [--round-trips N]\n");
+      std::fprintf(stderr, "exo_can_bench: unknown argument '%s'\n%s", k.c_str(), kUsage);
       return 2;
     }
   }

@@ -10,8 +10,10 @@
 #include <cstring>
 #include <string>
 #include <thread>
+
 #include <utility>
 #include <vector>
+#include "version.hpp"
 
 #include "exo/dds/convert.hpp"
 #include "exo/dds/participant.hpp"
@@ -94,13 +96,24 @@ Result round_trip(int domain, xdds::Transport transport, xdds::Timing timing, in
 int main(int argc, char** argv) {
   int samples = 2000;
   int domain = -1;
+  constexpr const char* kUsage =
+      "usage: exo_dds_bench [--samples N] [--domain D]\n"
+      "  The DDS round trip sensor -> command at 1 kHz per transport and QoS: p50 / p99 / max.\n"
+      "  --samples: per case (default 2000); --domain: the DDS domain (default: EXO_DDS_DOMAIN\n"
+      "  or a free one). -h, --help: this text; --version: the version and commit.\n";
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (std::strcmp(argv[i], "--version") == 0) {
+      exo::print_version("exo_dds_bench");
+      return 0;
+    } else if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) {
       samples = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--domain") == 0 && i + 1 < argc) {
       domain = std::atoi(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: exo_dds_bench [--samples N] [--domain D]\n");
+      std::fprintf(stderr, "exo_dds_bench: unknown argument '%s'\n%s", argv[i], kUsage);
       return 2;
     }
   }

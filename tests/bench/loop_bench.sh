@@ -5,7 +5,7 @@
 #   real time at 1 kHz: the simulator's and the controller's period jitter p50 / p99 / max and
 #   overruns, under SCHED_FIFO where allowed and under the normal scheduler.
 # Usage: loop_bench.sh BIN_DIR MODELS_DIR [REPETITIONS (default 5)] [REALTIME_S (default 5)]
-# Build with the release preset for figures worth quoting (build/release/sim).
+# Build with the release preset for figures worth quoting (build/release/bin).
 set -euo pipefail
 bin=$1
 models=$2

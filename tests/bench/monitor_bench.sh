@@ -74,7 +74,7 @@ one_run() {  # one_run DIR with|without
     [[ " $attach " == *" mcap "* ]] && rec_args+=(--mcap "$d/mon.mcap")
     [[ " $attach " == *" csv "* ]] && rec_args+=(--csv "$d/csv")
     # shellcheck disable=SC2086
-    "${watch_cpu[@]}" "$build/monitor/exo_monitor" --port 0 --foxglove-port 0 "${rec_args[@]}" ${MONITOR_ARGS:-} 2> "$d/mon.err" & mon=$!; pids+=($mon)
+    "${watch_cpu[@]}" "$build/bin/exo_monitor" --port 0 --foxglove-port 0 "${rec_args[@]}" ${MONITOR_ARGS:-} 2> "$d/mon.err" & mon=$!; pids+=($mon)
     for _ in $(seq 100); do grep -q "Foxglove bridge at" "$d/mon.err" && break; sleep 0.1; done
     http=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$d/mon.err")
     fox=$(sed -n 's|.*Foxglove bridge at ws://127.0.0.1:\([0-9]*\) .*|\1|p' "$d/mon.err")
@@ -89,18 +89,18 @@ one_run() {  # one_run DIR with|without
     sleep 3   # chromium up and drawing before the loop starts
   fi
   if [ -n "$tracefs" ]; then echo > "$tracefs/trace"; echo 1 > "$tracefs/tracing_on"; fi
-  "${watch_cpu[@]}" "$build/sim/exo_record" --scenario "$scenario" --out "$d/rec" --realtime > /dev/null 2>&1 & rec=$!; pids+=($rec)
-  "${loop_cpu[@]}" "$build/sim/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim "${rt[@]}" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
+  "${watch_cpu[@]}" "$build/bin/exo_record" --scenario "$scenario" --out "$d/rec" --realtime > /dev/null 2>&1 & rec=$!; pids+=($rec)
+  "${loop_cpu[@]}" "$build/bin/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim "${rt[@]}" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
   local c0=0
   [ "$mode" = with ] && c0=$(cpu_s "$mon")
   local w0; w0=$(date +%s.%N)
   local sim_args=(--scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$secs" "${rt[@]}")
   if [ -n "$tracefs" ]; then  # its pid for the trace
-    "${loop_cpu[@]}" "$build/sim/exo_sim" "${sim_args[@]}" 2> "$d/sim.err" & sim=$!; pids+=($sim)
+    "${loop_cpu[@]}" "$build/bin/exo_sim" "${sim_args[@]}" 2> "$d/sim.err" & sim=$!; pids+=($sim)
     wait "$sim"
     echo 0 > "$tracefs/tracing_on"
   else
-    "${loop_cpu[@]}" "$build/sim/exo_sim" "${sim_args[@]}" 2> "$d/sim.err"
+    "${loop_cpu[@]}" "$build/bin/exo_sim" "${sim_args[@]}" 2> "$d/sim.err"
   fi
   wait "$ctl" || true; wait "$rec" || true
   if [ "$mode" = with ]; then

@@ -3,7 +3,7 @@
 // realtime_factor = simulated time / wall time (target >= 10).
 #include <benchmark/benchmark.h>
 
-#include "../../sim/apps/hardware_bridge.hpp"
+#include "../../apps/hardware_bridge.hpp"
 #include "exo/controller/config.hpp"
 #include "exo/controller/controller.hpp"
 #include "exo/sim/simulator.hpp"

@@ -52,6 +52,21 @@ try {
                      p.u.data.slice(1).some((s) => s.some((v) => Number.isFinite(v)))))
     .map((p) => p.lines.map((l) => l.label).join(", ")));
   if (blank.length > 0) fail(`${blank.length} plots without a drawable range: ${blank.join("; ")}`);
+  // the axes: a unit on every y axis, and tick labels that tell small values apart (the hip
+  // abduction angle of a person standing still spans a few thousandths of a radian)
+  const axes = await page.evaluate(() => window.exohil.plots.map((p) => ({
+    unit: p.yUnit, ticks: p.yTicks, title: p.u.root.querySelector(".u-title")?.textContent ?? "" })));
+  const noUnit = axes.filter((a) => !a.unit);
+  if (noUnit.length > 0) fail(`${noUnit.length} plots without a y unit`);
+  const hip = axes.find((a) => a.title.endsWith("hip_abd_add") && a.unit === "angle (rad)");
+  if (!hip) fail(`no hip abd/add angle plot among ${axes.map((a) => a.title).join(", ")}`);
+  console.log(`hip abd/add angle ticks: ${hip.ticks.join(" / ")}`);
+  if (hip.ticks.length < 2 || new Set(hip.ticks).size !== hip.ticks.length || hip.ticks.some((t) => /^-0(\.0*)?$/.test(t)))
+    fail(`hip abd/add ticks do not tell the values apart: ${hip.ticks.join(" / ")}`);
+  const small = await page.evaluate(() => window.exohil.tickLabels([-0.01, -0.005, 0, 0.005, 0.01]));
+  if (small.join(" ") !== "-0.010 -0.005 0.000 0.005 0.010") fail(`ticks of small values: ${small.join(" ")}`);
+  const big = await page.evaluate(() => window.exohil.tickLabels([0, 500, 1000, 1500]));
+  if (big.join(" ") !== "0 500 1000 1500") fail(`ticks of microseconds: ${big.join(" ")}`);
   // 2. a push from the page (the button), answered by the monitor and seen on sim/truth
   await page.fill("#push-force", "180");
   await page.fill("#push-dir", "0");

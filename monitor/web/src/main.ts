@@ -98,15 +98,33 @@ function ring(topic: string): Ring {
 // ---------- plots ----------
 
 interface Line { label: string; get: (at: number[]) => number[]; dash?: boolean; colour?: string }
-interface Plot { u: uPlot; topic: string; lines: Line[] }
+interface Plot { u: uPlot; topic: string; lines: Line[]; yUnit: string; yTicks: string[] }
+
+/// Tick labels with as many decimals as the tick spacing needs (0.005 rad steps read 0.005, 0.010,
+/// ..., not "0 / 0 / -0"), no thousands separators (1500, not "1,500"), and never "-0".
+function tickLabels(splits: number[]): string[] {
+  const finite = splits.filter((v) => Number.isFinite(v));
+  let step = Infinity;
+  for (let i = 1; i < finite.length; ++i) step = Math.min(step, Math.abs(finite[i] - finite[i - 1]));
+  if (!Number.isFinite(step) || step === 0) step = Math.abs(finite[0] ?? 1) || 1;
+  const decimals = Math.min(9, Math.max(0, Math.ceil(-Math.log10(step) - 1e-9)));
+  return splits.map((v) => {
+    if (!Number.isFinite(v)) return "";
+    const t = Math.abs(v) < step * 1e-6 ? 0 : v;
+    return (Object.is(t, -0) ? 0 : t).toFixed(decimals).replace(/^-(0\.?0*)$/, "$1");
+  });
+}
 const plots: Plot[] = [];
 state.plots = plots;
 
-function addPlot(parent: HTMLElement, title: string, topic: string, lines: Line[], height = 150,
-                 yRange?: [number, number]): Plot {
+Object.assign(state, { tickLabels });  // for the browser test
+
+function addPlot(parent: HTMLElement, title: string, topic: string, lines: Line[], yUnit: string,
+                 height = 150, yRange?: [number, number]): Plot {
   const el = document.createElement("div");
   parent.appendChild(el);
   const width = Math.max(240, el.clientWidth || parent.clientWidth || 400);
+  const p: Plot = { u: undefined as unknown as uPlot, topic, lines, yUnit, yTicks: [] };
   const u = new uPlot({
     title, width, height,
     scales: { x: { time: false }, ...(yRange ? { y: { auto: false, range: yRange } } : {}) },
@@ -115,9 +133,12 @@ function addPlot(parent: HTMLElement, title: string, topic: string, lines: Line[
       label: l.label, stroke: l.colour ?? COLOURS[i % COLOURS.length], width: 1.3,
       dash: l.dash ? [6, 4] : undefined, points: { show: false },
     }))],
-    axes: [{ size: 28 }, { size: 48 }],
+    axes: [
+      { size: 40, label: "t (s)", labelSize: 14, values: (_u, splits) => tickLabels(splits) },
+      { size: 52, label: yUnit, labelSize: 14, values: (_u, splits) => (p.yTicks = tickLabels(splits)) },
+    ],
   }, [[], ...lines.map(() => [])], el);
-  const p = { u, topic, lines };
+  p.u = u;
   plots.push(p);
   return p;
 }
@@ -158,22 +179,24 @@ function buildPlots(h: Hello): void {
     addPlot(angles, j, "exo/sensors", [
       { label: "desired", get: other("exo/sensors", "exo/status", `exo/status/q_desired_rad/${j}`), dash: true, colour: "#868e96" },
       { label: "measured", get: col("exo/sensors", `exo/sensors/q_rad/${j}`), colour: "#1c7ed6" },
-    ], 130);
+    ], "angle (rad)", 130);
     addPlot(torques, j, "sim/truth", [
       { label: "desired", get: other("sim/truth", "exo/status", `exo/status/tau_desired_nm/${j}`), dash: true, colour: "#868e96" },
       { label: "commanded", get: col("sim/truth", `sim/truth/exo_command_nm/${j}`), colour: "#f08c00" },
       { label: "applied", get: col("sim/truth", `sim/truth/exo_torque_nm/${j}`), colour: "#e8590c" },
-    ], 130);
+    ], "torque (N m)", 130);
   });
   addPlot(document.getElementById("cuff-force")!, "|F| (N)", "sim/truth",
-    h.cuffs.map((c) => ({ label: c, get: magnitude("sim/truth", `sim/truth/cuff_force_n/${c}`) })));
+    h.cuffs.map((c) => ({ label: c, get: magnitude("sim/truth", `sim/truth/cuff_force_n/${c}`) })),
+    "force (N)");
   addPlot(document.getElementById("cuff-torque")!, "|T| (Nm)", "sim/truth",
-    h.cuffs.map((c) => ({ label: c, get: magnitude("sim/truth", `sim/truth/cuff_torque_nm/${c}`) })));
+    h.cuffs.map((c) => ({ label: c, get: magnitude("sim/truth", `sim/truth/cuff_torque_nm/${c}`) })),
+    "torque (N m)");
   for (const side of ["left", "right"]) {
     addPlot(document.getElementById(`muscle-${side}`)!, `${side} leg`, "sim/truth",
       h.human_joints.filter((j) => j.startsWith(side)).map((j) => ({
         label: j.slice(side.length + 1), get: col("sim/truth", `sim/truth/muscle_torque_nm/${j}`),
-      })));
+      })), "torque (N m)");
   }
   addPlot(document.getElementById("mode-plot")!, "", "exo/status", [
     { label: "mode", get: col("exo/status", "exo/status/mode"), colour: "#c2255c" },
@@ -182,15 +205,27 @@ function buildPlots(h: Hello): void {
       const f = ["x", "y", "z"].map((a) => other("exo/status", "sim/truth", `sim/truth/push_force_n/${a}`)(at));
       return f[0].map((x, i) => Math.hypot(x, f[1][i], f[2][i]) / 100);
     } },
-  ], 140, [-0.1, 3.5]);
+  ], "mode, step, push (100 N)", 140, [-0.1, 3.5]);
   addPlot(document.getElementById("timing-plot")!, "", "sim/timing", [
     { label: "sim period", get: col("sim/timing", "sim/timing/period_us") },
     { label: "controller period", get: other("sim/timing", "exo/timing", "exo/timing/period_us") },
     { label: "controller compute", get: other("sim/timing", "exo/status", "exo/status/tick_compute_us") },
     { label: "sim DDS writes", get: col("sim/timing", "sim/timing/publish_us") },
     { label: "controller DDS writes", get: other("sim/timing", "exo/timing", "exo/timing/publish_us") },
-  ], 160);
+  ], "time (us)", 160);
   buildCustom(h);
+}
+
+/// The unit of signals from their field's suffix (topic/field/...: the IDL's fields carry their
+/// units), or "value" when they differ or have none.
+function unitOf(names: string[]): string {
+  const units: [string, string][] = [["_mps2", "m/s^2"], ["_radps", "rad/s"], ["_mps", "m/s"],
+    ["_rad", "rad"], ["_nm", "N m"], ["_us", "us"], ["_m", "m"], ["_n", "N"], ["_s", "s"], ["_a", "A"]];
+  const found = new Set(names.map((n) => {
+    const field = n.split("/")[2] ?? "";
+    return units.find(([k]) => field.endsWith(k))?.[1] ?? "value";
+  }));
+  return found.size === 1 ? [...found][0] : "value";
 }
 
 let customPlot: Plot | null = null;
@@ -213,7 +248,7 @@ function buildCustom(h: Hello): void {
       known.map((n) => {
         const t = n.split("/").slice(0, 2).join("/");
         return { label: n, get: t === topic ? col(topic, n) : other(topic, t, n) };
-      }), 160);
+      }), unitOf(known), 160);
     localStorage.setItem("exohil.custom", input.value);
   };
   input.addEventListener("change", make);

@@ -1,4 +1,4 @@
-// sim/apps/recorder.hpp: the logs and the summary of a run, tick by tick. Takes what the simulator
+// apps/recorder.hpp: the logs and the summary of a run, tick by tick. Takes what the simulator
 // and the controller report each tick, writes the CSV logs and, at the end, summary.json with the
 // scenario's pass criteria. The same recorder serves the in-process loop (exo_scenario) and, over
 // DDS, the recorder process, so one report script reads both.

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "exo/sim/models.hpp"
+#include "version.hpp"
 
 namespace {
 constexpr const char* kUsage =
@@ -27,9 +28,17 @@ double parse(const std::string& name, const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help") {
+  if (argc < 2) {
     std::cerr << kUsage;
-    return argc < 2 ? 2 : 0;
+    return 2;
+  }
+  if (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (std::string(argv[1]) == "--version") {
+    exo::print_version("exo_model");
+    return 0;
   }
   const std::string what = argv[1];
   exo::sim::Subject subject;

@@ -1,4 +1,4 @@
-// sim/apps/cli.hpp: the command lines of the DDS processes (exo_sim, exo_controller, exo_record,
+// apps/cli.hpp: the command lines of the DDS processes (exo_sim, exo_controller, exo_record,
 // exo_push): --name value options and --name flags, each checked, with an error that names the
 // option, the value and what was expected; and the main() they share (help, exit codes, Ctrl-C,
 // the real-time priority).
@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "exo/dds/loop.hpp"
+#include "version.hpp"
 
 namespace exo::apps {
 
@@ -101,13 +102,18 @@ class Args {
 inline std::atomic<bool> g_stop{false};
 inline void request_stop(int /*signal*/) { g_stop = true; }
 
-/// The main() of a process of the loop. --help or -h prints the usage (exit 0); parse() reads the
-/// command line and the files it names: a UsageError is printed with the usage, any other error
-/// alone, both exit 2. Then Ctrl-C and SIGTERM set g_stop and run() goes; what it throws exits 3.
+/// The main() of a process of the loop. --help or -h prints the usage, --version the version
+/// (exit 0); parse() reads the command line and the files it names: a UsageError is printed with
+/// the usage, any other error alone, both exit 2. Then Ctrl-C and SIGTERM set g_stop and run()
+/// goes; what it throws exits 3.
 template <class Parse, class Run>
 int process_main(const char* name, const char* usage, int argc, char** argv, Parse parse, Run run) {
   if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::cout << usage;
+    std::cout << usage << "  -h, --help: this text; --version: the version and commit\n";
+    return 0;
+  }
+  if (argc == 2 && std::string(argv[1]) == "--version") {
+    print_version(name);
     return 0;
   }
   try {

@@ -4,42 +4,65 @@
 //   exo_scenario sweep SPEC.yaml --out DIR [-j N] [--shard I/N]
 //   exo_scenario merge --out FILE.csv DIR...
 //   exo_scenario capture SPEC.yaml --out DIR [-j N]
+//   exo_scenario check FILE_OR_DIR... [--out DIR] [-j N] [--junit FILE]
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "check.hpp"
 #include "exo/common/yaml_reader.hpp"
 #include "scenario.hpp"
 #include "scenario_run.hpp"
 #include "sweep.hpp"
+#include "version.hpp"
 
 namespace {
 
-constexpr const char* kUsage =
+constexpr const char* kRunUsage =
     "usage: exo_scenario run SCENARIO.yaml --out DIR\n"
     "  Runs the simulator and the controller in one process (deterministic, faster than real\n"
     "  time) and writes DIR/summary.json, DIR/eurobench/*.yaml and CSV logs (truth, human, cuffs,\n"
-    "  exo, controller). Exit 0 when the scenario's criteria hold, 1 when they do not.\n"
+    "  exo, controller). Exit 0 when the scenario's criteria hold, 1 when they do not.\n";
+constexpr const char* kSweepUsage =
     "usage: exo_scenario sweep SPEC.yaml --out DIR [-j N] [--shard I/N]\n"
-    "  Runs a grid or a random sample of variations of a scenario (SPEC: README, section\n"
-    "  'Sweeps'), N at a time (default: the number of CPUs), each in DIR/runs/NNNNNN; runs "
-    "already\n"
-    "  there are not run again (resume). --shard I/N: only the runs with number % N == I\n"
+    "  Runs a grid or a random sample of variations of a scenario (SPEC: docs/scenarios.md,\n"
+    "  'Sweeps'), N at a time (default: the number of CPUs), each in DIR/runs/NNNNNN; runs\n"
+    "  already there are not run again (resume). --shard I/N: only the runs with number % N == I\n"
     "  (0 <= I < N; e.g. a Slurm array task id). Writes DIR/results.csv, one row per run found.\n"
-    "  Exit 0, or 1 when a run failed (its log kept in DIR/runs/NNNNNN.failed).\n"
+    "  Exit 0, or 1 when a run failed (its log kept in DIR/runs/NNNNNN.failed).\n";
+constexpr const char* kMergeUsage =
     "usage: exo_scenario merge --out FILE.csv DIR...\n"
     "  One results.csv from the DIRs of a sweep's shards. Exit 1 and the missing runs named when\n"
-    "  some are in none of them.\n"
+    "  some are in none of them.\n";
+constexpr const char* kCaptureUsage =
     "usage: exo_scenario capture SPEC.yaml --out DIR [-j N]\n"
     "  Capturability map: per user, exo condition and push direction, the largest push impulse\n"
     "  recovered from (bisection), in DIR/capture.csv and DIR/capture.json; resumes like sweep.\n"
-    "  Plot it with scripts/plot_capture.py DIR.\n"
-    "Exit 2 on bad input, with a message naming what is wrong.\n";
+    "  Plot it with scripts/plot_capture.py DIR.\n";
+constexpr const char* kCheckUsage =
+    "usage: exo_scenario check FILE_OR_DIR... [--out DIR] [-j N] [--junit FILE]\n"
+    "  Scenarios as tests (e.g. in CI): runs every scenario file given and every *.yaml in the\n"
+    "  folders given, N at a time, each into DIR/NAME (default DIR: reports/check); prints a\n"
+    "  PASS / FAIL / ERROR line each and a summary, and with --junit a JUnit XML report. Exit 0\n"
+    "  when every scenario's criteria hold, 1 when any fails or errs.\n";
+constexpr const char* kTail =
+    "Exit 2 on bad input, with a message naming what is wrong. exo_scenario COMMAND --help: one\n"
+    "command; --version: the version and commit.\n";
+
+std::string usage_of(const std::string& cmd) {
+  if (cmd == "run") return kRunUsage;
+  if (cmd == "sweep") return kSweepUsage;
+  if (cmd == "merge") return kMergeUsage;
+  if (cmd == "capture") return kCaptureUsage;
+  if (cmd == "check") return kCheckUsage;
+  return std::string(kRunUsage) + kSweepUsage + kMergeUsage + kCaptureUsage + kCheckUsage;
+}
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -69,10 +92,17 @@ int run_one(const std::string& scenario_path, const std::filesystem::path& out_d
 }
 
 int dispatch(const std::vector<std::string>& args) {
-  if (args.empty()) throw UsageError("a command is required: run, sweep, merge or capture");
+  if (args.empty()) throw UsageError("a command is required: run, sweep, merge, capture or check");
   const std::string& cmd = args[0];
+  if (usage_of(cmd) == usage_of(""))
+    throw UsageError("unknown command '" + cmd + "' (run, sweep, merge, capture or check)");
+  if (args.size() == 2 && (args[1] == "--help" || args[1] == "-h")) {
+    std::cout << usage_of(cmd);
+    return 0;
+  }
   std::vector<std::string> positional;
   std::string out;
+  std::optional<std::string> junit;
   int jobs = default_jobs(), shard = 0, shards = 1;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -86,6 +116,8 @@ int dispatch(const std::vector<std::string>& args) {
       jobs = parse_int(a, value(), 1, 256);
     } else if (a.size() > 2 && a.rfind("-j", 0) == 0 && cmd != "run" && cmd != "merge") {
       jobs = parse_int("-j", a.substr(2), 1, 256);
+    } else if (a == "--junit" && cmd == "check") {
+      junit = value();
     } else if (a == "--shard" && cmd == "sweep") {
       const std::string& v = value();
       const auto slash = v.find('/');
@@ -100,6 +132,17 @@ int dispatch(const std::vector<std::string>& args) {
       positional.push_back(a);
     }
   }
+  if (cmd == "check") {
+    if (positional.empty()) throw UsageError("check: scenario files or folders are required");
+    std::vector<std::filesystem::path> inputs(positional.begin(), positional.end());
+    std::optional<std::filesystem::path> junit_path;
+    if (junit) junit_path = *junit;
+    try {
+      return exo::apps::run_check(inputs, out.empty() ? "reports/check" : out, jobs, junit_path);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("check: ") + e.what());
+    }
+  }
   if (out.empty()) throw UsageError(cmd + ": --out is required");
   if (cmd == "merge") {
     if (positional.empty()) throw UsageError("merge: the directories of the shards are required");
@@ -110,7 +153,7 @@ int dispatch(const std::vector<std::string>& args) {
   if (cmd == "run") return run_one(positional[0], out);
   if (cmd == "sweep") return exo::apps::run_sweep(positional[0], out, jobs, shard, shards);
   if (cmd == "capture") return exo::apps::run_capture(positional[0], out, jobs);
-  throw UsageError("unknown command '" + cmd + "' (run, sweep, merge or capture)");
+  throw UsageError("unknown command '" + cmd + "' (run, sweep, merge, capture or check)");
 }
 
 }  // namespace
@@ -118,13 +161,18 @@ int dispatch(const std::vector<std::string>& args) {
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.size() == 1 && (args[0] == "--help" || args[0] == "-h")) {
-    std::cout << kUsage;
+    std::cout << usage_of("") << kTail;
+    return 0;
+  }
+  if (args.size() == 1 && args[0] == "--version") {
+    exo::print_version("exo_scenario");
     return 0;
   }
   try {
     return dispatch(args);
   } catch (const UsageError& e) {
-    std::cerr << "exo_scenario: " << e.what() << '\n' << kUsage;
+    const std::string cmd = args.empty() ? "" : args[0];
+    std::cerr << "exo_scenario: " << e.what() << '\n' << usage_of(cmd) << kTail;
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "exo_scenario: " << e.what() << '\n';

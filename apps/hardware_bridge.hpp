@@ -1,4 +1,4 @@
-// sim/apps/hardware_bridge.hpp: the in-process hardware back-end. The exoskeleton's sensor
+// apps/hardware_bridge.hpp: the in-process hardware back-end. The exoskeleton's sensor
 // readings become the controller's sensor frame, the controller's joint commands become the
 // actuators' setpoints: the same shape the DDS and CAN back-ends have. Lives with the apps, not in
 // sim/, so the simulator never depends on the controller.

@@ -1,4 +1,4 @@
-// sim/apps/run_log.hpp: the logs of a run that arrives over DDS, as exo_scenario writes them: the
+// apps/run_log.hpp: the logs of a run that arrives over DDS, as exo_scenario writes them: the
 // samples of sim/truth and exo/status paired by tick and recorded by exo::apps::Recorder, the loop
 // timing of both processes (timing_sim.csv, timing_controller.csv) and, with CAN drives,
 // drives.csv. Shared by exo_record and exo_monitor --csv.

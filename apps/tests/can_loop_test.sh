@@ -10,7 +10,7 @@
 #      resets it and it runs again;
 #   3. the whole exoskeleton on drives (--hardware can), one bus per leg: six drives up;
 #   4. bad input: bus overload refused with what would fit, missing joints, lockstep, bad files.
-# Usage: can_loop_test.sh BIN_DIR MODELS_DIR  (BIN_DIR: the build tree, with sim/ and hil/)
+# Usage: can_loop_test.sh BIN_DIR MODELS_DIR  (BIN_DIR: the programs, build/<preset>/bin)
 set -euo pipefail
 bin=$1
 models=$2
@@ -73,11 +73,11 @@ run_mixed() {
   local d=$1 dur=$2 map=$3; shift 3
   mkdir -p "$d"
   # the drive is a device of its own: above the loop's priority, as it would not share its CPUs
-  "$bin/hil/exo_drive_emu" --joints "$map" ${rt:+--rt-priority 30} "$@" 2> "$d/emu.err" & emu=$!; pids+=($emu)
-  "$bin/sim/exo_record" --scenario "$sc" --out "$d/rec" --realtime > "$d/rec.out" 2> "$d/rec.err" & rec=$!; pids+=($rec)
-  "$bin/sim/exo_controller" --hardware mixed --joints "$map" --scenario "$sc" --realtime \
+  "$bin/exo_drive_emu" --joints "$map" ${rt:+--rt-priority 30} "$@" 2> "$d/emu.err" & emu=$!; pids+=($emu)
+  "$bin/exo_record" --scenario "$sc" --out "$d/rec" --realtime > "$d/rec.out" 2> "$d/rec.err" & rec=$!; pids+=($rec)
+  "$bin/exo_controller" --hardware mixed --joints "$map" --scenario "$sc" --realtime \
     --exit-with-sim "${rt[@]}" --can-log "$d/can.log" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
-  "$bin/sim/exo_sim" --scenario "$sc" --realtime --wait-recorder --wait-controller --duration-s "$dur" \
+  "$bin/exo_sim" --scenario "$sc" --realtime --wait-recorder --wait-controller --duration-s "$dur" \
     "${rt[@]}" 2> "$d/sim.err" & sim=$!; pids+=($sim)
 }
 
@@ -171,10 +171,10 @@ sc=$sc_one
 # --- 3. every joint on a drive, one bus per leg --------------------------------------------------
 d=$tmp/can; mkdir -p "$d"
 standing=$models/scenarios/quiet_standing_exo_zero_torque.yaml
-"$bin/hil/exo_drive_emu" --joints "$tmp/exo.yaml" ${rt:+--rt-priority 30} 2> "$d/emu.err" & emu=$!; pids+=($emu)
-"$bin/sim/exo_controller" --hardware can --joints "$tmp/exo.yaml" --scenario "$standing" --realtime \
+"$bin/exo_drive_emu" --joints "$tmp/exo.yaml" ${rt:+--rt-priority 30} 2> "$d/emu.err" & emu=$!; pids+=($emu)
+"$bin/exo_controller" --hardware can --joints "$tmp/exo.yaml" --scenario "$standing" --realtime \
   --exit-with-sim "${rt[@]}" --can-log "$d/can.log" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
-"$bin/sim/exo_sim" --scenario "$standing" --realtime --wait-controller --duration-s 2 "${rt[@]}" 2> "$d/sim.err" \
+"$bin/exo_sim" --scenario "$standing" --realtime --wait-controller --duration-s 2 "${rt[@]}" 2> "$d/sim.err" \
   || fail "can: exo_sim exit $?"
 wait "$ctl" || fail "can: exo_controller exit $?"
 kill "$emu"; wait "$emu" || true
@@ -191,7 +191,7 @@ expect2() {
   [ "$rc" -eq 2 ] || fail "expected exit 2 from $*, got $rc: $(cat "$tmp/out")"
   grep -qF -- "$want" "$tmp/out" || fail "expected '$want' from $*: $(cat "$tmp/out")"
 }
-ctl="$bin/sim/exo_controller"
+ctl="$bin/exo_controller"
 expect2 "6 drives at 1000 Hz, 13.1 frames per cycle, 1191 bits (119.1 %) nominal" \
   "$ctl" --hardware can --joints "$models/hil/exo_one_bus_too_many.yaml" --scenario "$sc" --realtime
 expect2 "this bus fits 3 such drives at 1000 Hz, or these 6 at up to 554 Hz" \
@@ -204,8 +204,8 @@ expect2 "are for --hardware can or mixed" "$ctl" --hardware dds --joints "$tmp/b
 sed 's/node: 1$/node: 300/' "$tmp/bench50.yaml" > "$tmp/badnode.yaml"
 expect2 "key 'joints[0].node': value '300'" "$ctl" --hardware mixed --joints "$tmp/badnode.yaml" --scenario "$sc" --realtime
 expect2 "/nonexistent.yaml" "$ctl" --hardware mixed --joints /nonexistent.yaml --scenario "$sc" --realtime
-expect2 "--sdo-abort 'zz': expected a hexadecimal number" "$bin/hil/exo_drive_emu" --bus udp:$port --node 1 --sdo-abort zz
-expect2 "--joints FILE, or --bus SPEC and --node N, is required" "$bin/hil/exo_drive_emu"
-set +e; "$bin/hil/exo_drive_emu" --bus socketcan:nosuch9 --node 1 --duration-s 1 > "$tmp/out" 2>&1; rc=$?; set -e
+expect2 "--sdo-abort 'zz': expected a hexadecimal number" "$bin/exo_drive_emu" --bus udp:$port --node 1 --sdo-abort zz
+expect2 "--joints FILE, or --bus SPEC and --node N, is required" "$bin/exo_drive_emu"
+set +e; "$bin/exo_drive_emu" --bus socketcan:nosuch9 --node 1 --duration-s 1 > "$tmp/out" 2>&1; rc=$?; set -e
 [ "$rc" -eq 3 ] && grep -q "socketcan:nosuch9" "$tmp/out" || fail "a bus that cannot open: $rc $(cat "$tmp/out")"
 echo "ok 4: bad input: refused with exit 2 and a message naming it"

@@ -1,4 +1,4 @@
-// controller/apps/can_backend.hpp: the CAN back-ends of exo_controller (--hardware can | mixed).
+// apps/can_backend.hpp: the CAN back-ends of exo_controller (--hardware can | mixed).
 // The joints of the joint map are CiA 402 drives behind exo::hil's CANopen master; per cycle the
 // master takes the drives' TPDOs (begin), their torque and position go into the controller's
 // sensor frame (merge), the controller's torques go to the drives and, as JOINT_MEASURED with the

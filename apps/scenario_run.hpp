@@ -1,4 +1,4 @@
-// sim/apps/scenario_run.hpp: one scenario run in this process (the simulator and the controller,
+// apps/scenario_run.hpp: one scenario run in this process (the simulator and the controller,
 // deterministic, faster than real time): what `exo_scenario run` does, and each run of a sweep.
 #pragma once
 #include <filesystem>

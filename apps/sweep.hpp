@@ -1,4 +1,4 @@
-// sim/apps/sweep.hpp: many scenario runs from one spec. A sweep varies a base scenario over a
+// apps/sweep.hpp: many scenario runs from one spec. A sweep varies a base scenario over a
 // grid or a random sample of parameters; a capturability map bisects, per push direction, the
 // largest push impulse the person recovers from. Runs go to child processes (-j N), each into a
 // directory of its own that a later call finds and does not run again (resume); a sweep can be

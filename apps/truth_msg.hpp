@@ -1,4 +1,4 @@
-// sim/apps/truth_msg.hpp: the simulator's truth of one tick, with the command the actuators were
+// apps/truth_msg.hpp: the simulator's truth of one tick, with the command the actuators were
 // given during it, as the sim/truth message and back, bit for bit. With the apps, not in sim/ or
 // dds/: the simulator never depends on DDS, the DDS layer never on the simulator.
 #pragma once

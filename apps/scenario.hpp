@@ -1,4 +1,4 @@
-// sim/apps/scenario.hpp: a scenario file (models/scenarios/*.yaml) and the controller
+// apps/scenario.hpp: a scenario file (models/scenarios/*.yaml) and the controller
 // configuration it implies. Shared by exo_scenario and, later, the DDS processes and the recorder.
 #pragma once
 #include <cstdint>

@@ -4,7 +4,7 @@
 //   line exo_plan --preset w3 --push-velocity 0.5,0    planned step of a standing subject pushed to
 //   a CoM velocity
 //
-// See README.md for the fields.
+// See docs/controller.md ("exo_plan") for the fields.
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -18,6 +18,7 @@
 #include "exo/controller/config.hpp"
 #include "exo/controller/step_planner.hpp"
 #include "exo/controller/step_qp.hpp"
+#include "version.hpp"
 
 namespace {
 
@@ -263,6 +264,9 @@ int main(int argc, char** argv) {
     };
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;
+      return 0;
+    } else if (a == "--version") {
+      exo::print_version("exo_plan");
       return 0;
     } else if (a == "--sequence") {
       sequence = true;

@@ -1,4 +1,4 @@
-// sim/apps/step_metrics.hpp: the steps a person took after a push, as the performance indicators
+// apps/step_metrics.hpp: the steps a person took after a push, as the performance indicators
 // of the Eurobench push-recovery protocols (step length, width and time, number of steps), and
 // their files in the Eurobench YAML form (type: scalar | vector, value).
 #pragma once

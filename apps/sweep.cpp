@@ -1,0 +1,105 @@
+// exo_scenario sweep (apps/sweep.hpp): the runner and its resume.
+#include "sweep.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+#include "run_pool.hpp"
+#include "scenario_run.hpp"
+#include "sweep_detail.hpp"
+
+namespace exo::apps {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace detail;  // NOLINT(google-build-using-namespace): the sweep's own helpers
+
+int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int shard,
+              int shard_count) {
+  const SweepSpec spec = load_sweep(spec_path);
+  const Scenario& base = spec.base_scenario;
+  const double calibration_s = controller_config_for(base).calibration_s;
+  fs::create_directories(out_dir / "runs");
+  json meta = {{"name", spec.name},
+               {"hash", spec.hash},
+               {"runs", spec.runs},
+               {"spec", fs::absolute(spec_path).string()},
+               {"base", spec.base.string()}};
+  meta["parameters"] = json::array();
+  for (const auto& p : spec.params) meta["parameters"].push_back(p.key);
+  const fs::path meta_path = out_dir / "sweep.json";
+  if (fs::exists(meta_path)) {
+    const json old = read_json(meta_path);
+    if (old.value("hash", std::string()) != spec.hash) {
+      std::cerr << "exo_scenario: " << out_dir.string() << " holds the runs of another sweep ("
+                << old.value("name", std::string("?"))
+                << ", or this spec or its base scenario changed since, or an older exohil made "
+                   "them): use another --out\n";
+      return 2;
+    }
+  }
+  write_json(meta_path, meta);
+  // the spec beside the results, as it was
+  fs::copy_file(spec_path, out_dir / "spec.yaml", fs::copy_options::overwrite_existing);
+
+  std::vector<Job> todo;
+  int mine = 0, resumed = 0;
+  for (const SweepPoint& pt : expand(spec)) {
+    if (pt.index % shard_count != shard) continue;
+    ++mine;
+    const fs::path dir = out_dir / "runs" / run_name(pt.index);
+    if (fs::exists(dir / "summary.json")) {
+      ++resumed;
+      continue;
+    }
+    Job job;
+    job.dir = dir;
+    job.scenario = base;
+    for (const auto& [k, v] : spec.fixed) apply_param(job.scenario, k, v, spec_path.string());
+    apply_point(spec, job.scenario, pt, spec_path.string());
+    json values = json::object();
+    for (const auto& [k, v] : pt.values) values[k] = v;
+    job.scenario.name = spec.name + "_" + run_name(pt.index);
+    job.scenario.criteria = Criteria{};  // a sweep measures; the base's pass criteria do not apply
+    warn_calibration(job.scenario, spec.name, calibration_s);
+    job.point = {{"index", pt.index}, {"values", values}, {"hash", spec.hash}};
+    todo.push_back(std::move(job));
+  }
+  std::fprintf(stderr,
+               "exo_scenario sweep %s: %d runs in all, %d in shard %d/%d, %d done before, "
+               "%zu to run with -j %d -> %s\n",
+               spec.name.c_str(), spec.runs, mine, shard, shard_count, resumed, todo.size(), jobs,
+               out_dir.c_str());
+  Pool pool(jobs, spec.keep_logs);
+  Progress progress("sweep " + spec.name, mine);
+  progress.resumed(resumed);
+  int done = resumed, failed = 0;
+  std::size_t next = 0;
+  while (next < todo.size() || !pool.idle()) {
+    while (next < todo.size() && !pool.full()) pool.start(todo[next++]);
+    const Finished f = pool.wait_one();
+    if (!f.ok) {
+      const fs::path failed_dir = f.dir.string() + ".failed";
+      json point = read_json(failed_dir / "point.json");
+      point["error"] = f.error;
+      write_json(failed_dir / "point.json", point);
+      ++failed;
+      std::fprintf(stderr, "exo_scenario sweep %s: run %s failed: %s (log: %s)\n",
+                   spec.name.c_str(), f.dir.filename().c_str(), f.error.c_str(),
+                   (failed_dir / "log.txt").c_str());
+    }
+    ++done;
+    progress.update(done, failed, done == mine);
+  }
+  const std::vector<int> missing = write_results(meta, {out_dir}, out_dir / "results.csv");
+  std::fprintf(stderr,
+               "exo_scenario sweep %s: %d runs of this shard done, %d failed; %zu of %d "
+               "in %s (%zu not here: other shards or not run)\n",
+               spec.name.c_str(), mine, failed,
+               static_cast<std::size_t>(spec.runs) - missing.size(), spec.runs,
+               (out_dir / "results.csv").c_str(), missing.size());
+  return failed > 0 ? 1 : 0;
+}
+
+}  // namespace exo::apps
