@@ -8,6 +8,9 @@ add_library(exo_sim
   src/multibody.cpp
   src/sim_config.cpp
   src/simulator.cpp
+  src/actuators.cpp
+  src/cuffs.cpp
+  src/sensors.cpp
   src/world.cpp
   src/human/balance.cpp
   src/human/human.cpp

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "exo/sim/human/human.hpp"
+#include "simulator_impl.hpp"
 
 namespace exo::sim {
 
@@ -36,11 +37,6 @@ double Push::magnitude(double t) const noexcept { return force_n * profile_at(t)
 
 namespace {
 
-struct CuffDef {
-  int human_link, exo_link;
-  Eigen::Vector3d human_local, exo_local;
-};
-
 /// roll (about x), pitch (about y, + = leaning forward) and yaw of a body's orientation
 Eigen::Vector3d tilt(const Eigen::Matrix3d& r) {
   return {std::atan2(-r(1, 2), r(2, 2)), std::atan2(r(0, 2), r(2, 2)),
@@ -48,65 +44,6 @@ Eigen::Vector3d tilt(const Eigen::Matrix3d& r) {
 }
 
 }  // namespace
-
-struct Simulator::Impl {
-  World world;
-  std::unique_ptr<MultiBody> human_body;
-  std::unique_ptr<human::Human> human;
-  std::unique_ptr<MultiBody> exo;
-  std::array<int, kExoJoints> exo_joint{};
-  std::vector<int> exo_passive;
-  std::array<CuffDef, kCuffs> cuffs{};
-  std::array<common::ActuatorModel, kExoJoints> actuator{};
-  std::array<double, kExoJoints> command{};
-  std::array<bool, kExoJoints> measured{};
-  std::vector<Push> pushes;
-  std::mt19937_64 rng;
-  std::normal_distribution<double> normal{0.0, 1.0};
-  Eigen::Vector3d imu_local{-0.08, 0.0, 0.15};  // the IMU in the back module
-  Eigen::Vector3d imu_velocity_prev = Eigen::Vector3d::Zero();
-  double total_mass = 0.0;
-  double omega = 3.3;  // of the truth's DCM: sqrt(g / the standing CoM height)
-  // per-tick accumulators of the substeps
-  std::array<double, 2> foot_force{};
-  std::array<Eigen::Vector3d, 2> foot_force_vec{};
-  std::array<Eigen::Vector2d, 2> foot_moment{};
-  std::array<Wrench, kCuffs> cuff_sum{};
-  std::array<double, kExoJoints> exo_torque_sum{};
-  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
-  double exo_work = 0.0;
-  Anthropometry anthro{};
-  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // support centre at t = 0
-  long tick = 0;
-
-  /// CoM and CoM velocity of the person and the exo together (the person alone without one)
-  [[nodiscard]] Eigen::Vector3d system_com() const {
-    const MultiBody& h = *human_body;
-    return exo ? Eigen::Vector3d((h.com() * h.total_mass() + exo->com() * exo->total_mass()) /
-                                 total_mass)
-               : h.com();
-  }
-  [[nodiscard]] Eigen::Vector3d system_com_velocity() const {
-    const MultiBody& h = *human_body;
-    return exo ? Eigen::Vector3d(
-                     (h.com_velocity() * h.total_mass() + exo->com_velocity() * exo->total_mass()) /
-                     total_mass)
-               : h.com_velocity();
-  }
-  /// what the human senses now (undelayed): the CoM of what it carries, the last tick's loads
-  [[nodiscard]] human::Senses senses() const {
-    human::Senses s;
-    s.com_m = system_com();
-    s.com_velocity_mps = system_com_velocity();
-    s.foot_load_n = foot_force;
-    s.exo = static_cast<bool>(exo);
-    for (int leg = 0; leg < 2; ++leg) s.thigh_cuff_force_n[leg] = cuff_sum[1 + 3 * leg].force_n;
-    return s;
-  }
-
-  explicit Impl(const SimParams& p)
-      : world(WorldParams{9.81, p.ground_friction, p.solver_iterations, true}), rng(p.seed) {}
-};
 
 Simulator::Simulator(const SimParams& params) : params_(params) {
   const double dt_ctrl = 1.0 / params.control_rate_hz;
@@ -166,24 +103,7 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
     const auto mass = [&](const char* l) { return m.exo->link_mass(m.exo->link(l)); };
     exo_leg = {mass("exo_left_hip") + mass("exo_left_thigh"), mass("exo_left_shank"),
                mass("exo_left_ankle_a") + mass("exo_left_ankle_b") + mass("exo_left_foot")};
-    // cuffs: both frames coincide at strap-on; the points are mid-segment
-    const auto& h = hb;
-    const auto& e = *m.exo;
-    m.cuffs[0] = {h.link("pelvis"), e.link("exo_back"), {0, 0, 0.1}, {0, 0, 0.1}};
-    for (int leg = 0; leg < 2; ++leg) {
-      const std::string s = leg == 0 ? "left" : "right";
-      m.cuffs[1 + leg * 3] = {h.link(s + "_thigh"),
-                              e.link("exo_" + s + "_thigh"),
-                              {0, 0, -0.5 * a.thigh_length},
-                              {0, 0, -0.5 * a.thigh_length}};
-      m.cuffs[2 + leg * 3] = {h.link(s + "_shank"),
-                              e.link("exo_" + s + "_shank"),
-                              {0, 0, -0.5 * a.shank_length},
-                              {0, 0, -0.5 * a.shank_length}};
-      const Eigen::Vector3d foot(0.25 * a.foot_length, 0, -0.5 * a.ankle_height);
-      m.cuffs[3 + leg * 3] = {h.link(s + "_foot"), e.link("exo_" + s + "_foot"), foot, foot};
-    }
-    for (int c = 0; c < kCuffs; ++c) m.cuffs[c].exo_local += params.cuffs[c].misalignment_m;
+    m.strap_cuffs(a, params);
   }
   person.carry(m.total_mass, exo_leg, m.senses());
   m.omega = std::sqrt(9.81 / m.system_com().z());
@@ -223,6 +143,54 @@ void Simulator::foot_ground_wrench(int foot, Eigen::Vector3d& force_n,
                    : Eigen::Vector3d::Zero();
 }
 
+void Simulator::Impl::apply_pushes(double t, int substeps) {
+  MultiBody& body = *human_body;
+  human::Human& person = *human;
+  // pushes on the trunk, each at its own height above the hips
+  Eigen::Vector3d push = Eigen::Vector3d::Zero();
+  const int pelvis = person.pelvis_link();
+  for (const Push& p : pushes) {
+    const double shape = p.profile_at(t);
+    if (shape == 0.0) continue;
+    const double dir = p.direction_deg * M_PI / 180.0;
+    const Eigen::Vector3d d(std::cos(dir), std::sin(dir), 0.0);
+    const Eigen::Vector3d force = shape * p.force_n * d;
+    const Eigen::Vector3d moment = shape * p.torque_nm * Eigen::Vector3d::UnitZ().cross(d);
+    body.apply_wrench(pelvis, body.link_pose(pelvis) * Eigen::Vector3d(0, 0, p.height_m), force,
+                      moment);
+    push += force;
+  }
+  push_force += push / substeps;
+}
+
+void Simulator::Impl::sum_ground_reactions(double dt, int substeps) {
+  MultiBody& body = *human_body;
+  human::Human& person = *human;
+  // ground reaction under the human's feet
+  btDispatcher* disp = world.bullet().getDispatcher();
+  for (int k = 0; k < disp->getNumManifolds(); ++k) {
+    const btPersistentManifold* man = disp->getManifoldByIndexInternal(k);
+    for (int f = 0; f < 2; ++f) {
+      const btCollisionObject* foot = body.bullet().getLink(person.foot_link(f)).m_collider;
+      if (man->getBody0() != foot && man->getBody1() != foot) continue;
+      // the impulses act on body 0 along the normal on body 1 (and friction directions)
+      const double sign = man->getBody0() == foot ? 1.0 : -1.0;
+      for (int c = 0; c < man->getNumContacts(); ++c) {
+        const btManifoldPoint& pt = man->getContactPoint(c);
+        const double fz = pt.getAppliedImpulse() / dt;
+        const btVector3 p = pt.getPositionWorldOnB();
+        foot_force[f] += fz / substeps;
+        foot_moment[f] += Eigen::Vector2d(p.x(), p.y()) * fz / substeps;
+        foot_force_vec[f] += sign *
+                             (to_eigen(pt.m_normalWorldOnB) * pt.getAppliedImpulse() +
+                              to_eigen(pt.m_lateralFrictionDir1) * pt.m_appliedImpulseLateral1 +
+                              to_eigen(pt.m_lateralFrictionDir2) * pt.m_appliedImpulseLateral2) /
+                             (dt * substeps);
+      }
+    }
+  }
+}
+
 void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& truth) {
   Impl& m = *impl_;
   const double dt_ctrl = 1.0 / params_.control_rate_hz;
@@ -247,96 +215,15 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   for (int sub = 0; sub < substeps; ++sub) {
     const double t = time_s_ + static_cast<double>(sub) * dt;
     person.apply_muscles(substeps);
-    // pushes on the trunk, each at its own height above the hips
-    Eigen::Vector3d push = Eigen::Vector3d::Zero();
-    const int pelvis = person.pelvis_link();
-    for (const Push& p : m.pushes) {
-      const double shape = p.profile_at(t);
-      if (shape == 0.0) continue;
-      const double dir = p.direction_deg * M_PI / 180.0;
-      const Eigen::Vector3d d(std::cos(dir), std::sin(dir), 0.0);
-      const Eigen::Vector3d force = shape * p.force_n * d;
-      const Eigen::Vector3d moment = shape * p.torque_nm * Eigen::Vector3d::UnitZ().cross(d);
-      human.apply_wrench(pelvis, human.link_pose(pelvis) * Eigen::Vector3d(0, 0, p.height_m), force,
-                         moment);
-      push += force;
-    }
-    m.push_force += push / substeps;
+    m.apply_pushes(t, substeps);
     if (m.exo) {
-      MultiBody& exo = *m.exo;
-      // actuators: current-loop lag, torque and speed limits, Coulomb + viscous friction
-      for (int i = 0; i < kExoJoints; ++i) {
-        const ActuatorParams& ap = params_.actuators[i % 3];
-        const int link = m.exo_joint[i];
-        const double vi = exo.bullet().getJointVel(link);
-        double applied = 0.0;
-        if (m.measured[i]) {  // a bench actuator's measured output torque, as it is
-          applied = std::isfinite(m.command[i]) ? m.command[i] : 0.0;
-          m.actuator[i].reset();
-        } else {
-          applied = m.actuator[i].step(ap, m.command[i], vi, dt);
-        }
-        const double tm = m.measured[i] ? applied : m.actuator[i].driving_nm();
-        exo.bullet().addJointTorque(link, applied);
-        m.exo_torque_sum[i] += applied / substeps;
-        m.exo_work += std::max(0.0, tm * vi) * dt;
-      }
-      for (const int link : m.exo_passive)
-        exo.bullet().addJointTorque(link, -0.5 * exo.bullet().getJointVel(link));
-      // cuffs: 6-D spring-dampers between the strapped frames, equal and opposite
-      for (int c = 0; c < kCuffs; ++c) {
-        const CuffDef& d = m.cuffs[c];
-        const CuffParams& cp = params_.cuffs[c];
-        const Eigen::Isometry3d th = human.link_pose(d.human_link);
-        const Eigen::Isometry3d te = exo.link_pose(d.exo_link);
-        const Eigen::Vector3d ph = th * d.human_local;
-        const Eigen::Vector3d pe = te * d.exo_local;
-        Eigen::Vector3d wh, vh, we, ve;
-        human.link_velocity(d.human_link, wh, vh);
-        exo.link_velocity(d.exo_link, we, ve);
-        const Eigen::Vector3d vph = human.point_velocity(d.human_link, ph);
-        const Eigen::Vector3d vpe = exo.point_velocity(d.exo_link, pe);
-        const Eigen::AngleAxisd err(th.linear() * te.linear().transpose());
-        const Eigen::Vector3d rot = err.angle() * err.axis();
-        const Eigen::Vector3d f_exo =
-            cp.k_translation_n_per_m * (ph - pe) + cp.d_translation_n_s_per_m * (vph - vpe);
-        const Eigen::Vector3d t_exo =
-            cp.k_rotation_nm_per_rad * rot + cp.d_rotation_nm_s_per_rad * (wh - we);
-        // equal and opposite at one point, the midpoint, so the pair adds no spurious couple
-        const Eigen::Vector3d mid = 0.5 * (ph + pe);
-        exo.apply_wrench(d.exo_link, mid, f_exo, t_exo);
-        human.apply_wrench(d.human_link, mid, -f_exo, -t_exo);
-        m.cuff_sum[c].force_n += -f_exo / substeps;
-        m.cuff_sum[c].torque_nm += -t_exo / substeps;
-      }
+      m.apply_actuators(params_, dt, substeps);
+      m.apply_cuffs(params_, substeps);
     }
     m.world.step(dt);
     human.update_kinematics();
     if (m.exo) m.exo->update_kinematics();
-    // ground reaction under the human's feet
-    btDispatcher* disp = m.world.bullet().getDispatcher();
-    for (int k = 0; k < disp->getNumManifolds(); ++k) {
-      const btPersistentManifold* man = disp->getManifoldByIndexInternal(k);
-      for (int f = 0; f < 2; ++f) {
-        const btCollisionObject* foot = human.bullet().getLink(person.foot_link(f)).m_collider;
-        if (man->getBody0() != foot && man->getBody1() != foot) continue;
-        // the impulses act on body 0 along the normal on body 1 (and friction directions)
-        const double sign = man->getBody0() == foot ? 1.0 : -1.0;
-        for (int c = 0; c < man->getNumContacts(); ++c) {
-          const btManifoldPoint& pt = man->getContactPoint(c);
-          const double fz = pt.getAppliedImpulse() / dt;
-          const btVector3 p = pt.getPositionWorldOnB();
-          m.foot_force[f] += fz / substeps;
-          m.foot_moment[f] += Eigen::Vector2d(p.x(), p.y()) * fz / substeps;
-          m.foot_force_vec[f] +=
-              sign *
-              (to_eigen(pt.m_normalWorldOnB) * pt.getAppliedImpulse() +
-               to_eigen(pt.m_lateralFrictionDir1) * pt.m_appliedImpulseLateral1 +
-               to_eigen(pt.m_lateralFrictionDir2) * pt.m_appliedImpulseLateral2) /
-              (dt * substeps);
-        }
-      }
-    }
+    m.sum_ground_reactions(dt, substeps);
   }
   ++m.tick;
   time_s_ = static_cast<double>(m.tick) * dt_ctrl;
@@ -378,48 +265,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
   truth.human_swing_leg = person.swing_leg();
   truth.human_step_target_m = person.step_target() - m.origin;
 
-  // --- the exoskeleton's sensors
-  sensors.tick += 1;
-  sensors.time_s = time_s_;
-  for (int f = 0; f < 2; ++f) {
-    sensors.foot_force_n[f] = m.foot_force[f];
-    sensors.foot_cop_m[f] = m.foot_force[f] > 1.0
-                                ? Eigen::Vector2d(m.foot_moment[f] / m.foot_force[f])
-                                : Eigen::Vector2d::Zero();
-  }
-  if (m.exo) {
-    const MultiBody& exo = *m.exo;
-    const SensorParams& sp = params_.sensors;
-    const Eigen::Isometry3d back = exo.link_pose(-1);
-    const Eigen::Vector3d imu = back * m.imu_local;
-    const Eigen::Vector3d v = exo.point_velocity(-1, imu);
-    Eigen::Vector3d w, vc;
-    exo.link_velocity(-1, w, vc);
-    const Eigen::Vector3d acc = (v - m.imu_velocity_prev) / dt_ctrl;
-    m.imu_velocity_prev = v;
-    const Eigen::Matrix3d rt = back.linear().transpose();
-    sensors.accel_mps2 = rt * (acc + Eigen::Vector3d(0, 0, 9.81)) + sp.accel_bias_mps2;
-    sensors.gyro_radps = rt * w + sp.gyro_bias_radps;
-    for (int k = 0; k < 3; ++k) {
-      sensors.accel_mps2[k] += sp.accel_noise_mps2 * m.normal(m.rng);
-      sensors.gyro_radps[k] += sp.gyro_noise_radps * m.normal(m.rng);
-    }
-    const double res = 2.0 * M_PI / sp.encoder_counts_per_rev;
-    for (int i = 0; i < kExoJoints; ++i) {
-      const ActuatorParams& ap = params_.actuators[i % 3];
-      const double qi = exo.bullet().getJointPos(m.exo_joint[i]);
-      const double vi = exo.bullet().getJointVel(m.exo_joint[i]);
-      truth.exo_q_rad[i] = qi;
-      truth.exo_qdot_radps[i] = vi;
-      sensors.q_rad[i] = std::round(qi / res) * res;
-      sensors.qdot_radps[i] = vi + sp.velocity_noise_radps * m.normal(m.rng);
-      const double motor = m.measured[i] ? m.exo_torque_sum[i] : m.actuator[i].motor_nm();
-      sensors.motor_current_a[i] = motor / ap.torque_per_amp_nm_per_a;
-      // flex/ext: a torque sensor at the output; abd/add: the torque the current implies
-      sensors.tau_sensor_nm[i] =
-          (i % 3 == 0) ? motor : m.exo_torque_sum[i] + ap.torque_sensor_noise_nm * m.normal(m.rng);
-    }
-  }
+  m.read_sensors(params_, dt_ctrl, time_s_, sensors, truth);
 }
 
 }  // namespace exo::sim
