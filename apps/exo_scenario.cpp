@@ -55,13 +55,30 @@ constexpr const char* kTail =
     "Exit 2 on bad input, with a message naming what is wrong. exo_scenario COMMAND --help: one\n"
     "command; --version: the version and commit.\n";
 
+struct Command {
+  const char* name;
+  const char* usage;
+};
+constexpr Command kCommands[] = {{"run", kRunUsage},
+                                 {"sweep", kSweepUsage},
+                                 {"merge", kMergeUsage},
+                                 {"capture", kCaptureUsage},
+                                 {"check", kCheckUsage}};
+
+/// The usage of a command; all of them for "" or an unknown one.
 std::string usage_of(const std::string& cmd) {
-  if (cmd == "run") return kRunUsage;
-  if (cmd == "sweep") return kSweepUsage;
-  if (cmd == "merge") return kMergeUsage;
-  if (cmd == "capture") return kCaptureUsage;
-  if (cmd == "check") return kCheckUsage;
-  return std::string(kRunUsage) + kSweepUsage + kMergeUsage + kCaptureUsage + kCheckUsage;
+  std::string all;
+  for (const Command& c : kCommands) {
+    if (cmd == c.name) return c.usage;
+    all += c.usage;
+  }
+  return all;
+}
+
+bool known_command(const std::string& cmd) {
+  for (const Command& c : kCommands)
+    if (cmd == c.name) return true;
+  return false;
 }
 
 struct UsageError : std::runtime_error {
@@ -94,7 +111,7 @@ int run_one(const std::string& scenario_path, const std::filesystem::path& out_d
 int dispatch(const std::vector<std::string>& args) {
   if (args.empty()) throw UsageError("a command is required: run, sweep, merge, capture or check");
   const std::string& cmd = args[0];
-  if (usage_of(cmd) == usage_of(""))
+  if (!known_command(cmd))
     throw UsageError("unknown command '" + cmd + "' (run, sweep, merge, capture or check)");
   if (args.size() == 2 && (args[1] == "--help" || args[1] == "-h")) {
     std::cout << usage_of(cmd);

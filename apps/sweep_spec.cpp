@@ -49,14 +49,14 @@ std::string fnv1a(const std::string& text) {
 }
 
 /// splitmix64: a well-mixed 64-bit value of (seed, a, b), the same on every platform.
-std::uint64_t mix(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
+static std::uint64_t mix(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
   std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (a + 1) + 0xbf58476d1ce4e5b9ULL * (b + 1);
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
 }
 
-double unit(std::uint64_t x) { return static_cast<double>(x >> 11) * 0x1.0p-53; }
+static double unit(std::uint64_t x) { return static_cast<double>(x >> 11) * 0x1.0p-53; }
 
 /// The summary format and the model files every run loads: part of a sweep's identity.
 std::string models_text() {
@@ -70,7 +70,7 @@ std::string format_number(double v) {
   return buf;
 }
 
-double to_double(const std::string& where, const std::string& key, const std::string& v) {
+static double to_double(const std::string& where, const std::string& key, const std::string& v) {
   char* end = nullptr;
   const double d = std::strtod(v.c_str(), &end);
   if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(d))
@@ -78,8 +78,8 @@ double to_double(const std::string& where, const std::string& key, const std::st
   return d;
 }
 
-double in_range(const std::string& where, const std::string& key, const std::string& v,
-                const Range& r) {
+static double in_range(const std::string& where, const std::string& key, const std::string& v,
+                       const Range& r) {
   const double d = to_double(where, key, v);
   if ((r.lo_open ? d <= r.lo : d < r.lo) || d > r.hi)
     throw ConfigError(where + ": key '" + key + "': value '" + v + "': expected a number in " +
@@ -93,7 +93,8 @@ double in_range(const std::string& where, const std::string& key, const std::str
   return in_range(where, key, v, Range{lo, hi});
 }
 
-std::string scalar_text(const std::string& where, const std::string& key, const YAML::Node& n) {
+static std::string scalar_text(const std::string& where, const std::string& key,
+                               const YAML::Node& n) {
   if (!n.IsScalar()) throw ConfigError(where + ": key '" + key + "': expected a number or a word");
   return n.Scalar();
 }

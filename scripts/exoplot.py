@@ -5,8 +5,6 @@ tables written, the top view's axes, and the answer to --help.
 Needs matplotlib (Debian's python3-matplotlib, hence /usr/bin/python3).
 """
 import csv
-import glob
-import json
 import math
 import os
 import sys
@@ -16,7 +14,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402,F401  (the scripts take plt from here)
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sweepruns import runs  # noqa: E402,F401  (the scripts take runs from here)
+
 DPI = 110
+
+__all__ = ["DPI", "fmt", "help_requested", "plt", "read_csv", "runs", "save", "top_view_axes",
+           "write_csv"]
 
 
 def help_requested(argv, doc):
@@ -31,22 +35,6 @@ def save(fig, out_dir, name):
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, name), dpi=DPI)
     plt.close(fig)
-
-
-def runs(sweep_dir, who="plot"):
-    """(values, summary, run_dir) of every finished run of a sweep, in run order."""
-    out = []
-    for d in sorted(glob.glob(os.path.join(sweep_dir, "runs", "[0-9]*"))):
-        if d.endswith((".tmp", ".failed")) or not os.path.exists(os.path.join(d, "summary.json")):
-            continue
-        with open(os.path.join(d, "point.json")) as f:
-            values = json.load(f)["values"]
-        with open(os.path.join(d, "summary.json")) as f:
-            summary = json.load(f)
-        out.append((values, summary, d))
-    if not out:
-        raise SystemExit(f"{who}: {sweep_dir}: no finished runs (run the sweep first)")
-    return out
 
 
 def read_csv(path):

@@ -20,11 +20,14 @@ table of what the rules do with the person's recovery steps:
 """
 import argparse
 import csv
-import json
 import math
+import os
 import statistics
 import sys
 from pathlib import Path
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sweepruns import runs  # noqa: E402
 
 
 def push_side(direction_deg):
@@ -43,21 +46,8 @@ def toward(step, direction_deg):
     return (plan[0] - start[0]) * d[0] + (plan[1] - start[1]) * d[1] > 0.0
 
 
-def read_runs(sweep):
-    runs = []
-    for run in sorted((sweep / "runs").glob("[0-9]*")):
-        if not (run / "summary.json").is_file():
-            continue
-        point = json.loads((run / "point.json").read_text())
-        summary = json.loads((run / "summary.json").read_text())
-        runs.append((run.name, point, summary))
-    if not runs:
-        sys.exit(f"rules_table.py: no finished runs in {sweep}/runs")
-    return runs
-
-
-def row_of(name, point, s):
-    params = point["values"]
+def row_of(params, s, run_dir):
+    name = os.path.basename(run_dir)
     if not s["pushes"]:
         raise KeyError("pushes")
     push = min(s["pushes"], key=lambda p: p["start_s"])  # the first push's direction decides
@@ -127,7 +117,7 @@ def main():
     if not (a.sweep / "runs").is_dir():
         sys.exit(f"rules_table.py: {a.sweep} is not a sweep folder (no runs/)")
     try:
-        rows = [row_of(*r) for r in read_runs(a.sweep)]
+        rows = [row_of(*r) for r in runs(str(a.sweep), "rules_table.py")]
     except KeyError as e:
         sys.exit(f"rules_table.py: a run of {a.sweep} lacks {e}: not a controller_rules sweep?")
     print(table(rows))

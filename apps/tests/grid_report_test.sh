@@ -6,13 +6,8 @@
 # SCRIPTS_DIR
 set -euo pipefail
 scripts=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-if ! /usr/bin/python3 -c "import matplotlib, numpy" 2> /dev/null; then
-  echo "SKIP: no matplotlib/numpy for /usr/bin/python3 (scripts/setup.sh installs them)"
-  exit 77
-fi
+source "$(dirname "$0")/test_lib.sh"
+need_matplotlib
 
 # two grids as exo_scenario sweep leaves them (runs/NNNNNN/point.json + summary.json); a run
 # falls at and above its direction's threshold, but for the exceptions planted here:

@@ -6,13 +6,8 @@ set -euo pipefail
 run=$1
 models=$2
 scripts=$3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-if ! /usr/bin/python3 -c "import matplotlib, numpy" 2> /dev/null; then
-  echo "SKIP: no matplotlib/numpy for /usr/bin/python3 (scripts/setup.sh installs them)"
-  exit 77
-fi
+source "$(dirname "$0")/test_lib.sh"
+need_matplotlib
 
 "$run" sweep "$models/sweeps/ci_human_quiet.yaml" --out "$tmp/quiet" -j 2 > /dev/null || fail "quiet sweep"
 "$run" sweep "$models/sweeps/ci_human_pushes.yaml" --out "$tmp/pushes" -j 2 > /dev/null || fail "push sweep"

@@ -7,13 +7,8 @@ set -euo pipefail
 bin=$1
 models=$2
 scripts=$3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-if ! /usr/bin/python3 -c "import matplotlib, numpy" 2> /dev/null; then
-  echo "SKIP: no matplotlib / numpy for /usr/bin/python3 (scripts/setup.sh installs them)"
-  exit 77
-fi
+source "$(dirname "$0")/test_lib.sh"
+need_matplotlib
 plot() { /usr/bin/python3 "$scripts/plot_paper.py" "$@" > "$tmp/plot.out" 2>&1 || fail "plot_paper $*: $(tail -5 "$tmp/plot.out")"; }
 
 # 1. weight sets; trajectories and interaction from a small sweep with its logs

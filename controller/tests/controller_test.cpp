@@ -128,6 +128,26 @@ TEST_F(ControllerTest, ContactEarlyInTheSwingIsNotATouchdown) {
   EXPECT_EQ(status.mode, Mode::kRecoveryStep);
 }
 
+// A controller of one CoM model that never steps (only its estimate is compared), calibrated and
+// in zero torque on a still synthetic body.
+struct StandingEstimate {
+  explicit StandingEstimate(ComModel model) : config(make(model)), c(config), body(config, 3) {
+    for (int k = 0; k < 3000; ++k) EXPECT_EQ(c.tick(body.step(), command, status), TickResult::kOk);
+    EXPECT_EQ(status.mode, Mode::kZeroTorque);
+  }
+  static ControllerConfig make(ComModel model) {
+    ControllerConfig cfg = load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
+    cfg.com_model = model;
+    cfg.balance.threshold_scale = 1e9;
+    return cfg;
+  }
+  ControllerConfig config;
+  Controller c;
+  SyntheticBody body;
+  JointCommand command;
+  ControllerStatus status;
+};
+
 // The trunk bends forward at the hips while the legs stay vertical (the hips flex by as much as
 // the back module pitches): the paper's rigid pendulum reads a leaning body, the legs' kinematics
 // see the pelvis stay over the feet. Fused, the pendulum's lean reaches the detector and the legs'
@@ -136,16 +156,13 @@ TEST(ControllerComModel, LegKinematicsSeeTheTrunkBendAtTheHipsAsNoLean) {
   std::array<double, 3> distance2{};
   for (const ComModel model :
        {ComModel::kTrunkPendulum, ComModel::kLegKinematics, ComModel::kFused}) {
-    ControllerConfig config =
-        load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
-    config.com_model = model;
-    config.balance.threshold_scale = 1e9;  // no recovery step: only the estimate is compared
-    Controller c(config);
-    SyntheticBody body(config, 3);
-    JointCommand command;
-    ControllerStatus status;
-    for (int k = 0; k < 3000; ++k) ASSERT_EQ(c.tick(body.step(), command, status), TickResult::kOk);
-    ASSERT_EQ(status.mode, Mode::kZeroTorque);
+    StandingEstimate e(model);
+    ASSERT_EQ(e.status.mode, Mode::kZeroTorque);
+    const ControllerConfig& config = e.config;
+    Controller& c = e.c;
+    SyntheticBody& body = e.body;
+    JointCommand& command = e.command;
+    ControllerStatus& status = e.status;
     const Eigen::Vector2d before = status.com_m;
     SensorFrame f = body.frame();
     const double dt = config.dt_s(), bend = 0.15, ramp_s = 0.3;
@@ -184,16 +201,13 @@ TEST(ControllerComModel, LegKinematicsSeeTheTrunkBendAtTheHipsAsNoLean) {
 // estimate stays continuous: averaging the two by their loads made a velocity of every swing.
 TEST(ControllerComModel, LegsEstimateStaysContinuousWhileTheLoadSwingsBetweenFeetThatDisagree) {
   for (const ComModel model : {ComModel::kLegKinematics, ComModel::kFused}) {
-    ControllerConfig config =
-        load_controller_config(std::string(EXO_MODELS_DIR) + "/controller.yaml");
-    config.com_model = model;
-    config.balance.threshold_scale = 1e9;  // no recovery step: only the estimate is compared
-    Controller c(config);
-    SyntheticBody body(config, 3);
-    JointCommand command;
-    ControllerStatus status;
-    for (int k = 0; k < 3000; ++k) ASSERT_EQ(c.tick(body.step(), command, status), TickResult::kOk);
-    ASSERT_EQ(status.mode, Mode::kZeroTorque);
+    StandingEstimate e(model);
+    ASSERT_EQ(e.status.mode, Mode::kZeroTorque);
+    const ControllerConfig& config = e.config;
+    Controller& c = e.c;
+    SyntheticBody& body = e.body;
+    JointCommand& command = e.command;
+    ControllerStatus& status = e.status;
     SensorFrame f = body.frame();
     const double dt = config.dt_s();
     auto tick = [&](double left_n, double right_n) {
