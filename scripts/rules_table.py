@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The controller's rules compared on a sweep of models/sweeps/controller_rules.yaml (issue 20).
 
-Usage: scripts/rules_table.py SWEEP_DIR [--csv FILE]
+Usage: scripts/rules_table.py SWEEP_DIR [--csv FILE] [--legs]
 
 Reads SWEEP_DIR/runs/*/point.json and summary.json and prints, per case of the sweep, a markdown
 table of what the rules do with the person's recovery steps:
@@ -16,7 +16,14 @@ table of what the rules do with the person's recovery steps:
   later assisted   the same for the second and later steps
   no lift-off      recovery-step episodes that ended without a lift-off / all episodes
   falls            runs that fell
---csv FILE also writes one row per run. Only the standard library: runs under any python3.
+--csv FILE also writes one row per run. --legs prints instead, for sideways pushes (a sweep over
+push.force_n, e.g. models/sweeps/lateral_legs.yaml), one line per case or exo.mode, strength and
+direction, and per force the person's first step after the push as a code:
+  N  the near leg (the one on the push's side)     m  the far leg, landed on its own side (medial)
+  X  the far leg, landed across the other foot (a crossover)
+then the exo's plan for that step, if it had one: x across the other foot, t toward the push on
+its own side, a away from the push; the number of the person's steps; F when the run fell; - no
+step. Only the standard library: runs under any python3.
 """
 import argparse
 import csv
@@ -46,6 +53,25 @@ def toward(step, direction_deg):
     return (plan[0] - start[0]) * d[0] + (plan[1] - start[1]) * d[1] > 0.0
 
 
+def first_step_code(person, side, stance):
+    """The --legs code of the person's first step after a sideways push (see the usage)."""
+    if not person:
+        return "-"
+    f, sign = person[0], 1.0 if side == "left" else -1.0
+    other_y = stance["left_m" if side == "left" else "right_m"][1]  # the near foot, before the push
+    if f["leg"] == side:
+        code = "N"
+    else:
+        code = "X" if sign * (f["landed_position_m"][1] - other_y) > 0.0 else "m"
+    plan = f["planned_position_m"]
+    if plan is not None:
+        if sign * (plan[1] - other_y) > 0.0:
+            code += "x"
+        else:
+            code += "t" if sign * (plan[1] - f["lifted_from_m"][1]) > 0.0 else "a"
+    return code + str(len(person))
+
+
 def row_of(params, s, run_dir):
     name = os.path.basename(run_dir)
     if not s["pushes"]:
@@ -61,7 +87,8 @@ def row_of(params, s, run_dir):
     side = push_side(direction)
     return {
         "run": name,
-        "case": params.get("case", "-"),
+        "case": params.get("case", params.get("exo.mode", "-")),
+        "strength": params.get("human.strength_scale", "-"),
         "direction_deg": direction,
         "force_n": float(push["force_n"]),
         "detection_s": (s["balance_loss_time_s"] - push_start)
@@ -77,6 +104,8 @@ def row_of(params, s, run_dir):
         "episodes": len(episodes),
         "no_lift_off": s.get("controller_steps_no_lift_off", 0),
         "fell": bool(s["fell"]),
+        "first_step": (first_step_code(person, side, s["stance"]) + ("F" if s["fell"] else ""))
+        if side else None,
     }
 
 
@@ -109,10 +138,29 @@ def table(rows):
     return "\n".join(out)
 
 
+def legs(rows):
+    """The --legs grid: per case, strength and direction, the first step's code per force."""
+    rows = [r for r in rows if r["first_step"] is not None]
+    if not rows:
+        sys.exit("rules_table.py: --legs: no sideways or diagonal push in this sweep")
+    forces = sorted({r["force_n"] for r in rows})
+    keys = list(dict.fromkeys((r["case"], r["strength"], r["direction_deg"]) for r in rows))
+    grid = {(r["case"], r["strength"], r["direction_deg"], r["force_n"]): r["first_step"]
+            for r in rows}
+    out = ["| case | strength | direction (deg) | " + " | ".join(f"{f:g} N" for f in forces) + " |",
+           "|" + "---|" * (3 + len(forces))]
+    for k in keys:
+        out.append(f"| {k[0]} | {k[1]} | {k[2]:g} | " +
+                   " | ".join(grid.get(k + (f,), "") for f in forces) + " |")
+    return "\n".join(out)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("sweep", type=Path, help="a sweep's --out folder")
     ap.add_argument("--csv", type=Path, help="also write one row per run here")
+    ap.add_argument("--legs", action="store_true",
+                    help="the first step's leg and landing per force on sideways pushes instead")
     a = ap.parse_args()
     if not (a.sweep / "runs").is_dir():
         sys.exit(f"rules_table.py: {a.sweep} is not a sweep folder (no runs/)")
@@ -120,7 +168,7 @@ def main():
         rows = [row_of(*r) for r in runs(str(a.sweep), "rules_table.py")]
     except KeyError as e:
         sys.exit(f"rules_table.py: a run of {a.sweep} lacks {e}: not a controller_rules sweep?")
-    print(table(rows))
+    print(legs(rows) if a.legs else table(rows))
     if a.csv:
         with a.csv.open("w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(rows[0]))

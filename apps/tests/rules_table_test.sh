@@ -43,6 +43,12 @@ print("rules table: paper's first step the right leg for a push to the left; the
       "%s of %s of the person's steps (the paper's %s)" % (d["assisted"], d["person_steps"], p["assisted"]))
 PY
 
+# --legs: the person's first step is the far leg, landed on its own side (a 350 N push is below
+# the crossover), and the default plans it toward the push
+python3 "$scripts/rules_table.py" "$tmp/sweep" --legs > "$tmp/legs.md"
+cat "$tmp/legs.md"
+grep -Eq '^\| default \| - \| 90 \| mt[0-9]+ \|$' "$tmp/legs.md" || fail "the --legs grid"
+
 # bad input: not a sweep, a sweep without finished runs
 out=$(python3 "$scripts/rules_table.py" "$tmp/none" 2>&1) && fail "a missing folder was accepted"
 grep -q "is not a sweep folder" <<< "$out" || fail "missing folder: $out"
