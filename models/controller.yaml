@@ -119,6 +119,10 @@ impedance:
   stiffness_nm_per_deg: [1.5, 0.4, 0.4]   # paper III "Impedance Controller": hip abd/add, hip and knee flex/ext
   damping_nm_s_per_deg: [0.0, 0.0, 0.0]   # the paper renders a pure spring
   torque_loop_kp: [0.0, 1.0, 1.0]         # inner P torque loop on hip/knee flex/ext (torque sensors)
+  # the stance hip takes the swing hip's reaction: while one leg is assisted, the other hip renders
+  # the opposite torque (same world axis), so the exo puts no net torque on its pelvis and through
+  # it on the person's trunk. false (the paper): the stance leg is transparent.
+  stance_hip_reaction: false
 
 actuators:
   # Joint torque per motor current, kt x transmission x efficiency. Flex/ext: a BP4-class brushless
@@ -141,3 +145,4 @@ presets:
     balance_loss.tracking_s: 0.0
     step.start: detection
     step.crossover: false
+    impedance.stance_hip_reaction: false

@@ -153,6 +153,7 @@ ControllerConfig parse(Section root) {
     const LegArray k = s.array3("stiffness_nm_per_deg", 0.0, 100.0);
     const LegArray b = s.array3("damping_nm_s_per_deg", 0.0, 10.0);
     c.impedance.torque_loop_kp = s.array3("torque_loop_kp", 0.0, 20.0);
+    c.impedance.stance_hip_reaction = s.boolean("stance_hip_reaction");
     for (int j = 0; j < kJointsPerLeg; ++j) {
       c.impedance.stiffness_nm_per_rad[j] = k[j] / kDegToRad;
       c.impedance.damping_nm_s_per_rad[j] = b[j] / kDegToRad;

@@ -32,17 +32,28 @@ ImpedanceStatus impedance_control(const ImpedanceParams& p, const std::array<boo
     return ImpedanceStatus::kInvalidInput;
   }
   bool limited = false;
+  // virtual spring (and damper) around the desired angle; zero-torque mode renders K = 0
+  JointArray spring{};
+  for (int leg = 0; leg < kLegs; ++leg) {
+    for (int j = 0; j < kJointsPerLeg && assisted[leg]; ++j) {
+      const int i = leg * kJointsPerLeg + j;
+      spring[i] = p.stiffness_nm_per_rad[j] * (q_des[i] - q[i]) +
+                  p.damping_nm_s_per_rad[j] * (qdot_des[i] - qdot[i]);
+      spring[i] = limit(spring[i], q[i], p.max_torque_nm[j], p.min_position_rad[j],
+                        p.max_position_rad[j], limited);
+    }
+  }
+  if (p.stance_hip_reaction && assisted[0] != assisted[1]) {
+    // the hip abd/add axes are mirrored (left +x, right -x), the flex/ext axes the same (-y)
+    const int sw = assisted[0] ? 0 : 1, st = 1 - sw;
+    spring[st * kJointsPerLeg + 0] = spring[sw * kJointsPerLeg + 0];
+    spring[st * kJointsPerLeg + 1] = -spring[sw * kJointsPerLeg + 1];
+  }
   for (int leg = 0; leg < kLegs; ++leg) {
     for (int j = 0; j < kJointsPerLeg; ++j) {
       const int i = leg * kJointsPerLeg + j;
-      // virtual spring (and damper) around the desired angle; zero-torque mode renders K = 0
-      double tau_des = 0.0;
-      if (assisted[leg]) {
-        tau_des = p.stiffness_nm_per_rad[j] * (q_des[i] - q[i]) +
-                  p.damping_nm_s_per_rad[j] * (qdot_des[i] - qdot[i]);
-      }
-      tau_des = limit(tau_des, q[i], p.max_torque_nm[j], p.min_position_rad[j],
-                      p.max_position_rad[j], limited);
+      const double tau_des = limit(spring[i], q[i], p.max_torque_nm[j], p.min_position_rad[j],
+                                   p.max_position_rad[j], limited);
       // inner P torque loop where a torque sensor exists; otherwise open loop through the current
       double tau_cmd = tau_des;
       if (p.has_torque_sensor[j]) tau_cmd += p.torque_loop_kp[j] * (tau_des - tau_meas[i]);

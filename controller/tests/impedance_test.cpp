@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
 
 #include "exo/controller/config.hpp"
 
@@ -91,6 +96,50 @@ TEST_F(ImpedanceTest, NonFiniteInputGivesZeroTorqueEverywhere) {
   for (int i = 0; i < kJoints; ++i) {
     EXPECT_EQ(out.tau_command_nm[i], 0.0);
     EXPECT_EQ(out.current_command_a[i], 0.0);
+  }
+}
+
+// The axis (xyz) of a joint of models/exo.urdf, read from the file the simulator loads.
+std::array<double, 3> urdf_axis(const std::string& joint) {
+  std::ifstream in(std::string(EXO_MODELS_DIR) + "/exo.urdf");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::regex re("<joint name='" + joint + "'[^>]*>.*?<axis xyz='([^']*)'");
+  std::smatch m;
+  const std::string s = text.str();
+  EXPECT_TRUE(std::regex_search(s, m, re)) << joint;
+  std::array<double, 3> a{};
+  std::istringstream(m[1].str()) >> a[0] >> a[1] >> a[2];
+  return a;
+}
+
+TEST_F(ImpedanceTest, StanceHipReactionLeavesNoTorqueOnThePelvis) {
+  // a swing of the left leg: 10 deg of abd/add and hip flex/ext error
+  q_des[0] = q[0] + 10 * kDeg;
+  q_des[1] = q[1] - 10 * kDeg;
+  (void)impedance_control(p, {true, false}, q_des, qdot_des, q, qdot, tau, out);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(out.tau_desired_nm[3 + j], 0.0);  // the paper's
+  ImpedanceParams cancel = p;
+  cancel.stance_hip_reaction = true;
+  for (const bool left_swings : {true, false}) {
+    const int sw = left_swings ? 0 : 3, st = left_swings ? 3 : 0;
+    JointArray qd = q;
+    qd[sw] = q[sw] + 10 * kDeg;
+    qd[sw + 1] = q[sw + 1] - 10 * kDeg;
+    (void)impedance_control(cancel, {left_swings, !left_swings}, qd, qdot_des, q, qdot, tau,
+                            out);
+    EXPECT_NEAR(std::abs(out.tau_desired_nm[sw]), 15.0, 1e-9);
+    EXPECT_EQ(out.tau_desired_nm[st + 2], 0.0);  // the stance knee stays transparent
+    // the hip motors' torques on the pelvis (the parent of both hip chains), about the URDF axes
+    std::array<double, 3> net{};
+    const char* names[] = {"exo_left_hip_abd_add", "exo_left_hip_flex_ext",
+                           "exo_right_hip_abd_add", "exo_right_hip_flex_ext"};
+    const int index[] = {0, 1, 3, 4};
+    for (int k = 0; k < 4; ++k) {
+      const std::array<double, 3> a = urdf_axis(names[k]);
+      for (int d = 0; d < 3; ++d) net[d] += out.tau_desired_nm[index[k]] * a[d];
+    }
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(net[d], 0.0, 1e-9) << "axis " << d;
   }
 }
 

@@ -17,6 +17,11 @@ struct ImpedanceParams {
   LegArray max_torque_nm{};      ///< symmetric torque limit, > 0
   LegArray min_position_rad{};   ///< range of motion
   LegArray max_position_rad{};
+  /// The stance hip takes the swing hip's reaction (impedance.stance_hip_reaction): while one
+  /// leg is assisted, the other leg's hip renders the opposite torque about the same world axis,
+  /// so the two hip motors together put no torque on the exo's pelvis (and through its cuff on
+  /// the person's trunk). false: the paper's, the stance leg is transparent.
+  bool stance_hip_reaction = false;
 };
 
 /// Joint command of the whole exoskeleton.
