@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <type_traits>
 #include <vector>
@@ -31,6 +32,7 @@
 #include "exo/controller/step_qp.hpp"
 #include "exo/dds/participant.hpp"
 #include "exo/hil/master.hpp"
+#include "exo/monitor/access.hpp"
 #include "exo/monitor/recording.hpp"
 #include "exo/monitor/server.hpp"
 #include "exo/monitor/topics.hpp"
@@ -62,7 +64,12 @@ constexpr const char* kUsage =
     "  --foxglove-port P   Foxglove bridge port (default 8765; 0: any free port)\n"
     "  --no-foxglove       no Foxglove bridge\n"
     "  --bind ADDR         address of both (default 127.0.0.1; e.g. 0.0.0.0 for every\n"
-    "                      interface: anyone who reaches it can push the person)\n"
+    "                      interface: then every request needs the token)\n"
+    "  --token-file FILE   the token, the first line of FILE (default: a new random one,\n"
+    "                      printed at start in the dashboard's address, ?token=...)\n"
+    "  --allow-origin O,.. web origins besides the dashboard's own allowed to open a\n"
+    "                      WebSocket (e.g. https://app.foxglove.dev); clients that send no\n"
+    "                      Origin (programs, Foxglove Studio's desktop app) are not web pages\n"
     "  --domain D          DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
     "  --mcap FILE         record every sample it gets of every topic to an MCAP file (CDR,\n"
     "                      the IDL as omgidl schema; a killed monitor leaves a readable file)\n"
@@ -75,6 +82,8 @@ constexpr const char* kUsage =
     "Every topic is read best-effort: a monitor short of CPU loses samples (those of sensors,\n"
     "truth and sim/timing are counted from their ticks) but never makes the loop send again;\n"
     "exo_record keeps the complete log.\n"
+    "Pushes need the token (open the printed address, or ?token= on /ws); a WebSocket from a web\n"
+    "page of another origin is refused, and on loopback a Host that is not this machine's.\n"
     "Exit 0 when stopped, 2 on bad input, 3 when a port cannot be opened.\n";
 
 /// The samples of one topic gathered over a 20 ms poll.
@@ -149,12 +158,16 @@ std::string hello_json() {
 /// A push asked for by a dashboard client: {"op": "push", "force_n", "direction_deg",
 /// "duration_s", optional "profile" (half_sine | step | ramp), "height_m", "delay_s"}; the
 /// limits of exo_push.
-std::string push_command(const std::string& text,
+std::string push_command(const std::string& text, bool authorized,
                          xdds::Writer<msg::PushRequest, msg::PushRequestPubSubType>& writer,
                          int simulators, std::uint64_t& pushes) {
   const auto fail = [](const std::string& why) {
     return json{{"op", "push_result"}, {"ok", false}, {"message", why}}.dump();
   };
+  if (!authorized)
+    return fail(
+        "pushes need exo_monitor's token: open the address it printed at start "
+        "(http://.../?token=...), or connect to /ws?token=...");
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return fail("not a JSON object");
   if (j.value("op", "") != "push")
@@ -461,23 +474,28 @@ int run(const Options& o) {
   std::optional<mon::Server> server;
   std::atomic<const class Watch*> watch_ptr{nullptr};
   try {
-    server.emplace(o.server, hello_json(), channels, [&](const std::string& text) {
+    server.emplace(o.server, hello_json(), channels, [&](const std::string& text, bool authorized) {
       const Watch* w = watch_ptr.load();
-      return push_command(text, push_writer, w != nullptr ? w->simulators() : 0, pushes);
+      return push_command(text, authorized, push_writer, w != nullptr ? w->simulators() : 0,
+                          pushes);
     });
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 3;
   }
-  std::fprintf(stderr, "exo_monitor: dashboard at http://%s:%u/ (DDS domain %d)\n",
-               o.server.bind.c_str(), server->http_port(), o.domain);
+  const bool loopback = mon::is_loopback_address(o.server.bind);
+  const std::string host =
+      o.server.bind.find(':') != std::string::npos ? "[" + o.server.bind + "]" : o.server.bind;
+  std::fprintf(stderr, "exo_monitor: dashboard at http://%s:%u/?token=%s (DDS domain %d)\n",
+               host.c_str(), server->http_port(), server->token().c_str(), o.domain);
   if (o.server.foxglove)
-    std::fprintf(stderr, "exo_monitor: Foxglove bridge at ws://%s:%u (foxglove.websocket.v1)\n",
-                 o.server.bind.c_str(), server->foxglove_port());
-  if (o.server.bind != "127.0.0.1" && o.server.bind != "::1")
+    std::fprintf(stderr, "exo_monitor: Foxglove bridge at ws://%s:%u (foxglove.websocket.v1)%s\n",
+                 host.c_str(), server->foxglove_port(),
+                 loopback ? "" : ": add ?token=... to the address");
+  if (!loopback)
     std::fprintf(stderr,
-                 "exo_monitor: listening on %s: whoever reaches this address can push the "
-                 "simulated person\n",
+                 "exo_monitor: listening on %s beyond loopback: every request needs the token "
+                 "(keep it secret: whoever has it can push the simulated person)\n",
                  o.server.bind.c_str());
   Watch watch(o, participant, *server);
   watch_ptr = &watch;
@@ -504,16 +522,36 @@ int main(int argc, char** argv) {
   return exo::apps::process_main(
       "exo_monitor", kUsage, argc, argv,
       [&] {
-        const exo::apps::Args a(
-            argc, argv, {"--no-foxglove"},
-            {"--port", "--foxglove-port", "--bind", "--domain", "--mcap", "--csv", "--scenario",
-             "--www", "--client-queue-mb", "--duration-s", "--nice"});
+        const exo::apps::Args a(argc, argv, {"--no-foxglove"},
+                                {"--port", "--foxglove-port", "--bind", "--domain", "--mcap",
+                                 "--csv", "--scenario", "--www", "--client-queue-mb",
+                                 "--duration-s", "--nice", "--token-file", "--allow-origin"});
         o.server.http_port = static_cast<std::uint16_t>(a.integer("--port", 8080, 0, 65535));
         o.server.foxglove_port =
             static_cast<std::uint16_t>(a.integer("--foxglove-port", 8765, 0, 65535));
         o.server.foxglove = !a.flag("--no-foxglove");
         o.server.bind = a.get("--bind").value_or("127.0.0.1");
         o.server.www_dir = a.get("--www").value_or(EXO_MONITOR_WWW_DIR);
+        if (const auto f = a.get("--token-file")) {
+          try {
+            o.server.token = mon::read_token_file(*f);
+          } catch (const std::runtime_error& e) {
+            throw exo::apps::UsageError(e.what());
+          }
+        }
+        if (const auto list = a.get("--allow-origin")) {
+          std::string_view rest = *list;
+          while (!rest.empty()) {
+            const auto comma = rest.find(',');
+            const std::string origin(rest.substr(0, comma));
+            if (!origin.starts_with("http://") && !origin.starts_with("https://"))
+              throw exo::apps::UsageError("--allow-origin: '" + origin +
+                                          "' is not an origin (http://HOST[:PORT] or https://...)");
+            o.server.allowed_origins.push_back(origin);
+            if (comma == std::string_view::npos) break;
+            rest.remove_prefix(comma + 1);
+          }
+        }
         o.server.max_queue_bytes =
             static_cast<std::size_t>(a.integer("--client-queue-mb", 8, 1, 1024)) << 20;
         o.domain =

@@ -4,7 +4,8 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 
-add_library(exo_monitor src/mcap_writer.cpp src/topics.cpp src/recording.cpp src/server.cpp)
+add_library(exo_monitor src/mcap_writer.cpp src/topics.cpp src/recording.cpp src/server.cpp
+                        src/access.cpp)
 add_library(exo::monitor ALIAS exo_monitor)
 target_include_directories(exo_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(exo_monitor SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})

@@ -1,5 +1,7 @@
 #include "exo/monitor/server.hpp"
 
+#include "exo/monitor/access.hpp"
+
 #include <utility>  // before Boost.Asio, whose awaitable.hpp uses std::exchange
 
 #include <boost/asio.hpp>
@@ -56,7 +58,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   WsSession(const WsSession&) = delete;
   WsSession& operator=(const WsSession&) = delete;
 
-  void accept(http::request<http::string_body> req);
+  void accept(http::request<http::string_body> req, bool authorized);
   /// Queues a frame. droppable: a batch of samples that a client with over max_lag_bytes unsent
   /// skips (it is behind; it gets the newer ones); anything past the whole limit drops the
   /// client.
@@ -70,6 +72,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   virtual void handle(const std::string& message, bool binary) = 0;
   virtual const char* kind() const noexcept = 0;
   Server::Impl& server_;
+  bool authorized_ = false;  ///< the upgrade carried the token
 
  private:
   void write_next();
@@ -91,6 +94,7 @@ class FoxgloveSession;
 
 struct Server::Impl {
   ServerOptions opt;
+  AccessPolicy policy;
   std::string hello;
   std::vector<FoxgloveChannel> channels;
   CommandHandler on_command;
@@ -132,7 +136,7 @@ class DashboardSession : public WsSession {
       send_text(json{{"op", "error"}, {"message", "binary messages are not understood"}}.dump());
       return;
     }
-    send_text(server_.on_command(message));
+    send_text(server_.on_command(message, authorized_));
   }
 
  private:
@@ -249,7 +253,8 @@ WsSession::WsSession(tcp::socket&& socket, Server::Impl& server)
   if (!ec) peer_ = ep.address().to_string() + ":" + std::to_string(ep.port());
 }
 
-void WsSession::accept(http::request<http::string_body> req) {
+void WsSession::accept(http::request<http::string_body> req, bool authorized) {
+  authorized_ = authorized;
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
   ws_.read_message_max(server_.opt.max_message_bytes);
   const bool foxglove = std::string(kind()) == "foxglove";
@@ -362,6 +367,24 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     ++server_.counters.http_requests;
     http::request<http::string_body> req = parser_->release();
     const std::string target(req.target());
+    const auto sv = [](beast::string_view v) { return std::string_view(v.data(), v.size()); };
+    AccessRequest ar;
+    ar.target = sv(req.target());
+    ar.host = sv(req[http::field::host]);
+    ar.has_origin = req.find(http::field::origin) != req.end();
+    ar.origin = sv(req[http::field::origin]);
+    ar.cookie = sv(req[http::field::cookie]);
+    ar.authorization = sv(req[http::field::authorization]);
+    ar.upgrade = websocket::is_upgrade(req);
+    const AccessDecision access = decide_access(server_.policy, ar);
+    if (access.status != 200) {
+      ++server_.counters.refused;
+      std::fprintf(stderr, "exo_monitor: refused %s %s: %s\n", ar.upgrade ? "WebSocket" : "request",
+                   std::string(target_path(target)).c_str(), access.why.c_str());
+      reply(static_cast<http::status>(access.status), "exo_monitor: " + access.why + "\n", false);
+      return;
+    }
+    if (access.set_cookie) cookie_ = token_cookie(server_.policy.token);
     if (foxglove_) {
       const std::string protocols(req[http::field::sec_websocket_protocol]);
       if (!websocket::is_upgrade(req) ||
@@ -374,16 +397,18 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
         return;
       }
       stream_.expires_never();
-      std::make_shared<FoxgloveSession>(stream_.release_socket(), server_)->accept(std::move(req));
+      std::make_shared<FoxgloveSession>(stream_.release_socket(), server_)
+          ->accept(std::move(req), access.authorized);
       return;
     }
     if (websocket::is_upgrade(req)) {
-      if (target != "/ws") {
+      if (target_path(target) != "/ws") {
         reply(http::status::not_found, "exo_monitor: the WebSocket is at /ws\n", false);
         return;
       }
       stream_.expires_never();
-      std::make_shared<DashboardSession>(stream_.release_socket(), server_)->accept(std::move(req));
+      std::make_shared<DashboardSession>(stream_.release_socket(), server_)
+          ->accept(std::move(req), access.authorized);
       return;
     }
     const bool keep = req.keep_alive();
@@ -391,7 +416,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       reply(http::status::method_not_allowed, "exo_monitor: GET or HEAD only\n", keep);
       return;
     }
-    std::string path = target.substr(0, target.find('?'));
+    std::string path(target_path(target));
     if (path == "/api/status") {
       const ServerCounters& c = server_.counters;
       reply(http::status::ok,
@@ -401,6 +426,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
                  {"frames_skipped", c.frames_skipped.load()},
                  {"bad_messages", c.bad_messages.load()},
                  {"http_requests", c.http_requests.load()},
+                 {"refused_requests", c.refused.load()},
                  {"bytes_sent", c.bytes_sent.load()}}
                 .dump(),
             keep, "application/json", req.method() == http::verb::head);
@@ -428,6 +454,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res->set(http::field::server, "exo_monitor");
     res->set(http::field::content_type, type);
     res->set(http::field::cache_control, "no-store");
+    if (!cookie_.empty()) res->set(http::field::set_cookie, std::exchange(cookie_, std::string()));
     res->keep_alive(keep_alive);
     if (head) {
       res->content_length(body.size());
@@ -456,6 +483,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   bool foxglove_;
+  std::string cookie_;  ///< a Set-Cookie for the next reply
 };
 
 void Server::Impl::listen(tcp::acceptor& a, std::uint16_t port, const char* what) {
@@ -492,6 +520,9 @@ Server::Server(ServerOptions options, std::string dashboard_hello,
   s.hello = std::move(dashboard_hello);
   s.channels = std::move(channels);
   s.on_command = std::move(on_command);
+  s.policy.loopback = is_loopback_address(s.opt.bind);
+  s.policy.token = s.opt.token.empty() ? generate_token() : s.opt.token;
+  s.policy.allowed_origins = s.opt.allowed_origins;
   if (!std::filesystem::exists(std::filesystem::path(s.opt.www_dir) / "index.html"))
     throw std::runtime_error("exo_monitor: " + s.opt.www_dir +
                              ": no index.html (the dashboard is bundled by the build: "
@@ -530,6 +561,8 @@ std::uint16_t Server::http_port() const noexcept {
   beast::error_code ec;
   return impl_->http_acceptor.local_endpoint(ec).port();
 }
+
+const std::string& Server::token() const noexcept { return impl_->policy.token; }
 
 std::uint16_t Server::foxglove_port() const noexcept {
   if (!impl_->opt.foxglove) return 0;

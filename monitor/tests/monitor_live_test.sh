@@ -45,7 +45,8 @@ start_monitor() {
   done
   http=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/mon.err")
   fox=$(sed -n 's|.*Foxglove bridge at ws://127.0.0.1:\([0-9]*\) .*|\1|p' "$tmp/mon.err")
-  [ -n "$http" ] && [ -n "$fox" ] || fail "exo_monitor did not start"
+  token=$(sed -n 's|.*dashboard at http://127.0.0.1:[0-9]*/?token=\([0-9a-f]*\) .*|\1|p' "$tmp/mon.err")
+  [ -n "$http" ] && [ -n "$fox" ] && [ -n "$token" ] || fail "exo_monitor did not start"
 }
 # run N: controller and simulator in real time for S seconds (in the background: $sim)
 start_loop() {
@@ -67,7 +68,7 @@ browser)
   # starts once the monitor is matched; without it the monitor, started first, missed the first
   # 0.85-0.96 s of a run in 5 of 34 tries here (discovery of the new participant), with it 0 of 10
   start_loop 1 0 --wait-recorder
-  node "$node_dir/browser.mjs" "http://127.0.0.1:$http/" "$artifacts/dashboard.png" > "$tmp/browser.out" 2>&1 & page=$!; pids+=($page)
+  node "$node_dir/browser.mjs" "http://127.0.0.1:$http/?token=$token" "$artifacts/dashboard.png" > "$tmp/browser.out" 2>&1 & page=$!; pids+=($page)
   for _ in $(seq 900); do
     grep -q "^screenshot" "$tmp/browser.out" && break
     kill -0 "$page" 2>/dev/null || break
@@ -137,14 +138,22 @@ bad_input)
   [ "$rc" -eq 3 ] && grep -q "/nonexistent: no index.html" "$tmp/cli.err" || fail "--www: exit $rc, $(cat "$tmp/cli.err")"
   rc=0; "$build/bin/exo_monitor" --scenario /nonexistent.yaml 2> "$tmp/cli.err" || rc=$?
   [ "$rc" -eq 2 ] && grep -q "/nonexistent.yaml" "$tmp/cli.err" || fail "--scenario: exit $rc, $(cat "$tmp/cli.err")"
+  echo short > "$tmp/token"
+  rc=0; "$build/bin/exo_monitor" --token-file "$tmp/token" 2> "$tmp/cli.err" || rc=$?
+  [ "$rc" -eq 2 ] && grep -q "$tmp/token: its first line" "$tmp/cli.err" || fail "--token-file: exit $rc, $(cat "$tmp/cli.err")"
+  rc=0; "$build/bin/exo_monitor" --allow-origin evil.example 2> "$tmp/cli.err" || rc=$?
+  [ "$rc" -eq 2 ] && grep -q "'evil.example' is not an origin" "$tmp/cli.err" || fail "--allow-origin: exit $rc, $(cat "$tmp/cli.err")"
   echo "ok: bad command lines exit 2 or 3 and say why"
-  start_monitor --client-queue-mb 2
+  # the token from --token-file is the one printed and the one pushes need
+  echo "0123456789abcdef0123456789abcdef" > "$tmp/token"
+  start_monitor --client-queue-mb 2 --token-file "$tmp/token"
+  [ "$token" = 0123456789abcdef0123456789abcdef ] || fail "--token-file: the monitor printed token '$token'"
   # a second monitor on the same ports: exit 3, naming the port
   rc=0; "$build/bin/exo_monitor" --port "$http" --foxglove-port 0 2> "$tmp/cli.err" || rc=$?
   [ "$rc" -eq 3 ] && grep -q "127.0.0.1:$http" "$tmp/cli.err" || fail "port in use: exit $rc, $(cat "$tmp/cli.err")"
   echo "ok: $(head -1 "$tmp/cli.err")"
   start_loop 1 14
-  node "$node_dir/bad_input.mjs" "$http" "$fox" || fail "the bad-input test failed"
+  node "$node_dir/bad_input.mjs" "$http" "$fox" "$token" || fail "the bad-input test failed"
   kill -0 "$mon" 2>/dev/null || fail "exo_monitor died"
   wait "$sim" || fail "exo_sim exit $?"
   stop_monitor

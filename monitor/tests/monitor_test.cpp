@@ -1,5 +1,6 @@
 // The monitor's signals and servers: signal names against values, the dashboard's HTTP and
-// WebSocket, the Foxglove protocol's framing, and the errors of a server that cannot start. The
+// WebSocket, the Foxglove protocol's framing, who may connect and push (origin, host, token),
+// and the errors of a server that cannot start. The
 // clients here are Boost.Beast's synchronous ones; the official clients run in the Node tests.
 #include <gtest/gtest.h>
 
@@ -20,6 +21,7 @@
 #include <set>
 #include <thread>
 
+#include "exo/monitor/access.hpp"
 #include "exo/monitor/recording.hpp"
 #include "exo/monitor/server.hpp"
 #include "exo/monitor/topics.hpp"
@@ -161,7 +163,7 @@ std::string read_message(Ws& ws, bool* binary = nullptr) {
 TEST(MonitorServer, ServesTheDashboardFilesAndRefusesPathsOutsideIt) {
   const Www www;
   Server server(options(www), R"({"op":"hello"})", channels(),
-                [](const std::string&) { return std::string("{}"); });
+                [](const std::string&, bool) { return std::string("{}"); });
   const auto index = get(server.http_port(), "/");
   EXPECT_EQ(index.result(), http::status::ok);
   EXPECT_NE(index.body().find("exohil test"), std::string::npos);
@@ -178,7 +180,7 @@ TEST(MonitorServer, ServesTheDashboardFilesAndRefusesPathsOutsideIt) {
 
 TEST(MonitorServer, DashboardClientsGetTheHelloStickyFramesBroadcastsAndReplies) {
   const Www www;
-  Server server(options(www), R"({"op":"hello"})", channels(), [](const std::string& text) {
+  Server server(options(www), R"({"op":"hello"})", channels(), [](const std::string& text, bool) {
     return json{{"op", "echo"}, {"got", text}}.dump();
   });
   server.set_sticky("run", R"({"op":"run","run":3})");
@@ -201,7 +203,8 @@ TEST(MonitorServer, DashboardClientsGetTheHelloStickyFramesBroadcastsAndReplies)
 
 TEST(MonitorServer, FoxgloveSubscriptionsGetMessageDataFramesOfTheirChannelOnly) {
   const Www www;
-  Server server(options(www), "{}", channels(), [](const std::string&) { return std::string(); });
+  Server server(options(www), "{}", channels(),
+                [](const std::string&, bool) { return std::string(); });
   net::io_context ioc;
   auto ws = connect_ws(ioc, server.foxglove_port(), "/", "foxglove.websocket.v1");
   const json info = json::parse(read_message(*ws));
@@ -244,9 +247,261 @@ TEST(MonitorServer, FoxgloveSubscriptionsGetMessageDataFramesOfTheirChannelOnly)
 
 TEST(MonitorServer, FoxglovePortWithoutTheSubprotocolIsRefused) {
   const Www www;
-  Server server(options(www), "{}", channels(), [](const std::string&) { return std::string(); });
+  Server server(options(www), "{}", channels(),
+                [](const std::string&, bool) { return std::string(); });
   net::io_context ioc;
   EXPECT_THROW(connect_ws(ioc, server.foxglove_port(), "/"), beast::system_error);
+}
+
+// ---- access: the origin, the host and the token (issue 22) ----
+
+using Headers = std::vector<std::pair<http::field, std::string>>;
+
+http::response<http::string_body> get_with(std::uint16_t port, const std::string& target,
+                                           const Headers& headers) {
+  net::io_context ioc;
+  beast::tcp_stream stream(ioc);
+  stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  http::request<http::empty_body> req(http::verb::get, target, 11);
+  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  for (const auto& [f, v] : headers) req.set(f, v);
+  http::write(stream, req);
+  beast::flat_buffer buf;
+  http::response<http::string_body> res;
+  http::read(stream, buf, res);
+  return res;
+}
+
+/// A WebSocket upgrade with these headers, sent by hand (a raw client): the HTTP status the
+/// server answered (101 when it accepted), and when it did, the socket from a second, Beast-made
+/// handshake with the same headers.
+std::pair<int, std::unique_ptr<Ws>> upgrade(net::io_context& ioc, std::uint16_t port,
+                                            const std::string& target, const Headers& headers,
+                                            const char* subprotocol = nullptr) {
+  int status = 0;
+  {
+    beast::tcp_stream stream(ioc);
+    stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+    http::request<http::empty_body> req(http::verb::get, target, 11);
+    req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+    req.set(http::field::upgrade, "websocket");
+    req.set(http::field::connection, "Upgrade");
+    req.set(http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
+    req.set(http::field::sec_websocket_version, "13");
+    if (subprotocol != nullptr) req.set(http::field::sec_websocket_protocol, subprotocol);
+    for (const auto& [f, v] : headers) req.set(f, v);
+    http::write(stream, req);
+    beast::flat_buffer buf;
+    http::response_parser<http::empty_body> res;
+    res.skip(true);  // the head only: a 101 has no body, a refusal's body is not needed here
+    http::read_header(stream, buf, res);
+    status = static_cast<int>(res.get().result_int());
+  }
+  if (status != 101) return {status, nullptr};
+  auto ws = std::make_unique<Ws>(ioc);
+  ws->next_layer().connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  ws->set_option(
+      websocket::stream_base::decorator([headers, subprotocol](websocket::request_type& r) {
+        if (subprotocol != nullptr) r.set(http::field::sec_websocket_protocol, subprotocol);
+        for (const auto& [f, v] : headers) r.set(f, v);
+      }));
+  ws->handshake("127.0.0.1:" + std::to_string(port), target);
+  return {status, std::move(ws)};
+}
+
+TEST(MonitorAccess, OriginHostAndTokenDecide) {
+  AccessPolicy p;
+  p.token = "0123456789abcdef0123";
+  AccessRequest r;
+  r.target = "/ws";
+  r.host = "127.0.0.1:8080";
+  r.upgrade = true;
+  EXPECT_EQ(decide_access(p, r).status, 200);  // no Origin: a program, not a web page
+  EXPECT_FALSE(decide_access(p, r).authorized);
+  r.has_origin = true;
+  r.origin = "http://evil.example";
+  AccessDecision d = decide_access(p, r);
+  EXPECT_EQ(d.status, 403);
+  EXPECT_NE(d.why.find("'http://evil.example'"), std::string::npos) << d.why;
+  r.origin = "null";  // a sandboxed or file:// page
+  EXPECT_EQ(decide_access(p, r).status, 403);
+  r.origin = "http://127.0.0.1:8081";  // another local server's page
+  EXPECT_EQ(decide_access(p, r).status, 403);
+  r.origin = "http://127.0.0.1:8080";  // the dashboard's own page
+  EXPECT_EQ(decide_access(p, r).status, 200);
+  r.origin = "https://app.foxglove.dev";
+  EXPECT_EQ(decide_access(p, r).status, 403);
+  p.allowed_origins = {"https://app.foxglove.dev/"};
+  EXPECT_EQ(decide_access(p, r).status, 200);
+  // the token: in the query, the cookie or a bearer header; a wrong or partial one is not it
+  r.has_origin = false;
+  r.target = "/ws?x=1&token=0123456789abcdef0123";
+  EXPECT_TRUE(decide_access(p, r).authorized);
+  EXPECT_FALSE(decide_access(p, r).set_cookie);  // no cookie on an upgrade
+  r.target = "/ws?token=0123456789abcdef012";
+  EXPECT_FALSE(decide_access(p, r).authorized);
+  r.target = "/ws";
+  r.cookie = "a=b; exo_token=0123456789abcdef0123";
+  EXPECT_TRUE(decide_access(p, r).authorized);
+  r.cookie = "exo_token=";
+  EXPECT_FALSE(decide_access(p, r).authorized);
+  r.authorization = "Bearer 0123456789abcdef0123";
+  EXPECT_TRUE(decide_access(p, r).authorized);
+  r.authorization = "";
+  r.upgrade = false;
+  r.target = "/?token=0123456789abcdef0123";
+  EXPECT_TRUE(decide_access(p, r).set_cookie);
+  // on loopback, a Host of another name (DNS rebinding) is refused; loopback names are not
+  r.target = "/";
+  for (const char* h : {"localhost:8080", "127.0.0.2", "[::1]:8080", "LOCALHOST"}) {
+    r.host = h;
+    EXPECT_EQ(decide_access(p, r).status, 200) << h;
+  }
+  for (const char* h : {"evil.example:8080", "192.168.1.5:8080", "localhost.evil.example"}) {
+    r.host = h;
+    EXPECT_EQ(decide_access(p, r).status, 403) << h;
+  }
+  // beyond loopback: any host, and every request needs the token
+  p.loopback = false;
+  r.host = "lab-pc:8080";
+  d = decide_access(p, r);
+  EXPECT_EQ(d.status, 401);
+  EXPECT_NE(d.why.find("token"), std::string::npos);
+  r.target = "/?token=0123456789abcdef0123";
+  EXPECT_EQ(decide_access(p, r).status, 200);
+}
+
+TEST(MonitorAccess, AddressesTokensAndQueries) {
+  EXPECT_TRUE(is_loopback_address("127.0.0.1"));
+  EXPECT_TRUE(is_loopback_address("127.1.2.3"));
+  EXPECT_TRUE(is_loopback_address("::1"));
+  EXPECT_FALSE(is_loopback_address("0.0.0.0"));
+  EXPECT_FALSE(is_loopback_address("::"));
+  EXPECT_FALSE(is_loopback_address("192.168.0.1"));
+  EXPECT_FALSE(is_loopback_address("localhost"));
+  const std::string a = generate_token(), b = generate_token();
+  EXPECT_EQ(a.size(), 32u);
+  EXPECT_NE(a, b);
+  EXPECT_EQ(query_parameter("/ws?a=1&token=xyz&b", "token"), "xyz");
+  EXPECT_EQ(query_parameter("/ws?tokens=1", "token"), "");
+  EXPECT_EQ(target_path("/ws?token=1"), "/ws");
+  const auto file =
+      std::filesystem::temp_directory_path() / ("exo_token_" + std::to_string(::getpid()));
+  std::ofstream(file) << "  abcdefABCDEF-_0123456789  \nsecond line\n";
+  EXPECT_EQ(read_token_file(file.string()), "abcdefABCDEF-_0123456789");
+  std::ofstream(file) << "short\n";
+  try {
+    (void)read_token_file(file.string());
+    FAIL() << "a short token was taken";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string() + ": its first line"), std::string::npos);
+  }
+  std::filesystem::remove(file);
+  EXPECT_THROW((void)read_token_file(file.string()), std::runtime_error);
+}
+
+TEST(MonitorServer, WebSocketsFromAnotherWebSiteAreRefusedOnBothPorts) {
+  const Www www;
+  int commands = 0;
+  Server server(options(www), R"({"op":"hello"})", channels(),
+                [&commands](const std::string&, bool) {
+                  ++commands;
+                  return std::string(R"({"op":"push_result","ok":true})");
+                });
+  net::io_context ioc;
+  const std::string port = std::to_string(server.http_port());
+  // the issue's case: a page of another origin opens the dashboard's socket to push
+  auto [status, ws] =
+      upgrade(ioc, server.http_port(), "/ws", {{http::field::origin, "http://evil.example"}});
+  EXPECT_EQ(status, 403);
+  EXPECT_EQ(ws, nullptr);
+  auto [fox_status, fox] =
+      upgrade(ioc, server.foxglove_port(), "/", {{http::field::origin, "http://evil.example"}},
+              "foxglove.websocket.v1");
+  EXPECT_EQ(fox_status, 403);
+  EXPECT_EQ(server.counters().refused, 2u);
+  EXPECT_EQ(commands, 0);
+  // the dashboard's own page, and a client without an Origin, on both ports
+  auto own =
+      upgrade(ioc, server.http_port(), "/ws", {{http::field::origin, "http://127.0.0.1:" + port}});
+  EXPECT_EQ(own.first, 101);
+  ASSERT_NE(own.second, nullptr);
+  EXPECT_EQ(read_message(*own.second), R"({"op":"hello"})");
+  EXPECT_EQ(upgrade(ioc, server.foxglove_port(), "/", {}, "foxglove.websocket.v1").first, 101);
+  // a DNS-rebinding page: its own origin, a Host that is not loopback
+  auto rebound = upgrade(ioc, server.http_port(), "/ws",
+                         {{http::field::host, "evil.example:" + port},
+                          {http::field::origin, "http://evil.example:" + port}});
+  EXPECT_EQ(rebound.first, 403);
+  EXPECT_EQ(
+      get_with(server.http_port(), "/", {{http::field::host, "evil.example:" + port}}).result(),
+      http::status::forbidden);
+}
+
+TEST(MonitorServer, PushesAreAuthorizedOnlyWithTheToken) {
+  const Www www;
+  ServerOptions o = options(www);
+  o.token = "fedcba9876543210fedc";
+  Server server(o, R"({"op":"hello"})", channels(), [](const std::string&, bool authorized) {
+    return json{{"authorized", authorized}}.dump();
+  });
+  EXPECT_EQ(server.token(), "fedcba9876543210fedc");
+  net::io_context ioc;
+  const auto authorized = [&](const std::string& target, const Headers& h) {
+    auto [status, ws] = upgrade(ioc, server.http_port(), target, h);
+    EXPECT_EQ(status, 101) << target;
+    if (!ws) return false;
+    (void)read_message(*ws);  // the hello
+    ws->text(true);
+    ws->write(net::buffer(std::string(R"({"op":"push"})")));
+    return json::parse(read_message(*ws))["authorized"].get<bool>();
+  };
+  EXPECT_FALSE(authorized("/ws", {}));
+  EXPECT_FALSE(authorized("/ws?token=fedcba9876543210fedd", {}));
+  EXPECT_TRUE(authorized("/ws?token=fedcba9876543210fedc", {}));
+  EXPECT_TRUE(authorized("/ws", {{http::field::cookie, "exo_token=fedcba9876543210fedc"}}));
+  EXPECT_TRUE(authorized("/ws", {{http::field::authorization, "Bearer fedcba9876543210fedc"}}));
+  // the page opened with the token gets it as a cookie, for its own socket
+  const auto page = get_with(server.http_port(), "/?token=fedcba9876543210fedc", {});
+  EXPECT_EQ(page.result(), http::status::ok);
+  EXPECT_EQ(page[http::field::set_cookie],
+            "exo_token=fedcba9876543210fedc; Path=/; HttpOnly; SameSite=Strict");
+  EXPECT_EQ(get_with(server.http_port(), "/", {})[http::field::set_cookie], "");
+}
+
+TEST(MonitorServer, BoundBeyondLoopbackEveryRequestNeedsTheToken) {
+  const Www www;
+  ServerOptions o = options(www);
+  o.bind = "0.0.0.0";
+  Server server(o, R"({"op":"hello"})", channels(),
+                [](const std::string&, bool) { return std::string("{}"); });
+  const std::string t = server.token();
+  ASSERT_EQ(t.size(), 32u);
+  const auto host = [](std::uint16_t port) {
+    return Headers{{http::field::host, "lab-pc:" + std::to_string(port)}};
+  };
+  const auto refused = get_with(server.http_port(), "/", host(server.http_port()));
+  EXPECT_EQ(refused.result(), http::status::unauthorized);
+  EXPECT_NE(refused.body().find("needs its token"), std::string::npos) << refused.body();
+  EXPECT_EQ(get_with(server.http_port(), "/api/status", host(server.http_port())).result(),
+            http::status::unauthorized);
+  EXPECT_EQ(get_with(server.http_port(), "/?token=" + t, host(server.http_port())).result(),
+            http::status::ok);
+  Headers with_cookie = host(server.http_port());
+  with_cookie.emplace_back(http::field::cookie, "exo_token=" + t);
+  EXPECT_EQ(get_with(server.http_port(), "/app.js", with_cookie).result(), http::status::ok);
+  net::io_context ioc;
+  EXPECT_EQ(upgrade(ioc, server.http_port(), "/ws", host(server.http_port())).first, 401);
+  EXPECT_EQ(upgrade(ioc, server.http_port(), "/ws?token=" + t, host(server.http_port())).first,
+            101);
+  EXPECT_EQ(upgrade(ioc, server.foxglove_port(), "/", host(server.foxglove_port()),
+                    "foxglove.websocket.v1")
+                .first,
+            401);
+  EXPECT_EQ(upgrade(ioc, server.foxglove_port(), "/?token=" + t, host(server.foxglove_port()),
+                    "foxglove.websocket.v1")
+                .first,
+            101);
 }
 
 TEST(MonitorServer, ErrorsNameWhatIsWrong) {
@@ -254,16 +509,17 @@ TEST(MonitorServer, ErrorsNameWhatIsWrong) {
   ServerOptions o = options(www);
   o.www_dir = "/nonexistent/www";
   try {
-    Server s(o, "{}", channels(), [](const std::string&) { return std::string(); });
+    Server s(o, "{}", channels(), [](const std::string&, bool) { return std::string(); });
     FAIL() << "no error without index.html";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/www: no index.html"), std::string::npos);
   }
-  Server first(options(www), "{}", channels(), [](const std::string&) { return std::string(); });
+  Server first(options(www), "{}", channels(),
+               [](const std::string&, bool) { return std::string(); });
   o = options(www);
   o.http_port = first.http_port();
   try {
-    Server s(o, "{}", channels(), [](const std::string&) { return std::string(); });
+    Server s(o, "{}", channels(), [](const std::string&, bool) { return std::string(); });
     FAIL() << "two servers on one port";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("127.0.0.1:" + std::to_string(first.http_port())),
@@ -272,7 +528,7 @@ TEST(MonitorServer, ErrorsNameWhatIsWrong) {
   }
   o = options(www);
   o.bind = "localhost:80";
-  EXPECT_THROW(Server(o, "{}", channels(), [](const std::string&) { return std::string(); }),
+  EXPECT_THROW(Server(o, "{}", channels(), [](const std::string&, bool) { return std::string(); }),
                std::runtime_error);
 }
 

@@ -1,14 +1,17 @@
 // Bad input to exo_monitor's servers, while a well-behaved dashboard client counts what it gets:
 // garbage instead of HTTP, malformed WebSocket frames (unmasked, reserved bits, bad opcode), an
 // oversized message, unknown Foxglove subscription ids, bad push commands, a WebSocket upgrade on
-// the wrong path or without the Foxglove subprotocol, and a client that never reads. Each bad
-// client is answered or dropped; the monitor keeps serving the good one.
-// Usage: node bad_input.mjs HTTP_PORT FOXGLOVE_PORT
+// the wrong path or without the Foxglove subprotocol, a web page of another origin (or a
+// DNS-rebinding one) opening either socket, pushes without the token, and a client that never
+// reads. Each bad client is answered or dropped; the monitor keeps serving the good one.
+// Usage: node bad_input.mjs HTTP_PORT FOXGLOVE_PORT TOKEN
 import net from "node:net";
 import crypto from "node:crypto";
 import WebSocket from "ws";
 
-const [httpPort, foxPort] = process.argv.slice(2).map(Number);
+const [httpPort, foxPort] = process.argv.slice(2, 4).map(Number);
+const token = process.argv[4];
+if (!token) { console.error("usage: node bad_input.mjs HTTP_PORT FOXGLOVE_PORT TOKEN"); process.exit(2); }
 const fail = (why) => { console.error(`FAIL: ${why}`); process.exit(1); };
 setTimeout(() => fail("timed out"), 40000).unref();
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -64,6 +67,13 @@ const cases = [
   ["an unknown opcode", httpPort, [upgrade("/ws"), masked(0x3, "hi")], (r) => r.closed],
   ["a 1 MiB message (limit 64 KiB)", httpPort, [upgrade("/ws"), masked(0x1, "x".repeat(1 << 20))], (r) => r.closed],
   ["Foxglove port without the subprotocol", foxPort, [upgrade("/")], (r) => r.got.toString().startsWith("HTTP/1.1 400")],
+  ["a page of another origin on the dashboard's socket", httpPort,
+    [upgrade("/ws", "Origin: http://evil.example\r\n")], (r) => r.got.toString().startsWith("HTTP/1.1 403")],
+  ["a page of another origin on the Foxglove port", foxPort,
+    [upgrade("/", "Origin: http://evil.example\r\nSec-WebSocket-Protocol: foxglove.websocket.v1\r\n")],
+    (r) => r.got.toString().startsWith("HTTP/1.1 403")],
+  ["a DNS-rebinding page (its own origin, a Host not loopback)", httpPort,
+    [`GET / HTTP/1.1\r\nHost: evil.example:${httpPort}\r\n\r\n`], (r) => r.got.toString().startsWith("HTTP/1.1 403")],
   ["a 1 MiB Foxglove message (limit 64 KiB)", foxPort,
     [upgrade("/", "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n"), masked(0x1, JSON.stringify({ op: "subscribe", pad: "x".repeat(1 << 20) }))], (r) => r.closed],
 ];
@@ -73,8 +83,31 @@ for (const [name, port, chunks, ok] of cases) {
   console.log(`ok: ${name}: ${r.closed ? "closed" : "answered"} (${r.got.toString().split("\r\n")[0].slice(0, 40) || "no bytes"})`);
 }
 
-// bad pushes and unknown ops on the dashboard socket: answered, socket kept
-const pushes = new WebSocket(`ws://127.0.0.1:${httpPort}/ws`);
+// the issue's case with a real WebSocket client: a page at http://evil.example opens the socket
+// to push; refused at the upgrade, so no push can be sent
+const evil = new WebSocket(`ws://127.0.0.1:${httpPort}/ws`, { origin: "http://evil.example" });
+const evilAnswer = await new Promise((r) => {
+  evil.on("open", () => r("open"));
+  evil.on("unexpected-response", (req, res) => r(res.statusCode));
+  evil.on("error", () => r("error"));
+});
+if (evilAnswer !== 403) fail(`a page of another origin: ${evilAnswer}, not 403`);
+console.log("ok: a page of another origin is refused (403) before it can push");
+
+// a push without the token: refused, and said why
+const noToken = new WebSocket(`ws://127.0.0.1:${httpPort}/ws`);
+const refused = new Promise((r) => noToken.on("message", (d, binary) => {
+  if (!binary) { const m = JSON.parse(d.toString()); if (m.op === "push_result") r(m); }
+}));
+await new Promise((r) => noToken.on("open", r));
+noToken.send(JSON.stringify({ op: "push", force_n: 100, direction_deg: 0, duration_s: 0.1 }));
+const noTokenAnswer = await refused;
+if (noTokenAnswer.ok || !/token/.test(noTokenAnswer.message)) fail(`a push without the token: ${JSON.stringify(noTokenAnswer)}`);
+console.log(`ok: a push without the token: ${noTokenAnswer.message}`);
+noToken.close();
+
+// bad pushes and unknown ops on the dashboard socket (with the token): answered, socket kept
+const pushes = new WebSocket(`ws://127.0.0.1:${httpPort}/ws?token=${token}`);
 const answers = [];
 pushes.on("message", (d, binary) => { if (!binary) { const m = JSON.parse(d.toString()); if (m.op === "push_result") answers.push(m); } });
 await new Promise((r) => pushes.on("open", r));

@@ -422,6 +422,10 @@ function draw(): void {
 
 let socket: WebSocket | null = null;
 
+// the token came in the address (?token=...): the server answered with it as a cookie, which the
+// page's own requests and socket carry; out of the address bar, it is not in screenshots or shares
+if (new URLSearchParams(location.search).has("token")) history.replaceState(null, "", location.pathname);
+
 function connect(): void {
   const ws = new WebSocket(`ws://${location.host}/ws`);
   ws.binaryType = "arraybuffer";

@@ -32,6 +32,10 @@ struct ServerOptions {
   /// samples): a page that cannot keep up sees gaps, never a growing delay
   std::size_t max_lag_bytes = 512u << 10;
   std::size_t max_message_bytes = 64u << 10;  ///< largest message taken from a client
+  /// the token pushes need (everything, bound beyond loopback); "": a new random one
+  std::string token;
+  /// web origins allowed to open a WebSocket besides the dashboard's own (access.hpp)
+  std::vector<std::string> allowed_origins;
 };
 
 /// A Foxglove channel: one DDS topic, CDR-encoded, with its omgidl schema.
@@ -62,14 +66,17 @@ struct ServerCounters {
   std::atomic<std::uint64_t> bad_messages{
       0};  ///< client messages refused or answered with an error
   std::atomic<std::uint64_t> http_requests{0};
+  /// requests refused for their origin, host or a missing token (access.hpp)
+  std::atomic<std::uint64_t> refused{0};
   std::atomic<std::uint64_t> bytes_sent{0};
 };
 
 class Server {
  public:
   /// Answers a dashboard client's text message (the parsed JSON is the handler's business): the
-  /// reply's JSON text, sent to that client only. Called on the server's thread.
-  using CommandHandler = std::function<std::string(const std::string& text)>;
+  /// reply's JSON text, sent to that client only. authorized: the client's upgrade carried the
+  /// token (a push needs it). Called on the server's thread.
+  using CommandHandler = std::function<std::string(const std::string& text, bool authorized)>;
 
   /// Listens on both ports and starts the thread; std::runtime_error naming the address and port
   /// when a listener cannot bind, or the www folder when it has no index.html.
@@ -81,6 +88,8 @@ class Server {
 
   [[nodiscard]] std::uint16_t http_port() const noexcept;
   [[nodiscard]] std::uint16_t foxglove_port() const noexcept;
+  /// The token (the one given, or the one made at start).
+  [[nodiscard]] const std::string& token() const noexcept;
 
   /// To every dashboard client; binary: a WebSocket binary frame, else text. From any thread.
   void broadcast_dashboard(std::shared_ptr<const std::string> frame, bool binary);
