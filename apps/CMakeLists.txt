@@ -129,6 +129,11 @@ if(EXO_BUILD_TESTS)
   add_test(NAME exo_dds_loop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/dds_loop_test.sh
                                      ${EXO_BIN_DIR} ${EXO_MODELS_DIR})
   set_tests_properties(exo_dds_loop PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # DDS-Security: the keystore tool, the secure lockstep loop = in-process, a secure push, and a
+  # bad keystore named (issue 22)
+  add_test(NAME exo_dds_secure_loop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/secure_loop_test.sh
+                                            ${EXO_BIN_DIR} ${EXO_MODELS_DIR} ${CMAKE_SOURCE_DIR}/scripts)
+  set_tests_properties(exo_dds_secure_loop PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   add_test(NAME run_sh_main_job COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_sh_test.sh
                                        ${EXO_BIN_DIR} ${CMAKE_SOURCE_DIR})
   set_tests_properties(run_sh_main_job PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

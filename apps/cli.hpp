@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "exo/dds/loop.hpp"
+#include "exo/dds/security.hpp"
 #include "version.hpp"
 
 namespace exo::apps {
@@ -96,6 +97,16 @@ class Args {
   std::set<std::string> flags_;
   std::map<std::string, std::string> values_;
 };
+
+/// --secure KEYSTORE, else EXO_DDS_KEYSTORE: every participant of this process joins DDS as the
+/// keystore's identity enclave, checked now (a bad keystore: DdsError naming the file, exit 2).
+inline void apply_security(const Args& a, const char* enclave) {
+  if (const auto keystore = dds::resolve_keystore(a.get("--secure"))) {
+    const dds::Security security{*keystore, enclave};
+    dds::check_keystore(security);
+    dds::set_process_security(security);
+  }
+}
 
 /// Set on SIGINT / SIGTERM once process_main has installed its handlers: the loops end on it,
 /// cleanly (the recorder still writes its summary, every writer waits for its acknowledgements).

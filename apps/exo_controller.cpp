@@ -63,6 +63,7 @@ constexpr const char* kUsage =
     "  --realtime             1 kHz on the wall clock; joints off after 3 ticks without a\n"
     "                         fresh sensor frame; publishes exo/timing each tick\n"
     "  --domain D             DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
+    "  --secure KEYSTORE      DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
     "  --wait-s S             lockstep: how long to wait for the simulator (default 60)\n"
     "  --rt-priority P        real time: the loop thread under SCHED_FIFO at priority P,\n"
     "                         the DDS receive threads at P - 1, DDS's other threads at\n"
@@ -96,11 +97,11 @@ struct Options {
 };
 
 Options parse(int argc, char** argv) {
-  const exo::apps::Args a(argc, argv,
-                          {"--lockstep", "--realtime", "--exit-with-sim", "--dds-deadline"},
-                          {"--hardware", "--scenario", "--config", "--preset", "--controller",
-                           "--mode", "--domain", "--wait-s", "--rt-priority", "--test-drop-share",
-                           "--test-delay-share", "--test-seed", "--joints", "--can-log"});
+  const exo::apps::Args a(
+      argc, argv, {"--lockstep", "--realtime", "--exit-with-sim", "--dds-deadline"},
+      {"--hardware", "--scenario", "--config", "--preset", "--controller", "--mode", "--domain",
+       "--secure", "--wait-s", "--rt-priority", "--test-drop-share", "--test-delay-share",
+       "--test-seed", "--joints", "--can-log"});
   const std::string hw = a.choice("--hardware", "", {"dds", "can", "mixed"});
   if (hw.empty()) throw exo::apps::UsageError("--hardware dds|can|mixed is required");
   Options o;
@@ -114,6 +115,7 @@ Options parse(int argc, char** argv) {
     throw exo::apps::UsageError("--lockstep and --realtime: choose one");
   o.realtime = a.flag("--realtime");
   o.domain = xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+  exo::apps::apply_security(a, "controller");
   o.wait_s = a.number("--wait-s", 60.0, 0.0, 3600.0);
   o.exit_with_sim = a.flag("--exit-with-sim") || !o.realtime;
   o.dds_deadline = a.flag("--dds-deadline");

@@ -71,6 +71,7 @@ constexpr const char* kUsage =
     "                      WebSocket (e.g. https://app.foxglove.dev); clients that send no\n"
     "                      Origin (programs, Foxglove Studio's desktop app) are not web pages\n"
     "  --domain D          DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
+    "  --secure KEYSTORE   DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
     "  --mcap FILE         record every sample it gets of every topic to an MCAP file (CDR,\n"
     "                      the IDL as omgidl schema; a killed monitor leaves a readable file)\n"
     "  --csv DIR           each run's logs as exo_scenario writes them, in DIR/run_001, ...\n"
@@ -523,8 +524,8 @@ int main(int argc, char** argv) {
       "exo_monitor", kUsage, argc, argv,
       [&] {
         const exo::apps::Args a(argc, argv, {"--no-foxglove"},
-                                {"--port", "--foxglove-port", "--bind", "--domain", "--mcap",
-                                 "--csv", "--scenario", "--www", "--client-queue-mb",
+                                {"--port", "--foxglove-port", "--bind", "--domain", "--secure",
+                                 "--mcap", "--csv", "--scenario", "--www", "--client-queue-mb",
                                  "--duration-s", "--nice", "--token-file", "--allow-origin"});
         o.server.http_port = static_cast<std::uint16_t>(a.integer("--port", 8080, 0, 65535));
         o.server.foxglove_port =
@@ -556,6 +557,7 @@ int main(int argc, char** argv) {
             static_cast<std::size_t>(a.integer("--client-queue-mb", 8, 1, 1024)) << 20;
         o.domain =
             xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+        exo::apps::apply_security(a, "monitor");
         o.mcap = a.get("--mcap").value_or("");
         o.csv = a.get("--csv").value_or("");
         if (a.get("--scenario")) o.scenario = exo::apps::load_scenario(*a.get("--scenario"));

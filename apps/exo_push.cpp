@@ -27,6 +27,7 @@ constexpr const char* kUsage =
     "  --height-m H         point of application above the hips (default 0.3)\n"
     "  --delay-s S          after the simulator receives it (default 0)\n"
     "  --domain D           DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
+    "  --secure KEYSTORE    DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
     "  --wait-s S           how long to look for a simulator (default 5)\n"
     "Exit 0 when the simulator has acknowledged the push, 2 on bad input, 3 when none listens.\n";
 
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
       [&] {
         const exo::apps::Args a(argc, argv, {},
                                 {"--force-n", "--direction-deg", "--duration-s", "--profile",
-                                 "--height-m", "--delay-s", "--domain", "--wait-s"});
+                                 "--height-m", "--delay-s", "--domain", "--secure", "--wait-s"});
         push.force_n(a.number("--force-n", 120.0, -5000.0, 5000.0));
         push.direction_deg(a.number("--direction-deg", 0.0, -360.0, 360.0));
         push.duration_s(a.number("--duration-s", 0.1, 1e-3, 10.0));
@@ -54,6 +55,7 @@ int main(int argc, char** argv) {
                                          : msg::PUSH_HALF_SINE);
         domain =
             xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+        exo::apps::apply_security(a, "push");
         wait_s = a.number("--wait-s", 5.0, 0.0, 600.0);
       },
       [&] {

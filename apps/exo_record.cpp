@@ -33,7 +33,7 @@ using exo::apps::ExoMode;
 using exo::apps::g_stop;
 
 constexpr const char* kUsage =
-    "usage: exo_record --scenario FILE --out DIR [--domain D] [--realtime] [--wait-s S]\n"
+    "usage: exo_record --scenario FILE --out DIR [--domain D] [--secure KEYSTORE] [--realtime]\n"
     "  Records a run on DDS into DIR: the CSV logs and summary.json of exo_scenario, and the\n"
     "  loop timing of both processes (timing_sim.csv, timing_controller.csv). Ends when the\n"
     "  simulator leaves, or on Ctrl-C.\n"
@@ -41,6 +41,8 @@ constexpr const char* kUsage =
     "               20 ticks is logged with the newest status before it (also chosen by itself\n"
     "               once the simulator's timing shows it pacing on the wall clock)\n"
     "  --wait-s S   how long to wait for a simulator (default 60)\n"
+    "  --domain D   DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
+    "  --secure KEYSTORE  DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
     "  --mcap FILE  also record every sample of sim/truth, exo/status, sim/timing and exo/timing\n"
     "               to an MCAP file (CDR bytes, the IDL text as omgidl schema; chunked, so a\n"
     "               killed recorder leaves a file readable up to its last chunk)\n"
@@ -160,14 +162,16 @@ int main(int argc, char** argv) {
   return exo::apps::process_main(
       "exo_record", kUsage, argc, argv,
       [&] {
-        const exo::apps::Args a(argc, argv, {"--realtime"},
-                                {"--scenario", "--out", "--domain", "--wait-s", "--mcap"});
+        const exo::apps::Args a(
+            argc, argv, {"--realtime"},
+            {"--scenario", "--out", "--domain", "--secure", "--wait-s", "--mcap"});
         mcap = a.get("--mcap").value_or("");
         if (!a.get("--scenario") || !a.get("--out"))
           throw exo::apps::UsageError("--scenario FILE and --out DIR are required");
         out = *a.get("--out");
         domain =
             xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+        exo::apps::apply_security(a, "record");
         realtime = a.flag("--realtime");
         wait_s = a.number("--wait-s", 60.0, 0.0, 3600.0);
         sc = exo::apps::load_scenario(*a.get("--scenario"));

@@ -45,6 +45,7 @@ constexpr const char* kUsage =
     "  --realtime             1 kHz on the wall clock; zero torque after 3 ticks without a\n"
     "                         fresh command; also publishes sim/timing each tick\n"
     "  --domain D             DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
+    "  --secure KEYSTORE      DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
     "  --duration-s S         simulated time (default: the scenario's; 0 in real time: until\n"
     "                         Ctrl-C)\n"
     "  --command-timeout-ms T lockstep: how long to wait for a command (default 2000)\n"
@@ -80,8 +81,8 @@ Options parse(int argc, char** argv) {
   const exo::apps::Args a(argc, argv,
                           {"--lockstep", "--realtime", "--wait-recorder", "--wait-controller",
                            "--progress", "--dds-deadline"},
-                          {"--scenario", "--domain", "--duration-s", "--command-timeout-ms",
-                           "--max-missed", "--wait-s", "--rt-priority"});
+                          {"--scenario", "--domain", "--secure", "--duration-s",
+                           "--command-timeout-ms", "--max-missed", "--wait-s", "--rt-priority"});
   Options o;
   o.rt_priority = a.integer("--rt-priority", 0, 0, 99);
   if (!a.get("--scenario")) throw exo::apps::UsageError("--scenario FILE is required");
@@ -90,6 +91,7 @@ Options parse(int argc, char** argv) {
     throw exo::apps::UsageError("--lockstep and --realtime: choose one");
   o.realtime = a.flag("--realtime");
   o.domain = xdds::resolve_domain(static_cast<int>(a.integer("--domain", -1, 0, xdds::kMaxDomain)));
+  exo::apps::apply_security(a, "sim");
   if (a.get("--duration-s")) o.duration_s = a.number("--duration-s", 0.0, 0.0, 1e6);
   o.command_timeout_s = a.number("--command-timeout-ms", 2000.0, 1.0, 600000.0) * 1e-3;
   o.max_missed = a.integer("--max-missed", 10, 1, 1000000);

@@ -3,6 +3,7 @@
 # controller's structs and the messages. Depends on the controller core, never on the simulator.
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
+find_package(OpenSSL REQUIRED)  # the keystore's preflight (security.cpp), as Fast DDS reads it
 find_program(EXO_FASTDDSGEN fastddsgen REQUIRED)
 
 set(EXO_IDL ${CMAKE_SOURCE_DIR}/idl/exo_msgs.idl)
@@ -23,10 +24,10 @@ target_include_directories(exo_msgs SYSTEM PUBLIC ${EXO_IDL_OUT})
 target_link_libraries(exo_msgs PUBLIC fastcdr fastrtps)
 target_compile_options(exo_msgs PRIVATE -w)
 
-add_library(exo_dds src/participant.cpp src/convert.cpp src/loop.cpp)
+add_library(exo_dds src/participant.cpp src/convert.cpp src/loop.cpp src/security.cpp)
 add_library(exo::dds ALIAS exo_dds)
 target_include_directories(exo_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(exo_dds PUBLIC exo_msgs exo_controller PRIVATE exo_warnings)
+target_link_libraries(exo_dds PUBLIC exo_msgs exo_controller PRIVATE OpenSSL::Crypto exo_warnings)
 target_compile_definitions(exo_dds PRIVATE EXO_DDS_QOS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/qos/exohil_qos.xml")
 
 if(EXO_BUILD_TESTS)
@@ -35,4 +36,12 @@ if(EXO_BUILD_TESTS)
   target_compile_definitions(exo_dds_tests PRIVATE EXO_DDS_QOS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/qos/exohil_qos.xml")
   # each test process takes its own DDS domain (from its pid), so parallel ctest runs do not cross
   gtest_discover_tests(exo_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  # DDS-Security (issue 22): ctest names "secure:DdsSecure.*"; serial, as they time deliveries
+  add_executable(exo_dds_secure_tests tests/security_test.cpp)
+  target_link_libraries(exo_dds_secure_tests PRIVATE exo_dds GTest::gtest GTest::gtest_main
+                                                     exo_warnings)
+  target_compile_definitions(exo_dds_secure_tests
+                             PRIVATE EXO_KEYSTORE_SH="${CMAKE_SOURCE_DIR}/scripts/keystore.sh")
+  gtest_discover_tests(exo_dds_secure_tests TEST_PREFIX "secure:" DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 endif()

@@ -65,7 +65,8 @@ std::string default_qos_path() {
   return EXO_DDS_QOS_FILE;
 }
 
-Participant::Participant(int domain, const std::string& qos_path, Transport transport)
+Participant::Participant(int domain, const std::string& qos_path, Transport transport,
+                         const std::optional<Security>& security)
     : domain_(domain) {
   if (domain < 0 || domain > kMaxDomain)
     throw DdsError("DDS domain " + std::to_string(domain) + ": expected [0, " +
@@ -81,7 +82,24 @@ Participant::Participant(int domain, const std::string& qos_path, Transport tran
                            : transport == Transport::kMonitor  ? "exohil_participant_monitor"
                            : transport == Transport::kRecorder ? "exohil_participant_recorder"
                                                                : "exohil_participant";
-  participant_ = factory->create_participant_with_profile(domain, name);
+  if (security) {
+    // Fast DDS 2.9.1 takes the security properties from the XML only as literal paths, so they
+    // are added to the profile's QoS here (../shared/SECURITY.md)
+    check_keystore(*security);
+    eprosima::fastdds::dds::DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK)
+      throw DdsError(qos_path + ": no participant profile " + name);
+    for (const auto& [key, value] : security_properties(*security))
+      qos.properties().properties().emplace_back(key, value);
+    participant_ = factory->create_participant(domain, qos);
+    if (participant_ == nullptr)
+      throw DdsError("DDS-Security: Fast DDS refused the identity '" + security->enclave + "' of " +
+                     security->keystore + " on domain " + std::to_string(domain) +
+                     " (it names no reason; scripts/keystore.sh -k " + security->keystore +
+                     " check)");
+  } else {
+    participant_ = factory->create_participant_with_profile(domain, name);
+  }
   if (participant_ == nullptr)
     throw DdsError(qos_path + ": cannot create a DDS participant on domain " +
                    std::to_string(domain) + " with profile " + name);

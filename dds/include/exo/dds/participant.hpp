@@ -12,9 +12,12 @@
 
 #include <chrono>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
+
+#include "exo/dds/security.hpp"
 
 namespace exo::dds {
 
@@ -75,8 +78,12 @@ enum class Transport {
 /// profiles loaded. Creates topics on demand (one per name); not copyable.
 class Participant {
  public:
+  /// security: the identity it joins with (DDS-Security; security.hpp), by default the
+  /// process's (set_process_security), none: plain DDS. A bad keystore throws DdsError naming
+  /// the file.
   explicit Participant(int domain, const std::string& qos_path = default_qos_path(),
-                       Transport transport = Transport::kDefault);
+                       Transport transport = Transport::kDefault,
+                       const std::optional<Security>& security = process_security());
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
