@@ -40,7 +40,9 @@ constexpr const char* kUsage =
     "  --realtime   the run is in real time: a truth sample whose status has not come within\n"
     "               20 ticks is logged with the newest status before it (also chosen by itself\n"
     "               once the simulator's timing shows it pacing on the wall clock)\n"
-    "  --wait-s S   how long to wait for a simulator (default 60)\n"
+    "  --wait-s S   how long to wait for the controller (a scenario with one) and the\n"
+    "               simulator (default 60); the simulator's --wait-recorder is let go only once\n"
+    "               the controller is matched too, so no status of the first ticks is lost\n"
     "  --domain D   DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
     "  --secure KEYSTORE  DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
     "  --mcap FILE  also record every sample of sim/truth, exo/status, sim/timing and exo/timing\n"
@@ -61,22 +63,32 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
   }
   exo::apps::RunLog log("exo_record", sc, out, realtime);
 
+  const bool controlled = sc.mode != ExoMode::kNone;
   xdds::Participant participant(domain, xdds::default_qos_path(), xdds::Transport::kRecorder);
-  xdds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(participant, xdds::kTruthTopic,
-                                                                    xdds::Timing::kRecordLockstep);
   xdds::Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> status_reader(
       participant, xdds::kStatusTopic, xdds::Timing::kRecordLockstep);
-  xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> sim_timing_reader(
-      participant, xdds::kSimTimingTopic, xdds::Timing::kRecordLockstep);
   xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> ctl_timing_reader(
       participant, xdds::kControllerTimingTopic, xdds::Timing::kRecordLockstep);
   std::fprintf(stderr, "exo_record: %s on DDS domain %d into %s\n", sc.name.c_str(), domain,
                out.c_str());
+  // the simulator (with --wait-recorder) starts once it has matched this recorder's truth reader,
+  // so that reader comes last: once the controller's writers are matched too, no status of the
+  // run's first ticks can be lost (a secure join can take 1 s, docs/security.md)
+  if (controlled &&
+      !xdds::wait_matched(std::chrono::milliseconds(static_cast<long>(1000.0 * wait_s)),
+                          status_reader, ctl_timing_reader)) {
+    std::fprintf(stderr, "exo_record: no controller on DDS domain %d after %.0f s\n", domain,
+                 wait_s);
+    return 3;
+  }
+  xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> sim_timing_reader(
+      participant, xdds::kSimTimingTopic, xdds::Timing::kRecordLockstep);
+  xdds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(participant, xdds::kTruthTopic,
+                                                                    xdds::Timing::kRecordLockstep);
 
   msg::SimTruth t_msg;
   msg::ControllerStatus s_msg;
   msg::LoopTiming timing_msg;
-  const bool controlled = sc.mode != ExoMode::kNone;
 
   // every sample the readers hold: to the run's logs and the MCAP file (its CDR bytes as on the
   // wire, log time the wall clock at take)
