@@ -7,7 +7,8 @@ project(exohil VERSION 0.1.0 LANGUAGES CXX)
 option(EXO_BUILD_TESTS "Build unit tests" ON)
 option(EXO_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(EXO_WERROR "Treat compiler warnings as errors" OFF)
-set(EXO_SANITIZER "" CACHE STRING "Sanitizer to build with: '', address, undefined")
+option(EXO_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang; the preset fuzz)" OFF)
+set(EXO_SANITIZER "" CACHE STRING "Sanitizers to build with: '', address,undefined (presets debug, asan), thread (tsan)")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -58,8 +59,10 @@ add_library(exo_version STATIC ${EXO_VERSION_CPP})
 target_include_directories(exo_version PUBLIC ${CMAKE_SOURCE_DIR}/apps)
 add_dependencies(exo_version exo_version_info)
 
+if(EXO_BUILD_TESTS OR EXO_FUZZ)
+  enable_testing()  # the fuzzers run as ctest tests too
+endif()
 if(EXO_BUILD_TESTS)
-  enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
 endif()
@@ -71,6 +74,9 @@ add_subdirectory(dds)
 add_subdirectory(hil)
 add_subdirectory(monitor)
 add_subdirectory(apps)
+if(EXO_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # No library includes a layer above it (../shared/DESIGN.md): checked at every build, and the
 # check itself by a test with a planted violation

@@ -42,9 +42,14 @@ add_executable(exo_model exo_model.cpp)
 exo_program(exo_model)
 target_link_libraries(exo_model PRIVATE exo_sim)
 
+# exo_plan's JSON Lines engine: a library, so that fuzz/ can feed it
+add_library(exo_plan_lines STATIC plan_lines.cpp)
+target_include_directories(exo_plan_lines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(exo_plan_lines PUBLIC exo_controller nlohmann_json::nlohmann_json
+                      PRIVATE exo_warnings)
 add_executable(exo_plan exo_plan.cpp)
 exo_program(exo_plan)
-target_link_libraries(exo_plan PRIVATE exo_controller nlohmann_json::nlohmann_json)
+target_link_libraries(exo_plan PRIVATE exo_plan_lines)
 
 # the processes of the loop on DDS (the target exo_sim is the library: the program's target is
 # exo_sim_app, its file exo_sim; the same for exo_controller and exo_monitor)

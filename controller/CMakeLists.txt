@@ -35,6 +35,10 @@ if(EXO_BUILD_TESTS)
   target_compile_definitions(exo_controller_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_controller_tests DISCOVERY_TIMEOUT 60)
 
+endif()
+# the allocation tests replace the global operator new, which a sanitizer build must not (it
+# counts and checks every allocation itself): not built there
+if(EXO_BUILD_TESTS AND NOT EXO_SANITIZER)
   # the allocation test replaces the global operator new, so it is a binary of its own
   add_executable(exo_controller_alloc_test tests/allocation_test.cpp)
   target_link_libraries(exo_controller_alloc_test PRIVATE exo_controller GTest::gtest exo_warnings)

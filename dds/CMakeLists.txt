@@ -23,6 +23,9 @@ add_library(exo_msgs STATIC ${EXO_IDL_SOURCES})
 target_include_directories(exo_msgs SYSTEM PUBLIC ${EXO_IDL_OUT})
 target_link_libraries(exo_msgs PUBLIC fastcdr fastrtps)
 target_compile_options(exo_msgs PRIVATE -w)
+if(EXO_SANITIZER)  # the CDR code decodes bytes from the network: instrumented too
+  target_compile_options(exo_msgs PRIVATE -fsanitize=${EXO_SANITIZER} -fno-omit-frame-pointer)
+endif()
 
 add_library(exo_dds src/participant.cpp src/convert.cpp src/loop.cpp src/security.cpp)
 add_library(exo::dds ALIAS exo_dds)
@@ -36,6 +39,16 @@ if(EXO_BUILD_TESTS)
   target_compile_definitions(exo_dds_tests PRIVATE EXO_DDS_QOS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/qos/exohil_qos.xml")
   # each test process takes its own DDS domain (from its pid), so parallel ctest runs do not cross
   gtest_discover_tests(exo_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  # the control path's DDS calls allocate nothing (issue 22): a binary of its own, as it replaces
+  # the global operator new; not in a sanitizer build
+  if(NOT EXO_SANITIZER)
+    add_executable(exo_dds_alloc_test tests/alloc_test.cpp)
+    target_link_libraries(exo_dds_alloc_test PRIVATE exo_dds GTest::gtest GTest::gtest_main
+                                                     exo_warnings)
+    target_compile_definitions(exo_dds_alloc_test
+                               PRIVATE EXO_KEYSTORE_SH="${CMAKE_SOURCE_DIR}/scripts/keystore.sh")
+    gtest_discover_tests(exo_dds_alloc_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  endif()
   # DDS-Security (issue 22): ctest names "secure:DdsSecure.*"; serial, as they time deliveries
   add_executable(exo_dds_secure_tests tests/security_test.cpp)
   target_link_libraries(exo_dds_secure_tests PRIVATE exo_dds GTest::gtest GTest::gtest_main

@@ -19,7 +19,11 @@ target_link_libraries(exo_hil PUBLIC exo_common Threads::Threads PRIVATE exo_war
 
 if(EXO_BUILD_TESTS)
   add_executable(exo_hil_tests tests/bus_test.cpp tests/sdo_test.cpp tests/master_test.cpp
-                               tests/joint_map_test.cpp tests/alloc_test.cpp)
+                               tests/joint_map_test.cpp)
+  # the allocation counter replaces the global operator new: not in a sanitizer build
+  if(NOT EXO_SANITIZER)
+    target_sources(exo_hil_tests PRIVATE tests/alloc_test.cpp)
+  endif()
   target_link_libraries(exo_hil_tests PRIVATE exo_hil exo_controller GTest::gtest GTest::gtest_main
                         exo_warnings)
   target_compile_definitions(exo_hil_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")

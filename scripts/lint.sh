@@ -15,10 +15,20 @@ if [ ! -f "$build/compile_commands.json" ]; then
   echo "lint: $build/compile_commands.json missing; configure first (cmake --preset ci)" >&2
   exit 2
 fi
-mapfile -t units < <(printf '%s\n' "${sources[@]}" | grep '\.cpp$')
-printf '%s\n' "${units[@]}" | xargs -P 2 -n 4 clang-tidy -p "$build" --quiet 2> "$build/clang-tidy.log" \
+# the fuzzers are built by the preset fuzz (clang) only: checked with its compile commands when
+# it has been configured (scripts/fuzz.sh), else said to be skipped
+mapfile -t units < <(printf '%s\n' "${sources[@]}" | grep '\.cpp$' | grep -v '^fuzz/')
+mapfile -t fuzzers < <(printf '%s\n' "${sources[@]}" | grep '^fuzz/.*\.cpp$')
+printf '%s\n' "${units[@]}" | xargs -P 2 -n 4 clang-tidy -p "$build" --quiet > "$build/clang-tidy.log" 2>&1 \
   || { cat "$build/clang-tidy.log" >&2; echo "lint: clang-tidy found problems" >&2; exit 1; }
 echo "lint: clang-tidy clean on ${#units[@]} translation units"
+if [ ${#fuzzers[@]} -gt 0 ] && [ -f build/fuzz/compile_commands.json ]; then
+  printf '%s\n' "${fuzzers[@]}" | xargs -P 2 -n 4 clang-tidy -p build/fuzz --quiet > build/fuzz/clang-tidy.log 2>&1 \
+    || { cat build/fuzz/clang-tidy.log >&2; echo "lint: clang-tidy found problems in fuzz/" >&2; exit 1; }
+  echo "lint: clang-tidy clean on ${#fuzzers[@]} fuzzers (build/fuzz)"
+elif [ ${#fuzzers[@]} -gt 0 ]; then
+  echo "lint: the ${#fuzzers[@]} fuzzers not clang-tidied: no build/fuzz (scripts/fuzz.sh configures it)"
+fi
 
 tsc=monitor/web/node_modules/.bin/tsc
 if [ ! -x "$tsc" ]; then

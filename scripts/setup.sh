@@ -15,6 +15,8 @@ packages=(
   libbenchmark-dev                           # benchmarks
   libfastrtps-dev libfastcdr-dev fastddsgen  # DDS between the processes (Fast DDS 2.9, fastddsgen 2.3)
   clang-format clang-tidy                    # style and static checks (scripts/lint.sh)
+  clang-14 libfuzzer-14-dev                  # the fuzzers (scripts/fuzz.sh)
+  openssl libssl-dev                         # DDS-Security keystores (scripts/keystore.sh) and their preflight
   python3                                    # test helpers (standard library only)
   python3-matplotlib                         # the report plots of scripts/run.sh (run by /usr/bin/python3)
   libboost-dev                               # exo_monitor's HTTP and WebSocket servers (Boost.Beast)

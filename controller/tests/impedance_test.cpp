@@ -126,14 +126,13 @@ TEST_F(ImpedanceTest, StanceHipReactionLeavesNoTorqueOnThePelvis) {
     JointArray qd = q;
     qd[sw] = q[sw] + 10 * kDeg;
     qd[sw + 1] = q[sw + 1] - 10 * kDeg;
-    (void)impedance_control(cancel, {left_swings, !left_swings}, qd, qdot_des, q, qdot, tau,
-                            out);
+    (void)impedance_control(cancel, {left_swings, !left_swings}, qd, qdot_des, q, qdot, tau, out);
     EXPECT_NEAR(std::abs(out.tau_desired_nm[sw]), 15.0, 1e-9);
     EXPECT_EQ(out.tau_desired_nm[st + 2], 0.0);  // the stance knee stays transparent
     // the hip motors' torques on the pelvis (the parent of both hip chains), about the URDF axes
     std::array<double, 3> net{};
-    const char* names[] = {"exo_left_hip_abd_add", "exo_left_hip_flex_ext",
-                           "exo_right_hip_abd_add", "exo_right_hip_flex_ext"};
+    const char* names[] = {"exo_left_hip_abd_add", "exo_left_hip_flex_ext", "exo_right_hip_abd_add",
+                           "exo_right_hip_flex_ext"};
     const int index[] = {0, 1, 3, 4};
     for (int k = 0; k < 4; ++k) {
       const std::array<double, 3> a = urdf_axis(names[k]);

@@ -47,16 +47,33 @@ std::optional<CandumpLine> parse_candump(std::string_view line) {
   if (line.size() < 4 || line.front() != '(') return std::nullopt;
   const auto close = line.find(')');
   if (close == std::string_view::npos) return std::nullopt;
+  // the stamp is seconds.fraction in decimal digits, as candump writes it (strtod alone would
+  // also take " 1", "-1", "inf", "0x1p3")
   const std::string stamp(line.substr(1, close - 1));
-  char* end = nullptr;
-  out.time_s = std::strtod(stamp.c_str(), &end);
-  if (end == stamp.c_str() || *end != '\0') return std::nullopt;
+  const auto dot = stamp.find('.');
+  const auto digits = [](std::string_view d) {
+    return !d.empty() &&
+           std::all_of(d.begin(), d.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  // at most 10 digits of seconds (found by fuzz_candump: 1.8e21 s did not survive being written
+  // back) and 9 of fraction
+  if (!digits(std::string_view(stamp).substr(0, dot)) || std::min(dot, stamp.size()) > 10 ||
+      (dot != std::string::npos &&
+       (!digits(std::string_view(stamp).substr(dot + 1)) || stamp.size() - dot - 1 > 9)))
+    return std::nullopt;
+  out.time_s = std::strtod(stamp.c_str(), nullptr);
   std::string_view rest = line.substr(close + 1);
   if (rest.empty() || rest.front() != ' ') return std::nullopt;
   rest.remove_prefix(1);
   const auto space = rest.find(' ');
   if (space == std::string_view::npos || space == 0) return std::nullopt;
-  out.iface = std::string(rest.substr(0, space));
+  // an interface name: at most 15 characters (IFNAMSIZ), printable, no '/' (found by
+  // fuzz_candump: a name with NUL bytes was taken, and could not be written back)
+  const std::string_view iface = rest.substr(0, space);
+  if (iface.size() > 15 || !std::all_of(iface.begin(), iface.end(),
+                                        [](char c) { return c > ' ' && c < 0x7f && c != '/'; }))
+    return std::nullopt;
+  out.iface = std::string(iface);
   rest.remove_prefix(space + 1);
   const auto hash = rest.find('#');
   if (hash != 3 && hash != 8) return std::nullopt;
@@ -64,6 +81,9 @@ std::optional<CandumpLine> parse_candump(std::string_view line) {
   if (std::from_chars(rest.data(), rest.data() + hash, id, 16).ptr != rest.data() + hash)
     return std::nullopt;
   if (hash == 8) {
+    // 29 bits, or an error frame's class bits with its flag; no other flag bits (found by
+    // fuzz_candump: 60000081 set the remote-request flag of an error frame)
+    if ((id & ~(CAN_EFF_MASK | CAN_ERR_FLAG)) != 0) return std::nullopt;
     out.frame.can_id = (id & CAN_ERR_FLAG) ? id : (id & CAN_EFF_MASK) | CAN_EFF_FLAG;
   } else {
     if (id > CAN_SFF_MASK) return std::nullopt;

@@ -178,8 +178,14 @@ TEST(Candump, ParsesWhatItWritesAndRejectsTheRest) {
   EXPECT_EQ(line->frame.data[7], 8);
   for (const char* bad :
        {"", "1.0 can0 123#00", "(1.0) can0 1234#00", "(1.0) can0 123#0", "(x) can0 123#00",
-        "(1.0) can0 800#00", "(1.0) can0 123#112233445566778899"})
+        "(1.0) can0 800#00", "(1.0) can0 123#112233445566778899", "(-1.0) can0 123#00",
+        "(inf) can0 123#00", "( 1.0) can0 123#00", "(0x1p3) can0 123#00",
+        "(1.0) averyveryverylongname 123#00", "(1.0) can/0 123#00",
+        "(1797142006802933999996) can0 601#4000000036", "(10) can0 60000081#0040"})
     EXPECT_FALSE(parse_candump(bad)) << bad;
+  // found by fuzz_candump: an interface name with NUL bytes, which could not be written back
+  EXPECT_FALSE(parse_candump(std::string_view("(1.000615) ca\0n0 20000080#00", 29)));
+  EXPECT_TRUE(parse_candump("(1.000615) vcan0 20000080#00"));
 }
 
 TEST(Candump, LoggerWritesEveryFrameOffTheCallingThread) {

@@ -154,7 +154,7 @@ std::string read_token_file(const std::string& path) {
   if (!in) throw std::runtime_error("--token-file " + path + ": cannot be read");
   std::string line;
   std::getline(in, line);
-  const std::string token(trim(line));
+  std::string token(trim(line));
   if (!valid_token_text(token))
     throw std::runtime_error("--token-file " + path +
                              ": its first line must be a token of 16 or more letters, digits, "

@@ -475,7 +475,7 @@ TEST(MonitorServer, BoundBeyondLoopbackEveryRequestNeedsTheToken) {
   o.bind = "0.0.0.0";
   Server server(o, R"({"op":"hello"})", channels(),
                 [](const std::string&, bool) { return std::string("{}"); });
-  const std::string t = server.token();
+  const std::string& t = server.token();
   ASSERT_EQ(t.size(), 32u);
   const auto host = [](std::uint16_t port) {
     return Headers{{http::field::host, "lab-pc:" + std::to_string(port)}};

@@ -1,0 +1,152 @@
+// The control path allocates nothing, DDS included (issue 22): every operator new of the calling
+// thread is counted around the loop's DDS calls once a run is going: the simulator's write of a
+// sensor frame and take of a command, the controller's take of the frame and write of the
+// command, with the real-time and the lockstep QoS profiles, over UDP as the processes use it.
+// Fast DDS's own threads (receive, events) are not the control path and are not counted. The
+// two participants are in one process here, which Fast DDS would connect without a socket
+// (intra-process delivery: the writer's thread then fills the reader's history, and that
+// allocates a vector per sample, in DataReaderHistory::update_instance_nts); the loop's processes
+// never share one, so intra-process delivery is off, as between them. A binary of its own: it
+// replaces the global operator new.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#include "exo/dds/participant.hpp"
+#include "exo_msgsPubSubTypes.h"
+
+namespace {
+thread_local bool t_counting = false;
+thread_local long t_allocations = 0;
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (t_counting) ++t_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  if (t_counting) ++t_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace exo::dds {
+namespace {
+
+using SensorWriter = Writer<msg::SensorFrame, msg::SensorFramePubSubType>;
+using SensorReader = Reader<msg::SensorFrame, msg::SensorFramePubSubType>;
+using CommandWriter = Writer<msg::MotorCommand, msg::MotorCommandPubSubType>;
+using CommandReader = Reader<msg::MotorCommand, msg::MotorCommandPubSubType>;
+
+int test_domain() { return 100 + static_cast<int>(getpid() % 100); }
+
+struct Counted {
+  long writes = 0, takes = 0;
+};
+
+// The loop's calls for `cycles` round trips after `warmup`: counts the allocations of this
+// thread inside write() and take() only.
+Counted run_loop(Timing timing, int warmup, int cycles,
+                 const std::optional<std::string>& keystore = std::nullopt) {
+  eprosima::fastrtps::LibrarySettingsAttributes lib;
+  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  const auto identity = [&](const char* enclave) -> std::optional<Security> {
+    if (!keystore) return std::nullopt;
+    return Security{*keystore, enclave};
+  };
+  Participant sim(test_domain(), default_qos_path(), Transport::kUdp, identity("sim"));
+  Participant ctl(test_domain(), default_qos_path(), Transport::kUdp, identity("controller"));
+  SensorWriter sensors_out(sim, kSensorsTopic, timing);
+  CommandReader commands_in(sim, kCommandTopic, timing);
+  SensorReader sensors_in(ctl, kSensorsTopic, timing);
+  CommandWriter commands_out(ctl, kCommandTopic, timing);
+  EXPECT_TRUE(
+      wait_matched(std::chrono::seconds(10), sensors_out, commands_in, sensors_in, commands_out));
+  msg::SensorFrame s, s_in;
+  msg::MotorCommand c, c_in;
+  Counted counted;
+  const auto counted_call = [](long& into, auto&& call) {
+    t_allocations = 0;
+    t_counting = true;
+    const bool r = call();
+    t_counting = false;
+    into += t_allocations;
+    return r;
+  };
+  int answered = 0;
+  for (int k = 1; k <= warmup + cycles; ++k) {
+    const bool count = k > warmup;
+    long ignored = 0;
+    s.header().tick(static_cast<std::uint64_t>(k));
+    counted_call(count ? counted.writes : ignored, [&] { return sensors_out.write(s); });
+    if (!sensors_in.wait(std::chrono::milliseconds(50))) continue;
+    while (counted_call(count ? counted.takes : ignored, [&] { return sensors_in.take(s_in); })) {
+      c.header(s_in.header());
+      counted_call(count ? counted.writes : ignored, [&] { return commands_out.write(c); });
+    }
+    if (!commands_in.wait(std::chrono::milliseconds(50))) continue;
+    while (counted_call(count ? counted.takes : ignored, [&] { return commands_in.take(c_in); }))
+      answered += count ? 1 : 0;
+  }
+  EXPECT_GT(answered, cycles / 2) << "the loop did not run";
+  return counted;
+}
+
+TEST(DdsAllocations, TheCounterCountsThisThread) {
+  t_allocations = 0;
+  t_counting = true;
+  int* volatile p = new int(3);  // volatile: the pair new/delete may not be elided
+  t_counting = false;
+  delete p;
+  EXPECT_EQ(t_allocations, 1);
+  std::thread([] {
+    int* volatile q = new int(4);  // another thread: not counted
+    delete q;
+  }).join();
+  EXPECT_EQ(t_allocations, 1);
+}
+
+TEST(DdsAllocations, NoneInTheRealTimeLoopsWriteAndTake) {
+  const Counted c = run_loop(Timing::kRealtime, 200, 1000);
+  EXPECT_EQ(c.writes, 0);
+  EXPECT_EQ(c.takes, 0);
+}
+
+TEST(DdsAllocations, NoneInTheLockstepLoopsWriteAndTake) {
+  const Counted c = run_loop(Timing::kLockstep, 200, 1000);
+  EXPECT_EQ(c.writes, 0);
+  EXPECT_EQ(c.takes, 0);
+}
+
+// With DDS-Security (the payload encrypted, the default governance): what encrypting costs the
+// loop's thread in allocations
+TEST(DdsAllocations, SecureRealTimeLoopsWriteAndTake) {
+  const std::string ks =
+      (std::filesystem::temp_directory_path() / ("exo_alloc_keys_" + std::to_string(getpid())))
+          .string();
+  ASSERT_EQ(std::system((std::string(EXO_KEYSTORE_SH) + " -k " + ks + " init > /dev/null").c_str()),
+            0);
+  const Counted c = run_loop(Timing::kRealtime, 200, 1000, ks);
+  std::filesystem::remove_all(ks);
+  EXPECT_EQ(c.writes, 0);
+  EXPECT_EQ(c.takes, 0);
+}
+
+}  // namespace
+}  // namespace exo::dds
