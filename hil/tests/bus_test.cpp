@@ -184,7 +184,7 @@ TEST(Candump, ParsesWhatItWritesAndRejectsTheRest) {
         "(1797142006802933999996) can0 601#4000000036", "(10) can0 60000081#0040"})
     EXPECT_FALSE(parse_candump(bad)) << bad;
   // found by fuzz_candump: an interface name with NUL bytes, which could not be written back
-  EXPECT_FALSE(parse_candump(std::string_view("(1.000615) ca\0n0 20000080#00", 29)));
+  EXPECT_FALSE(parse_candump(std::string_view("(1.000615) ca\0n0 20000080#00", 28)));
   EXPECT_TRUE(parse_candump("(1.000615) vcan0 20000080#00"));
 }
 
