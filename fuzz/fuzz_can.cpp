@@ -12,24 +12,12 @@
 #include "exo/hil/drive_emulator.hpp"
 #include "exo/hil/master.hpp"
 #include "exo/hil/sdo.hpp"
+#include "rig.hpp"  // hil/tests: the knee axis of the master tests
 
 namespace {
 
 using namespace exo::hil;
-
-AxisConfig knee_axis() {
-  AxisConfig a;
-  a.joint = "right_knee_flex_ext";
-  a.joint_index = 5;
-  a.node = 1;
-  a.gear_ratio = 280.8;
-  a.torque_constant_nm_per_a = 0.018;
-  a.rated_torque_nm = 0.22;
-  a.encoder_counts_per_rev = 4096;
-  a.max_torque_nm = 60.0;
-  a.heartbeat_ms = 50;
-  return a;
-}
+using exo::hil::testing::knee_axis;
 
 can_frame frame_of(const std::uint8_t* p) {
   can_frame f{};
