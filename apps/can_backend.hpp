@@ -128,11 +128,24 @@ class CanBackend {
     return true;
   }
 
-  /// The run is over: the drives quick-stopped and back in NMT pre-operational (once).
+  /// The run is over (once): every drive gets zero torque and disable voltage, is confirmed
+  /// unpowered, its watch of the master disarmed, then NMT pre-operational. The master's cycle
+  /// goes on for this (SYNC and heartbeat included) until it is done, at most stop_timeout and
+  /// an SDO timeout: the end of the run, no longer the control path.
   void stop() noexcept {
     if (stopped_) return;
     stopped_ = true;
-    master_->shutdown(hil::Clock::now());
+    auto now = hil::Clock::now();
+    master_->shutdown(now);
+    const auto until = now + map_.master.stop_timeout + 2 * map_.master.sdo_timeout;
+    auto next = now;
+    while (!master_->stopped() && now < until) {
+      next += std::chrono::microseconds(static_cast<long>(1e6 / map_.master.rate_hz));
+      std::this_thread::sleep_until(next);
+      now = hil::Clock::now();
+      master_->receive(now);
+      master_->transmit(now);
+    }
   }
 
   void summary() const {

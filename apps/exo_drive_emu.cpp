@@ -1,6 +1,7 @@
 // exo_drive_emu: CiA 402 drives emulated on a CAN bus (a named test tool, not a real drive): the
 // object dictionary, NMT, heartbeat, EMCY, PDOs and state machine of hil/drive_emulator.hpp, with
-// the simulator's actuator model, and faults injected from the command line.
+// the simulator's actuator model, and faults injected from the command line. Strict by default:
+// it behaves as a real drive of its profile (generic402, epos4, elmo, copley) would.
 // Exit 0 after the run, 2 on bad input, 3 when the bus fails.
 #include <cstdio>
 #include <memory>
@@ -30,6 +31,14 @@ constexpr const char* kUsage =
     "  drive (without --joints): --joint NAME, --gear-ratio G (280.8), --rated-torque-nm T\n"
     "    (0.2, motor side), --torque-constant K (0.018 Nm/A), --encoder-counts C (4096 per motor\n"
     "    revolution), --max-torque-nm M (60, at the joint)\n"
+    "  --profile P            generic402 (default; with --joints, each joint's), epos4, elmo,\n"
+    "                         copley: the strict emulation of that drive (DRIVES.md section 2)\n"
+    "  --lenient              the forgiving drive exohil's master first met (0x6072 and a string\n"
+    "                         0x2001, any PDO write, instant transitions, no boot EMCY)\n"
+    "  --inverted             the motor mounted the other way (with --joints: direction -1)\n"
+    "  --power-on-counts N    0x6064 at power-on (strict default: as the joint map's offset says,\n"
+    "                         or random from --seed where the map homes, or without --joints)\n"
+    "  --mode-delay-s S       0x6060 -> 0x6061 (0.05)   --enable-delay-s S  the enable (0.1)\n"
     "  --load-inertia J       a free inertia at the output, kg m^2 (default 0: output locked)\n"
     "  --duration-s S         stop after S seconds (default 0: until Ctrl-C)\n"
     "  --log FILE             write every frame in candump log format\n"
@@ -44,7 +53,10 @@ constexpr const char* kUsage =
     "  --power-cycle-after-s S [--power-off-s S (0.2)]  reboot: silent, then a boot-up frame\n"
     "  --drop-share P         drop this share of the frames the drive sends\n"
     "  --delay-share P        send this share one cycle late, after newer ones\n"
-    "  --seed N               seed of drop and delay (default 1)\n"
+    "  --quick-stop-after-s S the drive's own quick stop, held (its quick-stop input)\n"
+    "  --preop-after-s S      the drive goes NMT pre-operational by itself, still enabled\n"
+    "  --fault-persists       the --emcy-after-s fault cannot be reset    --no-cst  no CST mode\n"
+    "  --seed N               seed of drop, delay and the power-on position (default 1)\n"
     "Exit 0 after the run, 2 on bad input, 3 when the bus fails.\n";
 
 struct Drive {
@@ -70,32 +82,39 @@ std::uint32_t hex(const std::string& name, const std::string& v) {
 }
 
 Options parse(int argc, char** argv) {
-  const exo::apps::Args a(argc, argv, {"--no-bootup"},
-                          {"--joints",
-                           "--joint",
-                           "--bus",
-                           "--node",
-                           "--gear-ratio",
-                           "--rated-torque-nm",
-                           "--torque-constant",
-                           "--encoder-counts",
-                           "--max-torque-nm",
-                           "--load-inertia",
-                           "--duration-s",
-                           "--log",
-                           "--fault-joint",
-                           "--boot-delay-s",
-                           "--sdo-abort",
-                           "--sdo-silent",
-                           "--heartbeat-stop-after-s",
-                           "--emcy-after-s",
-                           "--emcy-code",
-                           "--power-cycle-after-s",
-                           "--power-off-s",
-                           "--drop-share",
-                           "--delay-share",
-                           "--seed",
-                           "--rt-priority"});
+  const exo::apps::Args a(
+      argc, argv, {"--no-bootup", "--lenient", "--inverted", "--fault-persists", "--no-cst"},
+      {"--joints",
+       "--joint",
+       "--bus",
+       "--node",
+       "--gear-ratio",
+       "--rated-torque-nm",
+       "--torque-constant",
+       "--encoder-counts",
+       "--max-torque-nm",
+       "--load-inertia",
+       "--duration-s",
+       "--log",
+       "--fault-joint",
+       "--boot-delay-s",
+       "--sdo-abort",
+       "--sdo-silent",
+       "--heartbeat-stop-after-s",
+       "--emcy-after-s",
+       "--emcy-code",
+       "--power-cycle-after-s",
+       "--power-off-s",
+       "--drop-share",
+       "--delay-share",
+       "--seed",
+       "--profile",
+       "--power-on-counts",
+       "--mode-delay-s",
+       "--enable-delay-s",
+       "--quick-stop-after-s",
+       "--preop-after-s",
+       "--rt-priority"});
   Options o;
   const double inertia = a.number("--load-inertia", 0.0, 0.0, 100.0);
   if (const auto map_path = a.get("--joints")) {
@@ -146,6 +165,28 @@ Options parse(int argc, char** argv) {
   if (f.drop_share + f.delay_share > 1.0)
     throw UsageError("--drop-share + --delay-share: expected at most 1");
   f.seed = static_cast<std::uint64_t>(a.integer("--seed", 1, 0, 1L << 62));
+  f.quick_stop_after_s = a.number("--quick-stop-after-s", -1.0, 0.0, 1e6);
+  f.preop_after_s = a.number("--preop-after-s", -1.0, 0.0, 1e6);
+  f.fault_persists = a.flag("--fault-persists");
+  f.no_cst = a.flag("--no-cst");
+  // the drive itself
+  const hil::DriveProfile* profile = nullptr;
+  if (const auto v = a.get("--profile")) {
+    profile = hil::find_drive_profile(*v);
+    if (!profile)
+      throw UsageError("--profile '" + *v + "': expected one of " + hil::drive_profile_names());
+  }
+  for (Drive& d : o.drives) {
+    hil::DriveParams& p = d.params;
+    if (profile) p.profile = profile->id;
+    p.lenient = a.flag("--lenient");
+    if (a.flag("--inverted")) p.inverted = true;
+    if (a.get("--power-on-counts"))
+      p.power_on_counts =
+          static_cast<std::int32_t>(a.integer("--power-on-counts", 0, -2147483647L, 2147483647L));
+    p.mode_delay_s = a.number("--mode-delay-s", p.mode_delay_s, 0.0, 60.0);
+    p.enable_delay_s = a.number("--enable-delay-s", p.enable_delay_s, 0.0, 60.0);
+  }
   o.duration_s = a.number("--duration-s", 0.0, 0.0, 1e6);
   o.log = a.get("--log").value_or("");
   o.rt_priority = a.integer("--rt-priority", 0, 0, 99);
@@ -177,9 +218,13 @@ int run(const Options& o) {
     const bool faulty = o.fault_joint.empty() || o.fault_joint == d.params.joint;
     drives.push_back(std::make_unique<hil::DriveEmulator>(
         *buses[bus_of[i]], d.params, faulty ? o.faults : hil::DriveFaults{}, start));
-    std::fprintf(stderr, "exo_drive_emu: %s: node %u on %s (gear %.1f:1, rated %.3f Nm)\n",
-                 d.params.joint.c_str(), d.params.node, d.bus_spec.c_str(), d.params.gear_ratio,
-                 d.params.rated_torque_nm);
+    std::fprintf(stderr,
+                 "exo_drive_emu: %s: node %u on %s (%s %s%s, gear %.1f:1, rated %.3f Nm, power-on "
+                 "position %d counts)\n",
+                 d.params.joint.c_str(), d.params.node, d.bus_spec.c_str(),
+                 d.params.lenient ? "lenient" : "strict", hil::drive_profile(d.params.profile).name,
+                 d.params.inverted ? ", inverted" : "", d.params.gear_ratio,
+                 d.params.rated_torque_nm, drives.back()->power_on_counts());
   }
   const auto wait = std::chrono::microseconds(buses.size() == 1 ? 500 : 100);
   can_frame f{};

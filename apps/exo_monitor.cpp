@@ -137,9 +137,9 @@ std::string hello_json() {
   for (int i = 0; i <= 5; ++i)
     qp.push_back(exo::controller::to_string(static_cast<exo::controller::QpStatus>(i)));
   drive.push_back("sim");
-  for (int i = 0; i <= 6; ++i)
+  for (int i = 0; i < exo::hil::kAxisStates; ++i)
     drive.push_back(exo::hil::to_string(static_cast<exo::hil::AxisState>(i)));
-  for (int i = 0; i <= 12; ++i)
+  for (int i = 0; i < exo::hil::kAxisFaults; ++i)
     faults.push_back(exo::hil::to_string(static_cast<exo::hil::AxisFault>(i)));
   return json{{"op", "hello"},
               {"version", 1},

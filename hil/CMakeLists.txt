@@ -11,7 +11,8 @@ add_library(exo_hil
   src/sdo.cpp
   src/drive_emulator.cpp
   src/master.cpp
-  src/joint_map.cpp)
+  src/joint_map.cpp
+  src/drive_profile.cpp)
 add_library(exo::hil ALIAS exo_hil)
 target_include_directories(exo_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
@@ -19,7 +20,7 @@ target_link_libraries(exo_hil PUBLIC exo_common Threads::Threads PRIVATE exo_war
 
 if(EXO_BUILD_TESTS)
   add_executable(exo_hil_tests tests/bus_test.cpp tests/sdo_test.cpp tests/master_test.cpp
-                               tests/joint_map_test.cpp)
+                               tests/joint_map_test.cpp tests/strict_test.cpp)
   # the allocation counter replaces the global operator new: not in a sanitizer build
   if(NOT EXO_SANITIZER)
     target_sources(exo_hil_tests PRIVATE tests/alloc_test.cpp)

@@ -131,14 +131,14 @@ sed 's/^  - {start_s: 3.0, duration_s: 0.1, force_n: 200, direction_deg: 0, prof
 [ "$(grep -c "start_s:" "$tmp/push_twice.yaml")" -eq 2 ] || fail "emcy: the second push"
 sc_one=$sc sc=$tmp/push_twice.yaml
 run_mixed "$d" 7 "$tmp/bench50.yaml" --emcy-after-s 1.0
-for _ in $(seq 100); do grep -q "zero torque until reset" "$d/ctl.err" 2> /dev/null && break; sleep 0.1; done
+for _ in $(seq 100); do grep -q "until reset" "$d/ctl.err" 2> /dev/null && break; sleep 0.1; done
 sleep 2.5
 kill -USR1 "$ctl"
 wait "$sim" || fail "emcy: exo_sim exit $?"
 wait "$ctl" || fail "emcy: exo_controller exit $?"
 wait "$rec" || true
 kill "$emu"; wait "$emu" || true
-grep -q "right_knee_flex_ext (bus .*): EMCY: EMCY 0x2310, error register 0x03; zero torque until reset" "$d/ctl.err" \
+grep -q "right_knee_flex_ext (bus .*): EMCY: EMCY 0x2310, error register 0x03; zero torque, disable voltage, until reset" "$d/ctl.err" \
   || fail "emcy: the fault was not reported"
 grep -q "right_knee_flex_ext: reset requested after EMCY" "$d/ctl.err" || fail "emcy: no reset"
 [ "$(grep -c "operation enabled, cyclic synchronous torque" "$d/ctl.err")" -eq 2 ] || fail "emcy: not enabled again after the reset"
@@ -180,7 +180,7 @@ wait "$ctl" || fail "can: exo_controller exit $?"
 kill "$emu"; wait "$emu" || true
 [ "$(grep -c "operation enabled, cyclic synchronous torque" "$d/ctl.err")" -eq 6 ] || fail "can: not six drives up"
 drives_ok "$d/ctl.err" "$d/can.log" 6 || fail "can: not six drives operational at the end"
-grep -q "bus left (udp:$port, 1000 kbit/s): 3 drives at 1000 Hz, .* (61.9 %) nominal, .* (74.8 %) with worst-case" "$d/ctl.err" \
+grep -q "bus left (udp:$port, 1000 kbit/s): 3 drives at 1000 Hz, .* (62.4 %) nominal, .* (75.3 %) with worst-case" "$d/ctl.err" \
   || fail "can: bus load line"
 echo "ok 3: the whole exoskeleton on six emulated drives, one bus per leg"
 
@@ -192,9 +192,9 @@ expect2() {
   grep -qF -- "$want" "$tmp/out" || fail "expected '$want' from $*: $(cat "$tmp/out")"
 }
 ctl="$bin/exo_controller"
-expect2 "6 drives at 1000 Hz, 13.1 frames per cycle, 1191 bits (119.1 %) nominal" \
+expect2 "6 drives at 1000 Hz, 13.2 frames per cycle, 1196 bits (119.6 %) nominal" \
   "$ctl" --hardware can --joints "$models/hil/exo_one_bus_too_many.yaml" --scenario "$sc" --realtime
-expect2 "this bus fits 3 such drives at 1000 Hz, or these 6 at up to 554 Hz" \
+expect2 "this bus fits 3 such drives at 1000 Hz, or these 6 at up to 550 Hz" \
   "$ctl" --hardware can --joints "$models/hil/exo_one_bus_too_many.yaml" --scenario "$sc" --realtime
 expect2 "--hardware can needs a drive for every joint; missing: left_hip_abd_add" \
   "$ctl" --hardware can --joints "$tmp/bench50.yaml" --scenario "$sc" --realtime

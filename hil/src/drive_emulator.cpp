@@ -13,6 +13,7 @@ namespace co = canopen;
 
 namespace {
 std::uint32_t u32(std::int64_t v) { return static_cast<std::uint32_t>(v); }
+constexpr std::uint32_t kNoRtr = 0x40000000;  ///< bit 30 of a TPDO's COB-ID
 Clock::duration after(double seconds) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
@@ -28,6 +29,16 @@ DriveParams drive_params(const AxisConfig& axis, double load_inertia_kg_m2) {
   p.encoder_counts_per_rev = axis.encoder_counts_per_rev;
   p.actuator.max_torque_nm = axis.max_torque_nm;
   p.load_inertia_kg_m2 = load_inertia_kg_m2;
+  p.profile = axis.profile;
+  // the emulated drive is the one the map describes: mounted as its direction says, and at
+  // power-on where its offset puts the joint at 0 (with homing, anywhere)
+  p.inverted = axis.direction < 0;
+  if (!axis.home_at_power_on) {
+    const canopen::DriveScale sc{axis.gear_ratio, axis.rated_torque_nm,
+                                 axis.encoder_counts_per_rev};
+    p.power_on_counts = static_cast<std::int32_t>(
+        std::lround(-axis.position_offset_rad / (axis.direction * sc.rad_per_count())));
+  }
   return p;
 }
 
@@ -47,6 +58,8 @@ DriveEmulator::DriveEmulator(CanBus& bus, DriveParams params, DriveFaults faults
 void DriveEmulator::build_od() {
   od_ = ObjectDictionary{};
   const std::uint8_t n = p_.node;
+  const bool strict = this->strict();
+  const DriveProfile& prof = drive_profile(p_.profile);
   const auto ro = [&](std::uint16_t i, std::uint8_t s, const char* name, std::uint8_t size,
                       std::uint32_t v) -> OdEntry& {
     return od_.add({i, s, name, size, true, false, v, {}, {}, {}});
@@ -57,92 +70,201 @@ void DriveEmulator::build_od() {
   };
   ro(co::kDeviceType, 0, "device type", 4, co::kDeviceTypeCia402);
   ro(co::kErrorRegister, 0, "error register", 1, 0);
-  rw(co::kCyclePeriod, 0, "communication cycle period (us)", 4, 1000).check = [](std::uint32_t v) {
-    return (v >= 100 && v <= 100000) ? 0u : co::kAbortValueRange;
-  };
-  od_.add({co::kDeviceName,
-           0,
-           "manufacturer device name",
-           0,
-           true,
-           false,
-           0,
-           "exohil exo_drive_emu (CiA 402 test drive)",
-           {},
-           {}});
+  rw(co::kCyclePeriod, 0, "communication cycle period (us)", 4, strict ? 0 : 1000).check =
+      [strict](std::uint32_t v) {
+        return ((strict && v == 0) || (v >= 100 && v <= 100000)) ? 0u : co::kAbortValueRange;
+      };
+  std::string name = "exohil exo_drive_emu (CiA 402 test drive)";
+  if (strict)
+    name = std::string("exo_drive_emu, strict ") + prof.name + " emulation (" + prof.family + ")";
+  od_.add({co::kDeviceName, 0, "manufacturer device name", 0, true, false, 0, name, {}, {}});
+  // identity: the profile's vendor (none for generic402: the emulator is no vendor's product)
+  ro(0x1018, 0, "identity entries", 1, 4);
+  ro(0x1018, 1, "vendor id", 4, strict ? prof.vendor_id : 0);
+  ro(0x1018, 2, "product code", 4, 0x00000402);
+  ro(0x1018, 3, "revision", 4, 0x00010000);
+  ro(0x1018, 4, "serial number", 4, n);
   ro(co::kConsumerHeartbeat, 0, "consumer heartbeat entries", 1, 1);
   rw(co::kConsumerHeartbeat, 1, "consumer heartbeat time", 4, 0).on_write = [this](OdEntry&) {
     master_watched_ = false;  // watching starts with the first heartbeat after the change
   };
   rw(co::kProducerHeartbeat, 0, "producer heartbeat time (ms)", 2, 0);
-  for (int k = 0; k < 1; ++k) {
-    rw(static_cast<std::uint16_t>(co::kRpdoComm + k), 0, "RPDO comm entries", 1, 2).writable =
-        false;
-    rw(static_cast<std::uint16_t>(co::kRpdoComm + k), 1, "RPDO COB-ID", 4, co::kRpdo1 + n);
-    rw(static_cast<std::uint16_t>(co::kRpdoComm + k), 2, "RPDO transmission type", 1, 1);
-    rw(static_cast<std::uint16_t>(co::kRpdoMap + k), 0, "RPDO mapped objects", 1, 2);
-    rw(static_cast<std::uint16_t>(co::kRpdoMap + k), 1, "RPDO mapping 1", 4,
-       co::mapping(co::kControlword, 0, 16));
-    rw(static_cast<std::uint16_t>(co::kRpdoMap + k), 2, "RPDO mapping 2", 4,
-       co::mapping(co::kTargetTorque, 0, 16));
-    for (std::uint8_t s = 3; s <= 4; ++s)
-      rw(static_cast<std::uint16_t>(co::kRpdoMap + k), s, "RPDO mapping", 4, 0);
+  // PDOs: lenient, RPDO1 and TPDO1-2 as exohil first used them; strict, four of each, enabled
+  // from the factory, event-driven
+  const int npdo = strict ? 4 : 1;
+  const std::array<std::uint32_t, 4> rdefault{co::mapping(co::kTargetTorque, 0, 16), 0, 0, 0};
+  for (int k = 0; k < npdo; ++k) {
+    const auto comm = static_cast<std::uint16_t>(co::kRpdoComm + k);
+    const auto map = static_cast<std::uint16_t>(co::kRpdoMap + k);
+    ro(comm, 0, "RPDO comm entries", 1, 2);
+    rw(comm, 1, "RPDO COB-ID", 4, co::kRpdo1 + 0x100u * static_cast<unsigned>(k) + n).check =
+        [this, k](std::uint32_t v) { return pdo_cob_check(k, false, v); };
+    rw(comm, 2, "RPDO transmission type", 1, strict ? 255 : 1).check = [this, k](std::uint32_t v) {
+      return pdo_map_check(k, false, 0xFF, v);
+    };
+    rw(map, 0, "RPDO mapped objects", 1, k == 0 ? 2 : 1);
+    rw(map, 1, "RPDO mapping 1", 4, co::mapping(co::kControlword, 0, 16));
+    rw(map, 2, "RPDO mapping 2", 4, rdefault[static_cast<std::size_t>(k)]);
+    for (std::uint8_t s = 3; s <= 4; ++s) rw(map, s, "RPDO mapping", 4, 0);
   }
-  for (int k = 0; k < 2; ++k) {
+  const std::array<std::uint16_t, 4> tdefault{co::kTorqueActual, co::kPositionActual,
+                                              co::kVelocityActual, co::kModesDisplay};
+  for (int k = 0; k < (strict ? 4 : 2); ++k) {
     const auto comm = static_cast<std::uint16_t>(co::kTpdoComm + k);
     const auto map = static_cast<std::uint16_t>(co::kTpdoMap + k);
-    ro(comm, 0, "TPDO comm entries", 1, 2);
-    rw(comm, 1, "TPDO COB-ID", 4, k == 0 ? co::kTpdo1 + n : (co::kCobIdInvalid | (co::kTpdo2 + n)));
-    rw(comm, 2, "TPDO transmission type", 1, 1);
-    rw(map, 0, "TPDO mapped objects", 1, k == 0 ? 2 : 0);
-    rw(map, 1, "TPDO mapping 1", 4, k == 0 ? co::mapping(co::kStatusword, 0, 16) : 0);
-    rw(map, 2, "TPDO mapping 2", 4, k == 0 ? co::mapping(co::kTorqueActual, 0, 16) : 0);
+    const std::uint32_t id = co::kTpdo1 + 0x100u * static_cast<unsigned>(k) + n;
+    ro(comm, 0, "TPDO comm entries", 1, strict ? 5 : 2);
+    rw(comm, 1, "TPDO COB-ID", 4, strict ? (kNoRtr | id) : (k == 0 ? id : (co::kCobIdInvalid | id)))
+        .check = [this, k](std::uint32_t v) { return pdo_cob_check(k, true, v); };
+    rw(comm, 2, "TPDO transmission type", 1, strict ? 255 : 1).check = [this, k](std::uint32_t v) {
+      return pdo_map_check(k, true, 0xFF, v);
+    };
+    if (strict) rw(comm, 5, "TPDO event timer (ms)", 2, 10);
+    const std::uint16_t second = tdefault[static_cast<std::size_t>(k)];
+    const std::uint8_t bits = second == co::kPositionActual || second == co::kVelocityActual ? 32
+                              : second == co::kModesDisplay                                  ? 8
+                                                                                             : 16;
+    const bool mapped = strict || k == 0;
+    rw(map, 0, "TPDO mapped objects", 1, mapped ? 2 : 0);
+    rw(map, 1, "TPDO mapping 1", 4, mapped ? co::mapping(co::kStatusword, 0, 16) : 0);
+    rw(map, 2, "TPDO mapping 2", 4, mapped ? co::mapping(second, 0, bits) : 0);
     rw(map, 3, "TPDO mapping 3", 4, 0);
     rw(map, 4, "TPDO mapping 4", 4, 0);
   }
-  // a mapping list longer than a frame is refused when its count is written
-  for (const std::uint16_t map : {co::kRpdoMap, co::kTpdoMap, std::uint16_t(co::kTpdoMap + 1)}) {
-    od_.find(map, 0)->check = [this, map](std::uint32_t count) -> std::uint32_t {
-      if (count > 4) return co::kAbortValueRange;
-      int bits = 0;
-      for (std::uint32_t s = 1; s <= count; ++s) {
-        const std::uint32_t m = od_.get(map, static_cast<std::uint8_t>(s));
-        const OdEntry* e =
-            od_.find(static_cast<std::uint16_t>(m >> 16), static_cast<std::uint8_t>(m >> 8));
-        if (!e || e->size == 0 || e->size * 8 != static_cast<int>(m & 0xFF)) return 0x06040041;
-        bits += static_cast<int>(m & 0xFF);
-      }
-      return bits <= 64 ? 0u : 0x06040042u;
-    };
+  // the mapping: strict rules per entry; a list longer than a frame is refused when its count is
+  // written
+  for (int t = 0; t < 2; ++t) {
+    const bool tpdo = t == 1;
+    for (int k = 0; k < (tpdo ? (strict ? 4 : 2) : npdo); ++k) {
+      const auto map = static_cast<std::uint16_t>((tpdo ? co::kTpdoMap : co::kRpdoMap) + k);
+      for (std::uint8_t s = 1; s <= 4; ++s)
+        od_.find(map, s)->check = [this, k, tpdo, s](std::uint32_t v) {
+          return pdo_map_check(k, tpdo, s, v);
+        };
+      od_.find(map, 0)->check = [this, map, k, tpdo](std::uint32_t count) -> std::uint32_t {
+        if (const std::uint32_t code = pdo_map_check(k, tpdo, 0, count)) return code;
+        if (count > 4) return co::kAbortValueRange;
+        int total = 0;
+        for (std::uint32_t s = 1; s <= count; ++s) {
+          const std::uint32_t m = od_.get(map, static_cast<std::uint8_t>(s));
+          const OdEntry* e =
+              od_.find(static_cast<std::uint16_t>(m >> 16), static_cast<std::uint8_t>(m >> 8));
+          if (!e || e->size == 0 || e->size * 8 != static_cast<int>(m & 0xFF)) return 0x06040041;
+          total += static_cast<int>(m & 0xFF);
+        }
+        return total <= 64 ? 0u : 0x06040042u;
+      };
+    }
   }
-  od_.add({co::kJointName, 0, "joint name", 0, true, true, 0, p_.joint, {}, {}});
+  // vendor objects: lenient, exohil's joint name; an EPOS4's 0x2001 is its CAN bit rate (u16)
+  if (!strict) od_.add({co::kJointName, 0, "joint name", 0, true, true, 0, p_.joint, {}, {}});
+  const double kt = p_.torque_constant_nm_per_a;
+  const auto nominal_ma = static_cast<std::uint32_t>(std::lround(p_.rated_torque_nm / kt * 1000.0));
+  const auto kt_unm = static_cast<std::uint32_t>(std::lround(kt * 1e6));
+  if (strict && p_.profile == DriveProfileId::kEpos4) {
+    rw(co::kJointName, 0, "CAN bit rate", 2, 0);
+    ro(0x3001, 0, "motor data entries", 1, 5);
+    ro(0x3001, 1, "nominal current (mA)", 4, nominal_ma);
+    rw(0x3001, 2, "output current limit (mA)", 4, 2 * nominal_ma);
+    ro(0x3001, 5, "torque constant (uNm/A)", 4, kt_unm);
+  }
+  if (strict && p_.profile == DriveProfileId::kElmo) {
+    rw(0x60C2, 0, "interpolation time period entries", 1, 2).writable = false;
+    rw(0x60C2, 1, "interpolation time period value", 1, 1);
+    rw(0x60C2, 2, "interpolation time index", 1, 0xFD);
+  }
   ro(0x603F, 0, "error code", 2, 0);
-  rw(co::kAbortConnection, 0, "abort connection option code", 2, 1).check = [](std::uint32_t v) {
-    return v <= 3 ? 0u : co::kAbortValueRange;
+  const auto option = [&](std::uint16_t i, const char* what, std::int16_t def, int lo, int hi) {
+    rw(i, 0, what, 2, static_cast<std::uint16_t>(def)).check = [lo, hi](std::uint32_t v) {
+      const auto x = static_cast<std::int16_t>(v);
+      return x >= lo && x <= hi ? 0u : co::kAbortValueRange;
+    };
   };
+  option(co::kAbortConnection, "abort connection option code",
+         strict && p_.profile == DriveProfileId::kEpos4 ? 3 : 1, 0, 3);
+  if (strict) {
+    option(0x605A, "quick stop option code", 6, 0, 8);
+    option(0x605B, "shutdown option code", 0, 0, 1);
+    option(0x605E, "fault reaction option code", 0, 0, 2);
+    ro(0x6502, 0, "supported drive modes", 4,
+       0x0001u | 0x0080u | 0x0100u | (faults_.no_cst ? 0u : 0x0200u));  // pp, csp, csv, cst
+  }
   rw(co::kControlword, 0, "controlword", 2, 0).on_write = [this](OdEntry& e) {
     apply_controlword(static_cast<std::uint16_t>(e.value));
   };
   ro(co::kStatusword, 0, "statusword", 2, 0);
-  rw(co::kModesOfOperation, 0, "modes of operation", 1, 0).check = [](std::uint32_t v) {
-    return v == static_cast<std::uint32_t>(co::kCyclicSynchronousTorque) ? 0u
-                                                                         : co::kAbortValueRange;
+  rw(co::kModesOfOperation, 0, "modes of operation", 1, 0).check = [this](std::uint32_t v) {
+    const bool cst = v == static_cast<std::uint32_t>(co::kCyclicSynchronousTorque);
+    return cst && !faults_.no_cst ? 0u : co::kAbortValueRange;
   };
   od_.find(co::kModesOfOperation, 0)->on_write = [this](OdEntry& e) {
-    od_.set(co::kModesDisplay, 0, e.value);
+    if (p_.lenient) {
+      od_.set(co::kModesDisplay, 0, e.value);
+      return;
+    }
+    mode_pending_ = true;  // the drive takes its time
+    mode_at_ = last_now_ + after(p_.mode_delay_s);
   };
   ro(co::kModesDisplay, 0, "modes of operation display", 1, 0);
-  ro(co::kPositionActual, 0, "position actual value", 4, 0);
+  ro(co::kPositionActual, 0, "position actual value", 4,
+     static_cast<std::uint32_t>(offset_counts_));
   ro(co::kVelocityActual, 0, "velocity actual value", 4, 0);
   rw(co::kTargetTorque, 0, "target torque", 2, 0);
-  rw(0x6072, 0, "max torque", 2, 1000);
-  ro(co::kRatedTorque, 0, "motor rated torque (mNm)", 4,
-     static_cast<std::uint32_t>(std::lround(p_.rated_torque_nm * 1000.0)));
+  if (!strict || drive_profile(p_.profile).has_max_torque)
+    rw(co::kMaxTorque, 0, "max torque", 2, 1000);
+  // 0x6076: the joint map's (generic, Copley), computed from the motor data (EPOS4), or 0 until
+  // written (Elmo)
+  std::uint32_t rated = static_cast<std::uint32_t>(std::lround(p_.rated_torque_nm * 1000.0));
+  if (strict && p_.profile == DriveProfileId::kEpos4)
+    rated = static_cast<std::uint32_t>(std::lround(nominal_ma * static_cast<double>(kt_unm) / 1e6));
+  if (strict && p_.profile == DriveProfileId::kElmo) {
+    rw(co::kRatedTorque, 0, "motor rated torque (mNm)", 4, 0);
+  } else {
+    ro(co::kRatedTorque, 0, "motor rated torque (mNm)", 4, rated);
+  }
   ro(co::kTorqueActual, 0, "torque actual value", 2, 0);
+}
+
+std::uint32_t DriveEmulator::pdo_cob_check(int k, bool tpdo, std::uint32_t v) const {
+  if (!strict()) return 0;
+  if (nmt_ == NmtState::kOperational) return co::kAbortDeviceState;
+  const auto comm = static_cast<std::uint16_t>((tpdo ? co::kTpdoComm : co::kRpdoComm) + k);
+  const std::uint32_t now = od_.get(comm, 1);
+  const bool valid_now = !(now & co::kCobIdInvalid), valid_new = !(v & co::kCobIdInvalid);
+  // CiA 301: the COB-ID changes only while the PDO is invalid; a TPDO without RTR keeps bit 30
+  if (valid_now && valid_new && (v & 0x7FF) != (now & 0x7FF)) return co::kAbortValueRange;
+  if (tpdo && valid_new && !(v & kNoRtr)) return co::kAbortValueRange;
+  return 0;
+}
+
+std::uint32_t DriveEmulator::pdo_map_check(int k, bool tpdo, std::uint8_t sub,
+                                           std::uint32_t /*v*/) const {
+  if (!strict()) return 0;
+  if (nmt_ == NmtState::kOperational) return co::kAbortDeviceState;
+  if (sub == 0xFF) return 0;  // the transmission type: any time outside operational
+  const auto comm = static_cast<std::uint16_t>((tpdo ? co::kTpdoComm : co::kRpdoComm) + k);
+  const auto map = static_cast<std::uint16_t>((tpdo ? co::kTpdoMap : co::kRpdoMap) + k);
+  // the mapping procedure: PDO invalid first, then sub 0 = 0, the entries, the count
+  const bool invalid = (od_.get(comm, 1) & co::kCobIdInvalid) != 0;
+  const bool cleared = od_.get(map, 0) == 0;
+  if (!invalid || (sub != 0 && !cleared))
+    return p_.profile == DriveProfileId::kCopley ? 0x06010000u : co::kAbortValueRange;
+  return 0;
 }
 
 void DriveEmulator::power_on(Clock::time_point now) {
   powered_ = true;
+  sign_ = p_.inverted ? -1.0 : 1.0;
+  if (p_.power_on_counts) {
+    offset_counts_ = *p_.power_on_counts;
+  } else if (strict()) {
+    // an incremental encoder reads wherever the shaft was at power-on
+    std::mt19937_64 g(faults_.seed * 7919u + p_.node);
+    offset_counts_ = static_cast<std::int32_t>(g() % 2000001u) - 1000000;
+  } else {
+    offset_counts_ = 0;
+  }
+  q_ = 0.0;
   build_od();
   sdo_.reset();
   actuator_.reset();
@@ -152,50 +274,74 @@ void DriveEmulator::power_on(Clock::time_point now) {
   joint_torque_ = command_nm_ = 0.0;
   v_ = 0.0;
   rpdo_pending_ = false;
+  needs_comm_reset_ = false;
+  persistent_fault_ = false;
+  mode_pending_ = enable_pending_ = false;
   initialise_communication(now);
 }
 
 void DriveEmulator::initialise_communication(Clock::time_point now) {
   master_watched_ = false;
   tpdo_count_ = {};
+  sync_seen_ = false;
+  sync_fault_ = false;
   update_status();
   nmt_ = NmtState::kBootUp;  // silent until the boot-up frame
   boot_at_ = now + after(faults_.boot_delay_s);
 }
 
 void DriveEmulator::reset_communication(Clock::time_point now) {
-  // communication objects back to their defaults, the application's state kept
-  const std::uint32_t period = od_.get(co::kCyclePeriod, 0);
-  const std::uint32_t mode = od_.get(co::kModesOfOperation, 0);
-  const std::string name = od_.find(co::kJointName, 0)->text;
+  // the communication objects (0x1000-0x1FFF) back to their defaults, 0x1006 included; the
+  // application's objects and state kept
+  std::vector<OdEntry> kept;
+  for (const OdEntry& e : od_.entries())
+    if (e.index >= 0x2000) kept.push_back(e);
   const DriveState s = state_;
   build_od();
-  od_.set(co::kCyclePeriod, 0, period);
-  od_.set(co::kModesOfOperation, 0, mode);
-  od_.set(co::kModesDisplay, 0, mode);
-  od_.find(co::kJointName, 0)->text = name;
+  for (const OdEntry& e : kept) {
+    if (OdEntry* x = od_.find(e.index, e.sub)) {
+      x->value = e.value;
+      x->text = e.text;
+    }
+  }
   state_ = s;
+  needs_comm_reset_ = false;  // a heartbeat fault may now be reset
   initialise_communication(now);
+}
+
+bool DriveEmulator::energised() const noexcept {
+  return state_ == DriveState::kReadyToSwitchOn || state_ == DriveState::kSwitchedOn ||
+         state_ == DriveState::kOperationEnabled || state_ == DriveState::kQuickStopActive;
 }
 
 void DriveEmulator::update_status() {
   std::uint16_t sw = co::encode_state(state_);
-  const bool voltage =
-      state_ == DriveState::kReadyToSwitchOn || state_ == DriveState::kSwitchedOn ||
-      state_ == DriveState::kOperationEnabled || state_ == DriveState::kQuickStopActive;
-  if (voltage) sw |= 0x0010;
+  if (energised()) sw |= 0x0010;
   sw |= 0x0200;  // remote: the drive follows the bus
   if (std::abs(command_nm_) > p_.actuator.max_torque_nm) sw |= 0x0800;  // internal limit active
+  // bit 12 in CST: the drive follows the target torque
+  if (state_ == DriveState::kOperationEnabled &&
+      static_cast<std::int8_t>(od_.get(co::kModesDisplay, 0)) == co::kCyclicSynchronousTorque)
+    sw |= 0x1000;
   od_.set(co::kStatusword, 0, sw);
+}
+
+void DriveEmulator::emit_emcy(std::uint16_t code, std::uint8_t reg, Clock::time_point now) {
+  ++emcys_;
+  send(co::emcy(p_.node, code, reg), now);
 }
 
 void DriveEmulator::enter_fault(std::uint16_t code, std::uint8_t reg_bits) {
   if (state_ == DriveState::kFault || state_ == DriveState::kFaultReactionActive) return;
   state_ = DriveState::kFaultReactionActive;  // torque off; fault at the next SYNC
   command_nm_ = 0.0;
+  joint_torque_ = 0.0;
+  actuator_.reset();
+  enable_pending_ = false;
   const auto reg = static_cast<std::uint8_t>(od_.get(co::kErrorRegister, 0) | 0x01 | reg_bits);
   od_.set(co::kErrorRegister, 0, reg);
   od_.set(0x603F, 0, code);
+  if (code == 0x8130 && strict()) needs_comm_reset_ = true;
   update_status();
   pending_emcy_ = co::emcy(p_.node, code, reg);
   emcy_pending_ = true;
@@ -205,7 +351,8 @@ void DriveEmulator::apply_controlword(std::uint16_t cw) {
   const bool reset_edge = (cw & co::kCwFaultReset) && !(last_cw_ & co::kCwFaultReset);
   last_cw_ = cw;
   if (state_ == DriveState::kFault || state_ == DriveState::kFaultReactionActive) {
-    if (reset_edge && state_ == DriveState::kFault) {
+    const bool refused = strict() && (needs_comm_reset_ || persistent_fault_);
+    if (reset_edge && state_ == DriveState::kFault && !refused) {
       state_ = DriveState::kSwitchOnDisabled;
       od_.set(co::kErrorRegister, 0, 0);
       od_.set(0x603F, 0, 0);
@@ -217,18 +364,32 @@ void DriveEmulator::apply_controlword(std::uint16_t cw) {
   }
   const DriveCommand c = co::decode_controlword(cw);
   const DriveState before = state_;
+  // quick stop option code: lenient 2 (ends in switch on disabled), strict as 0x605A says
+  const auto qs = strict() ? static_cast<std::int16_t>(od_.get(0x605A, 0)) : std::int16_t{2};
+  const auto enable = [&] {
+    if (!strict() || p_.enable_delay_s <= 0.0) {
+      state_ = DriveState::kOperationEnabled;
+    } else if (!enable_pending_) {
+      enable_pending_ = true;  // the drive takes its time (brake release, commutation)
+      enable_at_ = last_now_ + after(p_.enable_delay_s);
+    }
+  };
+  if (c != DriveCommand::kEnableOperation) enable_pending_ = false;
   switch (state_) {
     case DriveState::kSwitchOnDisabled:
       if (c == DriveCommand::kShutdown) state_ = DriveState::kReadyToSwitchOn;
       break;
     case DriveState::kReadyToSwitchOn:
       if (c == DriveCommand::kSwitchOn) state_ = DriveState::kSwitchedOn;
-      if (c == DriveCommand::kEnableOperation) state_ = DriveState::kOperationEnabled;
+      if (c == DriveCommand::kEnableOperation) {
+        state_ = DriveState::kSwitchedOn;
+        enable();
+      }
       if (c == DriveCommand::kDisableVoltage || c == DriveCommand::kQuickStop)
         state_ = DriveState::kSwitchOnDisabled;
       break;
     case DriveState::kSwitchedOn:
-      if (c == DriveCommand::kEnableOperation) state_ = DriveState::kOperationEnabled;
+      if (c == DriveCommand::kEnableOperation) enable();
       if (c == DriveCommand::kShutdown) state_ = DriveState::kReadyToSwitchOn;
       if (c == DriveCommand::kDisableVoltage || c == DriveCommand::kQuickStop)
         state_ = DriveState::kSwitchOnDisabled;
@@ -240,15 +401,23 @@ void DriveEmulator::apply_controlword(std::uint16_t cw) {
       if (c == DriveCommand::kQuickStop) state_ = DriveState::kQuickStopActive;
       break;
     case DriveState::kQuickStopActive:
-      // quick stop option code 2 (the default): the stop ends in switch on disabled (tick()); no
-      // way back to operation enabled from here (transition 16 is for codes 5-8)
+      // codes 0-4: the stop ends in switch on disabled (tick()); 5-8: the drive stays here,
+      // energised, until disable voltage (transition 12) or enable operation (16); a shutdown
+      // word is not valid here and does nothing
       if (c == DriveCommand::kDisableVoltage) state_ = DriveState::kSwitchOnDisabled;
+      if (c == DriveCommand::kEnableOperation && qs >= 5 && !quick_stop_done_)
+        state_ = DriveState::kOperationEnabled;  // (not while its own quick-stop input holds)
       break;
     default:
       break;
   }
   if (state_ == DriveState::kQuickStopActive && before != DriveState::kQuickStopActive)
     quick_stop_at_ = last_now_;
+  if (state_ != DriveState::kOperationEnabled && before == DriveState::kOperationEnabled) {
+    command_nm_ = 0.0;  // the current loop off: no torque
+    joint_torque_ = 0.0;
+    actuator_.reset();
+  }
   if (state_ == DriveState::kOperationEnabled && !enabled_once_) {
     enabled_once_ = true;
     enabled_at_ = last_now_;
@@ -311,12 +480,16 @@ void DriveEmulator::apply_rpdo() {
 void DriveEmulator::step_motor(double dt) {
   const bool torque_on =
       state_ == DriveState::kOperationEnabled &&
-      static_cast<std::int8_t>(od_.get(co::kModesOfOperation, 0)) == co::kCyclicSynchronousTorque;
+      static_cast<std::int8_t>(od_.get(co::kModesDisplay, 0)) == co::kCyclicSynchronousTorque;
   const auto target = static_cast<std::int16_t>(od_.get(co::kTargetTorque, 0));
-  const double max_pm = od_.get(0x6072, 0);
+  const OdEntry* max = od_.find(co::kMaxTorque, 0);
+  const double max_pm = max ? max->value : 32767.0;
   const double pm = std::clamp(static_cast<double>(target), -max_pm, max_pm);
-  const co::DriveScale sc{p_.gear_ratio, p_.rated_torque_nm, p_.encoder_counts_per_rev};
-  command_nm_ = torque_on ? sc.torque_nm(pm) : 0.0;
+  // the drive's units: its own 0x6076 (an Elmo's is 0 until written: no torque)
+  const double rated = od_.get(co::kRatedTorque, 0) / 1000.0;
+  const co::DriveScale sc{p_.gear_ratio, rated, p_.encoder_counts_per_rev};
+  const co::DriveScale joint{p_.gear_ratio, p_.rated_torque_nm, p_.encoder_counts_per_rev};
+  command_nm_ = torque_on ? sign_ * sc.torque_nm(pm) : 0.0;
   // the simulator's actuator, in substeps of at most 0.25 ms
   const int n = std::max(1, static_cast<int>(std::ceil(dt / 0.00025)));
   const double h = dt / n;
@@ -330,26 +503,25 @@ void DriveEmulator::step_motor(double dt) {
     }
     joint_torque_ = tau;
   }
-  od_.set(co::kPositionActual, 0, u32(std::llround(q_ / sc.rad_per_count())));
-  od_.set(co::kVelocityActual, 0, u32(std::llround(v_ / sc.rad_per_count())));
-  const double actual_pm = sc.per_mille(actuator_.motor_nm());
+  // what the drive reports is the motor's: its sign, its power-on position, its velocity unit
+  const double rpc = joint.rad_per_count();
+  od_.set(co::kPositionActual, 0, u32(std::llround(sign_ * q_ / rpc) + offset_counts_));
+  double vel = sign_ * v_ / rpc;  // counts/s
+  if (strict())
+    vel /=
+        counts_per_s_per_unit(drive_profile(p_.profile).velocity_unit, p_.encoder_counts_per_rev);
+  od_.set(co::kVelocityActual, 0, u32(std::llround(vel)));
+  const double actual_pm = rated > 0.0 ? sc.per_mille(sign_ * actuator_.motor_nm()) : 0.0;
   od_.set(co::kTorqueActual, 0,
           static_cast<std::uint16_t>(
               static_cast<std::int16_t>(std::clamp(std::lround(actual_pm), -32768L, 32767L))));
 }
 
-void DriveEmulator::send_tpdo(int k, Clock::time_point now) {
+void DriveEmulator::send_pdo_frame(int k, Clock::time_point now) {
   const auto comm = static_cast<std::uint16_t>(co::kTpdoComm + k);
   const auto map = static_cast<std::uint16_t>(co::kTpdoMap + k);
-  const std::uint32_t cob = od_.get(comm, 1);
-  if (cob & co::kCobIdInvalid) return;
-  const std::uint32_t type = od_.get(comm, 2);
-  if (type == 0 || type > 240) return;
-  auto& count = tpdo_count_[static_cast<std::size_t>(k)];
-  if (++count < static_cast<int>(type)) return;
-  count = 0;
   can_frame f{};
-  f.can_id = cob & CAN_SFF_MASK;
+  f.can_id = od_.get(comm, 1) & CAN_SFF_MASK;
   int bit = 0;
   const std::uint32_t n = od_.get(map, 0);
   for (std::uint32_t s = 1; s <= n; ++s) {
@@ -365,14 +537,29 @@ void DriveEmulator::send_tpdo(int k, Clock::time_point now) {
   send(f, now);
 }
 
+void DriveEmulator::send_tpdo(int k, Clock::time_point now) {
+  const auto comm = static_cast<std::uint16_t>(co::kTpdoComm + k);
+  if (!od_.find(comm, 1)) return;
+  if (od_.get(comm, 1) & co::kCobIdInvalid) return;
+  const std::uint32_t type = od_.get(comm, 2);
+  if (type == 0 || type > 240) return;
+  auto& count = tpdo_count_[static_cast<std::size_t>(k)];
+  if (++count < static_cast<int>(type)) return;
+  count = 0;
+  send_pdo_frame(k, now);
+}
+
 void DriveEmulator::on_sync(Clock::time_point now) {
   ++syncs_;
+  last_sync_ = now;
+  sync_seen_ = true;
+  sync_fault_ = false;
   if (state_ == DriveState::kFaultReactionActive) state_ = DriveState::kFault;
   if (rpdo_pending_) apply_rpdo();
-  step_motor(static_cast<double>(od_.get(co::kCyclePeriod, 0)) * 1e-6);
+  const std::uint32_t period = od_.get(co::kCyclePeriod, 0);
+  step_motor(static_cast<double>(period > 0 ? period : 1000) * 1e-6);
   update_status();
-  send_tpdo(0, now);
-  send_tpdo(1, now);
+  for (int k = 0; k < 4; ++k) send_tpdo(k, now);
 }
 
 void DriveEmulator::handle(const can_frame& f, Clock::time_point now) {
@@ -384,6 +571,12 @@ void DriveEmulator::handle(const can_frame& f, Clock::time_point now) {
     if (f.can_dlc < 2 || (f.data[1] != 0 && f.data[1] != p_.node)) return;
     switch (static_cast<co::NmtCommand>(f.data[0])) {
       case co::NmtCommand::kStart:
+        // CANopenNode-like: no NMT start while an error is latched in 0x1001
+        if (strict() && od_.get(co::kErrorRegister, 0) != 0) break;
+        if (nmt_ != NmtState::kOperational) {
+          const auto at = now + std::chrono::milliseconds(od_.get(co::kTpdoComm, 5));
+          tpdo_event_at_ = {at, at, at, at};
+        }
         nmt_ = NmtState::kOperational;
         break;
       case co::NmtCommand::kStop:
@@ -436,6 +629,21 @@ void DriveEmulator::tick(Clock::time_point now) {
     ++boots_;
     (void)bus_.send(co::heartbeat(p_.node, NmtState::kBootUp));  // the boot-up frame
     next_heartbeat_ = now;
+    // a strict drive reports a CAN overrun right after boot (as Ingenia drives do), gone 5 ms
+    // later
+    if (strict()) {
+      od_.set(co::kErrorRegister, 0, 0x11);
+      emit_emcy(0x8110, 0x11, now);
+      boot_emcy_active_ = true;
+      boot_emcy_clear_at_ = now + std::chrono::milliseconds(5);
+    }
+  }
+  if (boot_emcy_active_ && now >= boot_emcy_clear_at_) {
+    boot_emcy_active_ = false;
+    if (state_ != DriveState::kFault && state_ != DriveState::kFaultReactionActive) {
+      od_.set(co::kErrorRegister, 0, 0);
+      emit_emcy(0x0000, 0x00, now);
+    }
   }
   for (std::size_t i = 0; i < held_.size();) {
     if (now >= held_[i].at) {
@@ -445,23 +653,60 @@ void DriveEmulator::tick(Clock::time_point now) {
       ++i;
     }
   }
-  if (state_ == DriveState::kQuickStopActive &&
-      now - quick_stop_at_ >= std::chrono::microseconds(od_.get(co::kCyclePeriod, 0))) {
-    state_ = DriveState::kSwitchOnDisabled;  // the quick stop is done (zero torque at once)
+  if (mode_pending_ && now >= mode_at_) {
+    mode_pending_ = false;
+    od_.set(co::kModesDisplay, 0, od_.get(co::kModesOfOperation, 0));
     update_status();
   }
-  if (state_ == DriveState::kFaultReactionActive && !emcy_pending_) {
-    state_ = DriveState::kFault;  // the reaction (torque off) is done
+  if (enable_pending_ && now >= enable_at_) {
+    enable_pending_ = false;
+    if (state_ == DriveState::kSwitchedOn) {
+      state_ = DriveState::kOperationEnabled;
+      if (!enabled_once_) {
+        enabled_once_ = true;
+        enabled_at_ = now;
+      }
+      update_status();
+    }
+  }
+  const auto qs = strict() ? static_cast<std::int16_t>(od_.get(0x605A, 0)) : std::int16_t{2};
+  if (state_ == DriveState::kQuickStopActive && qs < 5 &&
+      now - quick_stop_at_ >= std::chrono::milliseconds(1)) {
+    state_ = DriveState::kSwitchOnDisabled;  // the quick stop is done (zero torque at once)
     update_status();
   }
   if (emcy_pending_) {
     emcy_pending_ = false;
+    ++emcys_;
     send(pending_emcy_, now);
+  } else if (state_ == DriveState::kFaultReactionActive) {
+    state_ = DriveState::kFault;  // the reaction (torque off) is done, its EMCY sent
+    update_status();
   }
   const std::uint32_t hb_ms = od_.get(co::kProducerHeartbeat, 0);
   if (hb_ms > 0 && !heartbeat_stopped_ && now >= next_heartbeat_) {
     send(co::heartbeat(p_.node, nmt_), now);
     next_heartbeat_ = now + std::chrono::milliseconds(hb_ms);
+  }
+  // event-driven TPDOs (transmission type 254/255) every event timer in operational
+  if (nmt_ == NmtState::kOperational) {
+    for (int k = 0; k < 4; ++k) {
+      const auto comm = static_cast<std::uint16_t>(co::kTpdoComm + k);
+      if (!od_.find(comm, 5)) continue;
+      const std::uint32_t ms = od_.get(comm, 5);
+      if ((od_.get(comm, 1) & co::kCobIdInvalid) || od_.get(comm, 2) < 254 || ms == 0) continue;
+      auto& at = tpdo_event_at_[static_cast<std::size_t>(k)];
+      if (now < at) continue;
+      at = now + std::chrono::milliseconds(ms);
+      send_pdo_frame(k, now);
+    }
+  }
+  // the SYNC watchdog 0x1006 arms: a gap longer than 1.5 periods is an EMCY and a fault
+  const std::uint32_t period_us = od_.get(co::kCyclePeriod, 0);
+  if (strict() && period_us > 0 && sync_seen_ && !sync_fault_ && nmt_ == NmtState::kOperational &&
+      now - last_sync_ > std::chrono::microseconds(period_us * 3 / 2)) {
+    sync_fault_ = true;
+    enter_fault(0x8100, 0x10);
   }
   // the master's heartbeat, watched once it has been seen (CiA 301 7.2.8.3.2.1)
   const std::uint32_t consumer = od_.get(co::kConsumerHeartbeat, 1);
@@ -470,10 +715,14 @@ void DriveEmulator::tick(Clock::time_point now) {
     master_watched_ = false;
     const std::uint32_t option = od_.get(co::kAbortConnection, 0);
     if (option == 1) enter_fault(0x8130, 0x10);  // life guard / heartbeat error
-    if (option == 2 && state_ != DriveState::kFault) state_ = DriveState::kSwitchOnDisabled;
+    if (option == 2 && state_ != DriveState::kFault) {
+      if (state_ == DriveState::kOperationEnabled) joint_torque_ = command_nm_ = 0.0;
+      state_ = DriveState::kSwitchOnDisabled;
+    }
     if (option == 3 && state_ == DriveState::kOperationEnabled) {
       state_ = DriveState::kQuickStopActive;
       quick_stop_at_ = now;
+      joint_torque_ = command_nm_ = 0.0;
     }
     update_status();
   }
@@ -484,8 +733,22 @@ void DriveEmulator::tick(Clock::time_point now) {
     if (faults_.emcy_after_s >= 0.0 && !emcy_done_ && t >= faults_.emcy_after_s) {
       emcy_done_ = true;
       enter_fault(faults_.emcy_code, (faults_.emcy_code >> 12) == 2 ? 0x02 : 0x00);
+      persistent_fault_ = faults_.fault_persists;
+      ++emcys_;
       send(pending_emcy_, now);
       emcy_pending_ = false;
+    }
+    if (faults_.quick_stop_after_s >= 0.0 && !quick_stop_done_ && t >= faults_.quick_stop_after_s &&
+        state_ == DriveState::kOperationEnabled) {
+      quick_stop_done_ = true;
+      state_ = DriveState::kQuickStopActive;
+      quick_stop_at_ = now;
+      joint_torque_ = command_nm_ = 0.0;
+      update_status();
+    }
+    if (faults_.preop_after_s >= 0.0 && !preop_done_ && t >= faults_.preop_after_s) {
+      preop_done_ = true;
+      nmt_ = NmtState::kPreOperational;  // no PDOs any more; still enabled, last torque held
     }
     if (faults_.power_cycle_after_s >= 0.0 && !power_cycle_done_ &&
         t >= faults_.power_cycle_after_s) {

@@ -21,14 +21,33 @@ JointMap load_joint_map(const std::string& path,
   m.load_limit = root.number_or("bus_load_limit", 0.8, 0.0, 1.0, true);
   if (root.has("master")) {
     Section s = root.section("master");
-    m.master.master_node = static_cast<std::uint8_t>(s.integer("node", 1, 127));
+    if (s.has("node")) m.master.master_node = static_cast<std::uint8_t>(s.integer("node", 1, 127));
     // the drives watch it for 3 periods, in the 16-bit time field of 0x1016
-    m.master.master_heartbeat_ms = static_cast<std::uint16_t>(s.integer("heartbeat_ms", 0, 21845));
-    m.master.boot_timeout = std::chrono::milliseconds(s.integer("boot_timeout_ms", 1, 60000));
-    m.master.boot_tries = s.integer("boot_tries", 1, 100);
-    m.master.sdo_timeout = std::chrono::milliseconds(s.integer("sdo_timeout_ms", 1, 60000));
-    m.master.enable_timeout = std::chrono::milliseconds(s.integer("enable_timeout_ms", 1, 60000));
-    m.master.pdo_timeout_cycles = s.integer("pdo_timeout_cycles", 1, 1000);
+    const auto ms = [&](const char* key, std::chrono::milliseconds def) {
+      return s.has(key) ? std::chrono::milliseconds(s.integer(key, 1, 60000)) : def;
+    };
+    if (s.has("heartbeat_ms"))
+      m.master.master_heartbeat_ms =
+          static_cast<std::uint16_t>(s.integer("heartbeat_ms", 0, 10000));
+    if (s.has("drive_watchdog_ms"))
+      m.master.drive_watchdog_ms =
+          static_cast<std::uint16_t>(s.integer("drive_watchdog_ms", 0, 65535));
+    // 0 (not given): each drive profile's own
+    m.master.boot_timeout = ms("boot_timeout_ms", m.master.boot_timeout);
+    if (s.has("boot_tries")) m.master.boot_tries = s.integer("boot_tries", 1, 100);
+    m.master.sdo_timeout = ms("sdo_timeout_ms", m.master.sdo_timeout);
+    m.master.enable_timeout = ms("enable_timeout_ms", m.master.enable_timeout);
+    m.master.mode_timeout = ms("mode_timeout_ms", m.master.mode_timeout);
+    m.master.stop_timeout = ms("stop_timeout_ms", m.master.stop_timeout);
+    if (s.has("pdo_timeout_cycles"))
+      m.master.pdo_timeout_cycles = s.integer("pdo_timeout_cycles", 1, 1000);
+    // the drives must see at least two heartbeats inside their watch
+    if (m.master.drive_watchdog_ms > 0 &&
+        (m.master.master_heartbeat_ms == 0 ||
+         m.master.drive_watchdog_ms < 2 * m.master.master_heartbeat_ms))
+      s.fail("drive_watchdog_ms", YAML::Node(static_cast<int>(m.master.drive_watchdog_ms)),
+             "at least 2 x master.heartbeat_ms (" + std::to_string(m.master.master_heartbeat_ms) +
+                 " ms), or 0 for no watch");
     s.done();
   }
   for (Section& b : root.list("buses")) {
@@ -91,6 +110,40 @@ JointMap load_joint_map(const std::string& path,
     }
     a.heartbeat_ms = static_cast<std::uint16_t>(j.integer("heartbeat_ms", 0, 65535));
     a.velocity_pdo = j.has("velocity_pdo") ? j.boolean("velocity_pdo") : false;
+    if (j.has("profile")) {
+      const std::string name = j.text("profile");
+      const DriveProfile* p = find_drive_profile(name);
+      if (!p) j.fail("profile", YAML::Node(name), "one of " + drive_profile_names());
+      a.profile = p->id;
+    }
+    if (j.has("direction")) {
+      a.direction = j.integer("direction", -1, 1);
+      if (a.direction == 0)
+        j.fail("direction", YAML::Node(0),
+               "1, or -1 where the drive's positive torque turns the joint the negative way");
+    }
+    if (j.has("position_offset_rad") && j.has("home_position_rad"))
+      j.fail("home_position_rad", YAML::Node(j.number("home_position_rad", -100.0, 100.0)),
+             "either position_offset_rad or home_position_rad (homing at power-on), not both");
+    a.position_offset_rad = j.number_or("position_offset_rad", 0.0, -100.0, 100.0);
+    if (j.has("home_position_rad")) {
+      a.home_at_power_on = true;
+      a.home_position_rad = j.number("home_position_rad", -100.0, 100.0);
+    }
+    if (j.has("velocity_unit")) {
+      const std::string unit = j.text("velocity_unit");
+      VelocityUnit u{};
+      if (!parse_velocity_unit(unit, u))
+        j.fail("velocity_unit", YAML::Node(unit), "counts_per_s, rpm or 0.1_counts_per_s");
+      a.velocity_counts_per_unit = counts_per_s_per_unit(u, a.encoder_counts_per_rev);
+    }
+    if (j.has("velocity_factor")) {
+      if (j.has("velocity_unit"))
+        j.fail("velocity_factor", YAML::Node(j.number("velocity_factor", 0.0, 1e9, true)),
+               "either velocity_unit or velocity_factor, not both");
+      a.velocity_counts_per_unit = j.number("velocity_factor", 0.0, 1e9, true);
+    }
+    a.sync_watchdog = j.has("sync_watchdog") ? j.boolean("sync_watchdog") : false;
     // a torque command the drive cannot express in per mille of its rated torque
     if (a.max_torque_nm > 32.767 * a.rated_torque_nm * a.gear_ratio)
       j.fail("max_torque_nm", YAML::Node(a.max_torque_nm),

@@ -37,7 +37,10 @@ TEST(JointMap, BenchExampleLoads) {
   EXPECT_EQ(m.axis_of_joint[5], 0);
   EXPECT_EQ(m.axis_of_joint[0], -1);
   EXPECT_EQ(m.buses[0].interface, "udp:47100");
-  EXPECT_EQ(m.master.master_heartbeat_ms, 100);
+  EXPECT_EQ(m.master.master_heartbeat_ms, 10);
+  EXPECT_EQ(m.master.drive_watchdog_ms, 30);
+  EXPECT_EQ(m.axes[0].profile, DriveProfileId::kGeneric402);
+  EXPECT_EQ(m.axes[0].direction, 1);
   const auto loads = check_bus_load(m);
   EXPECT_LT(loads[0].load_worst, 0.3);
   EXPECT_NE(error_of(kDir + "bench_right_knee.yaml", true).find("missing: left_hip_abd_add"),
@@ -48,13 +51,14 @@ TEST(JointMap, OneBusPerLegFitsSixDrivesOnOneDoNot) {
   const JointMap two = load_joint_map(kDir + "exo_two_buses.yaml", controller::kJointNames, true);
   const auto loads = check_bus_load(two);
   ASSERT_EQ(loads.size(), 2u);
-  EXPECT_NEAR(loads[0].load_nominal, 0.619, 0.002);
+  // (the master's heartbeat every 10 ms adds 0.5 %)
+  EXPECT_NEAR(loads[0].load_nominal, 0.624, 0.002);
   const std::string e = error_of(kDir + "exo_one_bus_too_many.yaml", true);
   EXPECT_NE(e.find("6 drives at 1000 Hz"), std::string::npos) << e;
-  EXPECT_NE(e.find("(119.1 %) nominal"), std::string::npos) << e;
-  EXPECT_NE(e.find("(144.0 %) with worst-case bit stuffing"), std::string::npos) << e;
+  EXPECT_NE(e.find("(119.6 %) nominal"), std::string::npos) << e;
+  EXPECT_NE(e.find("(144.5 %) with worst-case bit stuffing"), std::string::npos) << e;
   EXPECT_NE(e.find("fits 3 such drives at 1000 Hz"), std::string::npos) << e;
-  EXPECT_NE(e.find("up to 554 Hz"), std::string::npos) << e;
+  EXPECT_NE(e.find("up to 550 Hz"), std::string::npos) << e;
 }
 
 TEST(JointMap, BadFilesNameTheKeyAndValue) {
@@ -90,6 +94,41 @@ TEST(JointMap, BadFilesNameTheKeyAndValue) {
       error_of(write("rate_hz: 1000\nbuses:\n  - {name: b, interface: \"can0\"}\njoints: []\n"))
           .find("socketcan:IFACE"),
       std::string::npos);
+}
+
+TEST(JointMapProfile, DirectionOffsetHomingUnitsAndProfileAreRead) {
+  const std::string head =
+      "rate_hz: 1000\nbuses:\n  - {name: b, interface: \"udp:47100\"}\njoints:\n"
+      "  - {joint: right_knee_flex_ext, bus: b, node: 1, gear_ratio: 280.8, "
+      "torque_constant_nm_per_a: 0.018, rated_torque_nm: 0.22, encoder_counts_per_rev: 4096, "
+      "max_torque_nm: 60, heartbeat_ms: 50";
+  const JointMap m =
+      load_joint_map(write(head + ", profile: epos4, direction: -1, home_position_rad: 0.1}\n"),
+                     controller::kJointNames, false);
+  EXPECT_EQ(m.axes[0].profile, DriveProfileId::kEpos4);
+  EXPECT_EQ(m.axes[0].direction, -1);
+  EXPECT_TRUE(m.axes[0].home_at_power_on);
+  EXPECT_DOUBLE_EQ(m.axes[0].home_position_rad, 0.1);
+  EXPECT_DOUBLE_EQ(m.axes[0].velocity_counts_per_unit, 0.0);  // the profile's: rpm
+  const JointMap u = load_joint_map(
+      write(head + ", profile: copley, position_offset_rad: -0.2, velocity_unit: rpm}\n"),
+      controller::kJointNames, false);
+  EXPECT_DOUBLE_EQ(u.axes[0].position_offset_rad, -0.2);
+  EXPECT_DOUBLE_EQ(u.axes[0].velocity_counts_per_unit, 4096.0 / 60.0);  // overrides 0.1 counts/s
+  EXPECT_NE(error_of(write(head + ", profile: maxon}\n"))
+                .find("'maxon': expected one of generic402, epos4, elmo, copley"),
+            std::string::npos);
+  EXPECT_NE(error_of(write(head + ", direction: 0}\n")).find("direction"), std::string::npos);
+  EXPECT_NE(error_of(write(head + ", position_offset_rad: 0.1, home_position_rad: 0}\n"))
+                .find("either position_offset_rad or home_position_rad"),
+            std::string::npos);
+  EXPECT_NE(error_of(write(head + ", velocity_unit: rps}\n"))
+                .find("counts_per_s, rpm or 0.1_counts_per_s"),
+            std::string::npos);
+  EXPECT_NE(error_of(write("rate_hz: 1000\nmaster: {heartbeat_ms: 20, drive_watchdog_ms: 30}\n" +
+                           head.substr(14) + "}\n"))
+                .find("at least 2 x master.heartbeat_ms (20 ms)"),
+            std::string::npos);
 }
 
 }  // namespace

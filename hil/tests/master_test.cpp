@@ -21,20 +21,21 @@ TEST(Master, BringsADriveUpIntoCyclicSynchronousTorque) {
   Rig r({knee_axis()});
   const int cycles = r.until([&] { return operational(r); }, 500);
   ASSERT_LE(cycles, 500) << r.master->status(0).detail.data();
-  // NMT reset, ~30 SDO transfers (one per cycle), NMT start, three controlwords
-  EXPECT_GE(cycles, 30);
-  EXPECT_LE(cycles, 60);
+  // NMT reset, ~60 SDO transfers (one per cycle) with 0x6061 waited for (the strict drive takes
+  // 50 ms), NMT start, three controlwords and the drive's 100 ms to enable
+  EXPECT_GE(cycles, 150);
+  EXPECT_LE(cycles, 250);
   const DriveEmulator& d = *r.drives[0];
   EXPECT_EQ(d.state(), co::DriveState::kOperationEnabled);
   EXPECT_EQ(d.nmt(), co::NmtState::kOperational);
   EXPECT_EQ(static_cast<std::int8_t>(d.od().get(co::kModesDisplay, 0)),
             co::kCyclicSynchronousTorque);
-  EXPECT_EQ(d.od().get(co::kCyclePeriod, 0), 1000u);
+  EXPECT_EQ(d.od().get(co::kCyclePeriod, 0), 0u);  // no SYNC watchdog unless asked for
   EXPECT_EQ(d.od().get(co::kProducerHeartbeat, 0), 50u);
   EXPECT_EQ(d.od().get(co::kTpdoMap, 3), co::mapping(co::kPositionActual, 0, 32));
-  // the segmented upload of the device name and the segmented download of the joint name
-  EXPECT_STREQ(r.master->status(0).device_name.data(), "exohil exo_drive_emu (CiA 402 test drive)");
-  EXPECT_EQ(d.od().find(co::kJointName, 0)->text, "right_knee_flex_ext");
+  // the segmented upload of the device name
+  EXPECT_STREQ(r.master->status(0).device_name.data(),
+               "exo_drive_emu, strict generic402 emulation (any CiA 402 drive)");
 }
 
 TEST(Master, CyclicTorqueReachesTheJointAndComesBack) {
@@ -59,23 +60,6 @@ TEST(Master, CyclicTorqueReachesTheJointAndComesBack) {
   // a frame per axis and SYNC each cycle (plus heartbeats now and then)
   EXPECT_GE(r.master->frames_sent_last_cycle(), 2);
   EXPECT_GE(r.master->frames_received_last_cycle(), 1);
-}
-
-TEST(Master, ShutdownQuickStopsAndLeavesOperational) {
-  Rig r({knee_axis()});
-  ASSERT_LE(r.until([&] { return operational(r); }, 500), 500);
-  r.torque = [](std::size_t) { return 15.0; };
-  for (int k = 0; k < 20; ++k) r.cycle();
-  r.master->shutdown(r.t);
-  r.drives[0]->poll(r.t);
-  EXPECT_EQ(r.drives[0]->state(), co::DriveState::kQuickStopActive);
-  EXPECT_EQ(r.drives[0]->nmt(), co::NmtState::kPreOperational);
-  EXPECT_EQ(r.master->status(0).state, AxisState::kIdle);
-  // in pre-operational a SYNC is no longer served
-  const std::uint64_t syncs = r.drives[0]->syncs();
-  ASSERT_TRUE(r.master_bus.send(co::sync()));
-  r.drives[0]->poll(r.t);
-  EXPECT_EQ(r.drives[0]->syncs(), syncs);
 }
 
 TEST(Master, PositionAndVelocityOfAFreeLoad) {
@@ -160,7 +144,8 @@ TEST(MasterFaults, HeartbeatLossDetectedWithinOneAndAHalfPeriods) {
   // the drive's output falls with its current loop (1 ms lag): under 1 % of 20 Nm in 5 cycles
   for (int k = 0; k < 5; ++k) c.rig.cycle();
   EXPECT_LT(std::abs(c.rig.drives[0]->joint_torque_nm()), 0.2);
-  EXPECT_EQ(c.rig.drives[0]->state(), co::DriveState::kReadyToSwitchOn);  // shutdown controlword
+  // disable voltage: unpowered
+  EXPECT_EQ(c.rig.drives[0]->state(), co::DriveState::kSwitchOnDisabled);
 }
 
 TEST(MasterFaults, EmergencyDetectedInOneCycle) {
@@ -258,18 +243,18 @@ TEST(MasterFaults, SdoAbortNamesTheObjectAndTheCode) {
 
 TEST(MasterFaults, LateBootUpIsWaitedForAndMissingBootUpTimesOut) {
   DriveFaults late;
-  late.boot_delay_s = 1.5;  // after the first 1 s timeout, before the third
+  late.boot_delay_s = 2.5;  // after the first 2 s timeout (generic402's), before the third
   FaultCase a(late);
-  const int cycles = a.rig.until([&] { return operational(a.rig); }, 3000);
-  EXPECT_GE(cycles, 1500);
-  EXPECT_LE(cycles, 1600);
+  const int cycles = a.rig.until([&] { return operational(a.rig); }, 4000);
+  EXPECT_GE(cycles, 2500);
+  EXPECT_LE(cycles, 2750);
 
   DriveFaults none;
   none.no_bootup = true;
   FaultCase b(none);
-  ASSERT_LE(b.rig.until([&] { return b.s().state == AxisState::kFault; }, 4000), 4000);
+  ASSERT_LE(b.rig.until([&] { return b.s().state == AxisState::kFault; }, 7000), 7000);
   EXPECT_EQ(b.s().fault, AxisFault::kBootTimeout);
-  EXPECT_EQ(b.s().fault_cycle, 3000u);  // three tries of 1000 ms
+  EXPECT_EQ(b.s().fault_cycle, 6000u);  // three tries of 2000 ms
 }
 
 TEST(MasterFaults, BusOffStopsEveryAxisOnTheBus) {
@@ -310,7 +295,7 @@ TEST(MasterFaults, AFaultTheMasterFindsZeroesTheDriveWithoutHeartbeats) {
     return static_cast<std::int16_t>(r.drives[0]->od().get(co::kTorqueActual, 0));
   };
   for (int k = 0; k < 5; ++k) r.cycle();
-  EXPECT_EQ(r.drives[0]->state(), co::DriveState::kReadyToSwitchOn);
+  EXPECT_EQ(r.drives[0]->state(), co::DriveState::kSwitchOnDisabled);
   EXPECT_LE(std::abs(motor_pm()), 3);  // of the 324 per mille the 20 Nm were
   for (int k = 0; k < 500; ++k) r.cycle();
   EXPECT_EQ(motor_pm(), 0);
@@ -363,22 +348,27 @@ TEST(DriveEmulator, FaultsWhenTheMasterHeartbeatStops) {
   Rig r({knee_axis()});
   ASSERT_LE(r.until([&] { return operational(r); }, 500), 500);
   for (int k = 0; k < 200; ++k) r.cycle();
-  // the master stops (no SYNC, no heartbeat): the drive waits 3 x 100 ms, then faults itself
+  // the master stops (no SYNC, no heartbeat): the drive's watch (30 ms) faults it
   int k = 0;
   for (; k < 1000 && r.drives[0]->state() != co::DriveState::kFault; ++k) {
     r.drives[0]->poll(r.t);
     r.t += std::chrono::milliseconds(1);
   }
-  EXPECT_GE(k, 200);
-  EXPECT_LE(k, 302);
+  EXPECT_GE(k, 20);
+  EXPECT_LE(k, 32);
   EXPECT_EQ(r.drives[0]->od().get(0x603F, 0), 0x8130u);
 }
 
-TEST(DriveEmulator, StateMachineFollowsCia402) {
+TEST(DriveEmulator, StrictStateMachineFollowsCia402) {
   auto hub = std::make_shared<UserBusHub>();
   UserBus bus(hub, "x");
-  DriveEmulator d(bus, DriveParams{}, DriveFaults{}, Clock::time_point{});
-  d.poll(Clock::time_point{});
+  Clock::time_point t{};
+  DriveEmulator d(bus, DriveParams{}, DriveFaults{}, t);
+  d.poll(t);
+  const auto later = [&](int ms) {
+    t += std::chrono::milliseconds(ms);
+    d.tick(t);
+  };
   // SDO writes of the controlword, as a master without PDOs would
   ObjectDictionary& od = const_cast<ObjectDictionary&>(d.od());
   const auto cw = [&](std::uint16_t v) {
@@ -388,6 +378,13 @@ TEST(DriveEmulator, StateMachineFollowsCia402) {
   const auto st = [&] {
     return co::decode_statusword(static_cast<std::uint16_t>(od.get(co::kStatusword, 0)));
   };
+  // the mode: only cyclic synchronous torque, shown 50 ms after it is written
+  const std::array<std::uint8_t, 1> csp{8}, cst{10};
+  EXPECT_EQ(od.write(co::kModesOfOperation, 0, csp), co::kAbortValueRange);
+  EXPECT_EQ(od.write(co::kModesOfOperation, 0, cst), 0u);
+  EXPECT_EQ(od.get(co::kModesDisplay, 0), 0u);
+  later(60);
+  EXPECT_EQ(od.get(co::kModesDisplay, 0), 10u);
   EXPECT_EQ(st(), co::DriveState::kSwitchOnDisabled);
   EXPECT_EQ(cw(co::kCwSwitchOn), 0u);
   EXPECT_EQ(st(), co::DriveState::kSwitchOnDisabled);  // switch on needs ready to switch on
@@ -396,28 +393,39 @@ TEST(DriveEmulator, StateMachineFollowsCia402) {
   cw(co::kCwSwitchOn);
   EXPECT_EQ(st(), co::DriveState::kSwitchedOn);
   cw(co::kCwEnableOperation);
+  EXPECT_EQ(st(), co::DriveState::kSwitchedOn);  // the enable takes the drive 100 ms
+  later(50);
+  EXPECT_EQ(st(), co::DriveState::kSwitchedOn);
+  later(60);
+  EXPECT_EQ(st(), co::DriveState::kOperationEnabled);
+  EXPECT_TRUE(od.get(co::kStatusword, 0) & 0x1000);  // bit 12: the target torque is followed
+  // quick stop option 6 (the strict default): it stays in quick stop active, energised, and a
+  // shutdown word does nothing there
+  cw(co::kCwQuickStop);
+  later(100);
+  EXPECT_EQ(st(), co::DriveState::kQuickStopActive);
+  EXPECT_TRUE(d.energised());
+  cw(co::kCwShutdown);
+  EXPECT_EQ(st(), co::DriveState::kQuickStopActive);
+  cw(co::kCwEnableOperation);  // transition 16 (codes 5-8)
   EXPECT_EQ(st(), co::DriveState::kOperationEnabled);
   cw(co::kCwQuickStop);
-  EXPECT_EQ(st(), co::DriveState::kQuickStopActive);
-  cw(co::kCwEnableOperation);  // no way back (quick stop option code 2)
-  EXPECT_EQ(st(), co::DriveState::kQuickStopActive);
-  cw(co::kCwDisableVoltage);
+  cw(co::kCwDisableVoltage);  // transition 12
   EXPECT_EQ(st(), co::DriveState::kSwitchOnDisabled);
-  // a quick stop ends in switch on disabled by itself after a cycle
+  EXPECT_FALSE(d.energised());
+  // with 0x605A = 2 the quick stop ends in switch on disabled by itself
+  const std::array<std::uint8_t, 2> two{2, 0};
+  EXPECT_EQ(od.write(0x605A, 0, two), 0u);
   cw(co::kCwShutdown);
   cw(co::kCwEnableOperation);
+  later(110);
   EXPECT_EQ(st(), co::DriveState::kOperationEnabled);
   cw(co::kCwQuickStop);
-  d.tick(Clock::time_point{} + std::chrono::milliseconds(2));
+  later(2);
   EXPECT_EQ(st(), co::DriveState::kSwitchOnDisabled);
   // bit 7 outside a fault does nothing; in a fault only its rising edge resets
   EXPECT_EQ(cw(co::kCwFaultReset), 0u);
   EXPECT_EQ(st(), co::DriveState::kSwitchOnDisabled);
-  // the mode: only cyclic synchronous torque
-  const std::array<std::uint8_t, 1> csp{8}, cst{10};
-  EXPECT_EQ(od.write(co::kModesOfOperation, 0, csp), co::kAbortValueRange);
-  EXPECT_EQ(od.write(co::kModesOfOperation, 0, cst), 0u);
-  EXPECT_EQ(od.get(co::kModesDisplay, 0), 10u);
 }
 
 TEST(BusLoad, MatchesTheBudgetOfCanopenMd) {

@@ -114,6 +114,7 @@ AxisConfig axis() {
   a.node = 3;
   a.rated_torque_nm = 0.22;
   a.heartbeat_ms = 50;
+  a.profile = DriveProfileId::kEpos4;  // against the strict EPOS4 emulation
   return a;
 }
 
@@ -123,6 +124,9 @@ AxisConfig axis() {
 MasterOptions vm_options() {
   MasterOptions o;
   o.pdo_timeout_cycles = 20;
+  // and the drive's watch of the master 200 ms instead of 30 (its cycles stall as the master's)
+  o.master_heartbeat_ms = 50;
+  o.drive_watchdog_ms = 200;
   return o;
 }
 
@@ -144,7 +148,8 @@ int cycle_until(Cia402Master& m, double tau, Pred pred, int max) {
 
 TEST(VcanMaster, BringsUpExoDriveEmuAndRunsCyclicTorque) {
   NEED_VCAN();
-  EmuProcess emu({"--bus", "socketcan:vcan0", "--node", "3", "--rated-torque-nm", "0.22"});
+  EmuProcess emu({"--bus", "socketcan:vcan0", "--node", "3", "--rated-torque-nm", "0.22",
+                  "--profile", "epos4"});
   if (!emu.started()) GTEST_SKIP() << "EXO_DRIVE_EMU is not set";
   std::this_thread::sleep_for(milliseconds(300));  // the emulator's start (its boot-up is missed)
   auto bus = open_bus("socketcan:vcan0");
@@ -154,7 +159,9 @@ TEST(VcanMaster, BringsUpExoDriveEmuAndRunsCyclicTorque) {
       m, 0.0, [&] { return m.settled(); }, 3000);
   ASSERT_EQ(m.status(0).state, AxisState::kOperational) << m.status(0).detail.data();
   EXPECT_LT(up, 1000);
-  EXPECT_STREQ(m.status(0).device_name.data(), "exohil exo_drive_emu (CiA 402 test drive)");
+  EXPECT_STREQ(m.status(0).device_name.data(),
+               "exo_drive_emu, strict epos4 emulation (Maxon EPOS4)");
+  EXPECT_EQ(m.status(0).vendor_id, 0x000000FBu);
   (void)cycle_until(
       m, 12.0, [] { return false; }, 200);
   EXPECT_EQ(m.status(0).state, AxisState::kOperational) << m.status(0).detail.data();
@@ -166,12 +173,18 @@ TEST(VcanMaster, BringsUpExoDriveEmuAndRunsCyclicTorque) {
       "vcan: bring-up in %d cycles; torque -30 Nm measured %.3f Nm; %d frames sent, %d "
       "received in the last cycle\n",
       up, m.status(0).tau_nm, m.frames_sent_last_cycle(), m.frames_received_last_cycle());
+  // the clean exit: disabled, confirmed, the drive's watch disarmed, pre-operational
+  m.shutdown(Clock::now());
+  const int stop = cycle_until(
+      m, 0.0, [&] { return m.stopped(); }, 2000);
+  EXPECT_LT(stop, 2000);
+  EXPECT_TRUE(m.status(0).unpowered);
 }
 
 TEST(VcanMaster, HeartbeatLossOfTheEmulatorIsDetected) {
   NEED_VCAN();
   EmuProcess emu({"--bus", "socketcan:vcan0", "--node", "3", "--rated-torque-nm", "0.22",
-                  "--heartbeat-stop-after-s", "0.5"});
+                  "--profile", "epos4", "--heartbeat-stop-after-s", "0.5"});
   if (!emu.started()) GTEST_SKIP() << "EXO_DRIVE_EMU is not set";
   std::this_thread::sleep_for(milliseconds(300));
   auto bus = open_bus("socketcan:vcan0");

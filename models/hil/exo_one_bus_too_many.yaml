@@ -2,7 +2,7 @@
 # with worst-case bit stuffing); exo_controller refuses it and says what would fit. Kept as the
 # example of that message (and tested); use exo_two_buses.yaml.
 rate_hz: 1000
-master: {node: 127, heartbeat_ms: 100, boot_timeout_ms: 1000, boot_tries: 3, sdo_timeout_ms: 100, enable_timeout_ms: 500, pdo_timeout_cycles: 3}
+master: {node: 127, heartbeat_ms: 10, drive_watchdog_ms: 30, boot_tries: 3, sdo_timeout_ms: 100, pdo_timeout_cycles: 3}
 buses:
   - {name: can0, interface: "socketcan:can0", bitrate_bps: 1000000}
 joints:

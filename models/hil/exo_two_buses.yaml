@@ -3,7 +3,7 @@
 # exo_controller --hardware can --joints models/hil/exo_two_buses.yaml --realtime ...
 # Hip abd/add: ball screw, 157 motor turns per joint turn (3.0 Nm/A at the joint, as sim.yaml).
 rate_hz: 1000
-master: {node: 127, heartbeat_ms: 100, boot_timeout_ms: 1000, boot_tries: 3, sdo_timeout_ms: 100, enable_timeout_ms: 500, pdo_timeout_cycles: 3}
+master: {node: 127, heartbeat_ms: 10, drive_watchdog_ms: 30, boot_tries: 3, sdo_timeout_ms: 100, pdo_timeout_cycles: 3}
 buses:
   - {name: left, interface: "udp:47110", bitrate_bps: 1000000}
   - {name: right, interface: "udp:47111", bitrate_bps: 1000000}

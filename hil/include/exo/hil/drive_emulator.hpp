@@ -1,36 +1,41 @@
 // hil/include/exo/hil/drive_emulator.hpp: a CiA 402 servo drive on any CanBus, the device side
-// of exohil's CAN back-end (exo_drive_emu). It has the object dictionary a CSP/CST drive of the
-// Faulhaber MC 5004 class has for the objects exohil uses, NMT with boot-up and a heartbeat
-// producer, a heartbeat consumer watching the master, EMCY, configurable PDOs, the CiA 402 state
-// machine in cyclic synchronous torque mode (0x6060 = 10), and the simulator's actuator model
-// (exo::common::ActuatorModel) driving a locked output or a free inertia. Faults can be injected
-// for testing the master's reactions. A named test tool: never presented as a real drive.
+// of exohil's CAN back-end (exo_drive_emu). A named test tool: never presented as a real drive.
+// It has NMT with boot-up and a heartbeat producer, a heartbeat consumer watching the master, EMCY,
+// SDO, four RPDOs and four TPDOs, the CiA 402 state machine in cyclic synchronous torque mode
+// (0x6060 = 10), and the simulator's actuator model (exo::common::ActuatorModel) driving a locked
+// output or a free inertia. Faults can be injected for testing the master's reactions.
 //
-// Object dictionary (index:sub, type, access, default):
-//   1000:00 u32 ro 0x00020192 device type (CiA 402 servo)   1001:00 u8 ro error register
-//   1006:00 u32 rw 1000 communication cycle period, us      1008:00 str ro device name
-//   1016:01 u32 rw 0 consumer heartbeat (node << 16 | ms)    1017:00 u16 rw 0 producer heartbeat,
-//   ms 1400:01 u32 rw 0x200+n RPDO1 COB-ID  1400:02 u8 rw 1 transmission type (1-240 sync, 254/255)
-//   1600:00-02 RPDO1 mapping (default 0x60400010 controlword, 0x60710010 target torque)
-//   1800:01 u32 rw 0x180+n TPDO1 COB-ID  1800:02 u8 rw 1 (every SYNC)
-//   1801:01 u32 rw 0x80000280+n TPDO2 (off until configured) 1801:02 u8 rw 1
-//   1A00:00-04 TPDO1 mapping (default statusword, torque actual); 1A01:00-04 TPDO2 mapping
-//   2001:00 str rw joint name (exohil)
-//   603F:00 u16 ro error code   6007:00 i16 rw 1 abort connection option (0 none, 1 fault,
-//   2 disable voltage, 3 quick stop)
-//   6040:00 u16 rw controlword  6041:00 u16 ro statusword  6060:00 i8 rw 0 modes of operation
-//   (only 10, cyclic synchronous torque, is accepted)  6061:00 i8 ro modes display
-//   6064:00 i32 ro position actual, motor increments   606C:00 i32 ro velocity actual, increments/s
-//   6071:00 i16 rw target torque, per mille of 6076     6072:00 u16 rw 1000 max torque, per mille
-//   6076:00 u32 ro motor rated torque, mNm             6077:00 i16 ro torque actual, per mille
+// Strict (the default) it behaves as ../shared/DRIVES.md section 2 specifies for its profile
+// (generic402, epos4, elmo, copley), like real hardware:
+//   - objects the profile lacks abort 0x06020000 (EPOS4: no 0x6072; its 0x2001 is the u16 CAN
+//     bit rate, so a string there aborts 0x06070010); 0x1018 reports the profile's vendor;
+//   - PDO rules: mapping written only while the PDO is disabled (COB-ID bit 31) and sub 0 = 0
+//     (else 0x06090030, Copley 0x06010000); no COB-ID change while valid; TPDOs need bit 30 (no
+//     RTR); no PDO configuration in NMT operational (0x08000022); all four RPDOs and TPDOs enabled
+//     from the factory, the TPDOs event-driven every 10 ms;
+//   - units: 0x6076 computed from 0x3001 (EPOS4) or 0 until written (Elmo); 0x606C in rpm
+//     (EPOS4) or 0.1 counts/s (Copley); a power-on position offset (seeded) and optionally an
+//     inverted motor;
+//   - EMCY 0x8110 right after boot-up (cleared 5 ms later); with 0x1006 set, EMCY 0x8100 and a
+//     fault on a SYNC gap longer than 1.5 periods;
+//   - 0x6061 follows 0x6060 after mode_delay_s, operation enabled follows the command after
+//     enable_delay_s; statusword bit 12 only in operation enabled in CST;
+//   - quick stop option 0x605A = 5..8 (6 by default) stays in quick stop active, energised; a
+//     heartbeat fault (0x8130) can be reset only after an NMT reset communication; a fault whose
+//     cause persists cannot be reset; NMT start is refused while 0x1001 has an error latched.
+// Lenient (DriveParams::lenient, exo_drive_emu --lenient) is the forgiving drive exohil's master
+// first met: 0x6072 and a string 0x2001, any PDO write accepted, instant transitions, no boot
+// EMCY; kept only for tests that need it, named so.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "exo/common/actuator.hpp"
 #include "exo/hil/canopen.hpp"
+#include "exo/hil/drive_profile.hpp"
 #include "exo/hil/master.hpp"
 #include "exo/hil/sdo.hpp"
 
@@ -46,6 +51,13 @@ struct DriveParams {
   common::ActuatorLimits actuator{60.0, 6.0, 0.001, 0.5, 0.2};  ///< at the joint
   double reflected_inertia_kg_m2 = 0.32;                        ///< at the joint
   double load_inertia_kg_m2 = 0.0;  ///< 0: the output is locked (torque bench)
+  DriveProfileId profile = DriveProfileId::kGeneric402;
+  bool lenient = false;   ///< the forgiving drive (see above); only where a test needs it
+  bool inverted = false;  ///< the motor mounted the other way: its positive turns the joint back
+  /// 0x6064 at power-on (strict: a random offset from the seed when not given; lenient: 0)
+  std::optional<std::int32_t> power_on_counts;
+  double mode_delay_s = 0.05;    ///< strict: 0x6060 written -> 0x6061 shows it
+  double enable_delay_s = 0.10;  ///< strict: enable operation -> operation enabled
 };
 
 /// The drive a joint map's axis describes (node, gear, torque constant, rated torque, encoder,
@@ -67,6 +79,11 @@ struct DriveFaults {
   double drop_share = 0.0;   ///< of the frames the drive sends
   double delay_share = 0.0;  ///< of the frames the drive sends: one cycle late, after newer ones
   std::uint64_t seed = 1;
+  /// the drive's own quick stop, held (its quick-stop input): no way back to operation enabled
+  double quick_stop_after_s = -1.0;
+  double preop_after_s = -1.0;  ///< the drive goes NMT pre-operational by itself, still enabled
+  bool fault_persists = false;  ///< the injected EMCY's fault cannot be reset (its cause stays)
+  bool no_cst = false;          ///< 0x6502 without bit 9: no cyclic synchronous torque
 };
 
 class DriveEmulator {
@@ -93,6 +110,11 @@ class DriveEmulator {
   [[nodiscard]] std::uint64_t delayed() const noexcept { return delayed_; }
   [[nodiscard]] const ObjectDictionary& od() const noexcept { return od_; }
   [[nodiscard]] const DriveParams& params() const noexcept { return p_; }
+  [[nodiscard]] std::int32_t power_on_counts() const noexcept { return offset_counts_; }
+  /// a strict drive's voltage is on (ready to switch on .. quick stop active): it can hold torque
+  [[nodiscard]] bool energised() const noexcept;
+  /// EMCY frames sent, SDO aborts answered
+  [[nodiscard]] std::uint64_t emcys() const noexcept { return emcys_; }
 
  private:
   void power_on(Clock::time_point now);
@@ -106,6 +128,13 @@ class DriveEmulator {
   void step_motor(double dt);
   void send(const can_frame& f, Clock::time_point now);
   void send_tpdo(int k, Clock::time_point now);
+  void send_pdo_frame(int k, Clock::time_point now);
+  [[nodiscard]] bool strict() const noexcept { return !p_.lenient; }
+  /// strict PDO rules: 0 to accept, else the abort code
+  [[nodiscard]] std::uint32_t pdo_cob_check(int k, bool tpdo, std::uint32_t v) const;
+  [[nodiscard]] std::uint32_t pdo_map_check(int k, bool tpdo, std::uint8_t sub,
+                                            std::uint32_t v) const;
+  void emit_emcy(std::uint16_t code, std::uint8_t reg, Clock::time_point now);
   void update_status();
   void store_rpdo(const can_frame& f);
   void apply_rpdo();
@@ -135,7 +164,25 @@ class DriveEmulator {
   std::array<std::uint8_t, 8> rpdo_{};
   std::uint8_t rpdo_len_ = 0;
   bool rpdo_pending_ = false;
-  std::array<int, 2> tpdo_count_{};
+  std::array<int, 4> tpdo_count_{};
+  std::array<Clock::time_point, 4> tpdo_event_at_{};
+  std::int32_t offset_counts_ = 0;
+  double sign_ = 1.0;
+  bool boot_emcy_due_ = false;
+  Clock::time_point boot_emcy_clear_at_{};
+  bool boot_emcy_active_ = false;
+  Clock::time_point last_sync_{};
+  bool sync_seen_ = false;
+  bool sync_fault_ = false;
+  bool mode_pending_ = false;
+  Clock::time_point mode_at_{};
+  bool enable_pending_ = false;
+  Clock::time_point enable_at_{};
+  bool needs_comm_reset_ = false;  ///< a heartbeat fault: reset communication before a reset
+  bool persistent_fault_ = false;
+  bool quick_stop_done_ = false;
+  bool preop_done_ = false;
+  std::uint64_t emcys_ = 0;
   struct Held {
     can_frame f{};
     Clock::time_point at{};
