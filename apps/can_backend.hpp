@@ -22,6 +22,7 @@
 
 #include "exo/controller/controller.hpp"
 #include "exo/hil/candump.hpp"
+#include "exo/hil/drive_backend.hpp"
 #include "exo/hil/joint_map.hpp"
 #include "exo/hil/master.hpp"
 #include "exo_msgs.h"
@@ -43,7 +44,8 @@ class CanBackend {
       raw_.push_back(bus.get());
       buses_.push_back(std::move(bus));
     }
-    master_ = std::make_unique<hil::Cia402Master>(raw_, map.axes, map.master);
+    // the buses' protocol (the joint map allows only those with a back-end: CANopen)
+    master_ = hil::make_drive_backend(map.buses.front().protocol, raw_, map.axes, map.master);
     (void)std::signal(SIGUSR1, request_drive_reset);
     printer_ = std::thread([this] { print_events(); });
   }
@@ -175,7 +177,7 @@ class CanBackend {
                    static_cast<unsigned long long>(log_->dropped()));
   }
 
-  [[nodiscard]] const hil::Cia402Master& master() const noexcept { return *master_; }
+  [[nodiscard]] const hil::DriveBackend& master() const noexcept { return *master_; }
 
  private:
   /// feedback of the last TPDO when it is recent; none (zero) after the TPDO timeout
@@ -207,7 +209,7 @@ class CanBackend {
   std::unique_ptr<hil::CandumpLogger> log_;
   std::vector<std::unique_ptr<hil::CanBus>> buses_;
   std::vector<hil::CanBus*> raw_;
-  std::unique_ptr<hil::Cia402Master> master_;
+  std::unique_ptr<hil::DriveBackend> master_;
   static constexpr double kRampS = 0.05;
   std::vector<double> ramp_ = std::vector<double>(6, 0.0);
   bool stopped_ = false;

@@ -12,7 +12,9 @@ add_library(exo_hil
   src/drive_emulator.cpp
   src/master.cpp
   src/joint_map.cpp
-  src/drive_profile.cpp)
+  src/drive_profile.cpp
+  src/replay.cpp
+  src/drive_backend.cpp)
 add_library(exo::hil ALIAS exo_hil)
 target_include_directories(exo_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
@@ -27,7 +29,8 @@ if(EXO_BUILD_TESTS)
   endif()
   target_link_libraries(exo_hil_tests PRIVATE exo_hil exo_controller GTest::gtest GTest::gtest_main
                         exo_warnings)
-  target_compile_definitions(exo_hil_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+  target_compile_definitions(exo_hil_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}"
+                                                 EXO_HIL_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
   gtest_discover_tests(exo_hil_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
   # against the real Linux CAN stack: this host's kernel has none, so the tests run in a small

@@ -55,6 +55,17 @@ JointMap load_joint_map(const std::string& path,
     c.name = b.text("name");
     c.interface = b.text("interface");
     c.bitrate_bps = b.number_or("bitrate_bps", 1e6, 10e3, 1e6);
+    if (b.has("protocol")) {
+      const std::string name = b.text("protocol");
+      if (!parse_drive_protocol(name, c.protocol))
+        b.fail("protocol", YAML::Node(name),
+               "canopen (or, not built yet, cubemars_mit, odrive_cansimple, ethercat_coe)");
+      if (!built(c.protocol))
+        b.fail("protocol", YAML::Node(name),
+               "canopen: exohil has no back-end for " + name +
+                   " yet, and such drives need a bus of their own (docs/can.md, \"Other drive "
+                   "protocols\")");
+    }
     const auto colon = c.interface.find(':');
     const std::string kind = c.interface.substr(0, colon);
     if (colon == std::string::npos || (kind != "socketcan" && kind != "udp" && kind != "hub"))

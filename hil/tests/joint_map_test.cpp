@@ -131,5 +131,26 @@ TEST(JointMapProfile, DirectionOffsetHomingUnitsAndProfileAreRead) {
             std::string::npos);
 }
 
+TEST(JointMapProfile, OtherDriveProtocolsAreNamedButNotBuilt) {
+  const std::string joints =
+      "joints:\n  - {joint: right_knee_flex_ext, bus: b, node: 1, gear_ratio: 280.8, "
+      "torque_constant_nm_per_a: 0.018, rated_torque_nm: 0.22, encoder_counts_per_rev: 4096, "
+      "max_torque_nm: 60, heartbeat_ms: 50}\n";
+  const auto map = [&](const std::string& protocol) {
+    return write("rate_hz: 1000\nbuses:\n  - {name: b, interface: \"udp:47100\", protocol: " +
+                 protocol + "}\n" + joints);
+  };
+  EXPECT_EQ(load_joint_map(map("canopen"), controller::kJointNames, false).buses[0].protocol,
+            DriveProtocol::kCanopen);
+  EXPECT_NE(error_of(map("odrive_cansimple"))
+                .find("no back-end for odrive_cansimple yet, and such drives need a bus of their "
+                      "own"),
+            std::string::npos);
+  EXPECT_NE(error_of(map("j1939")).find("canopen (or, not built yet, cubemars_mit"),
+            std::string::npos);
+  EXPECT_THROW((void)make_drive_backend(DriveProtocol::kCubemarsMit, {}, {}, MasterOptions{}),
+               CanBusError);
+}
+
 }  // namespace
 }  // namespace exo::hil

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "exo/hil/drive_backend.hpp"
 #include "exo/hil/master.hpp"
 
 namespace exo::hil {
@@ -16,6 +17,8 @@ struct BusConfig {
   std::string name;       ///< as the joints refer to it
   std::string interface;  ///< an open_bus() spec: socketcan:can0, udp:47100, hub:NAME
   double bitrate_bps = 1e6;
+  /// what the drives on it speak: one protocol per bus (others' ids collide with CANopen's)
+  DriveProtocol protocol = DriveProtocol::kCanopen;
 };
 
 struct JointMap {

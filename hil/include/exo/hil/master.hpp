@@ -177,39 +177,69 @@ struct BusLoad {
                                double bitrate_bps, std::uint16_t master_heartbeat_ms,
                                double limit = 0.8);
 
-class Cia402Master {
+/// The seam between exo_controller's CAN back-end and a drive protocol (drive_backend.hpp lists
+/// the protocols that would fit; Cia402Master is the one built).
+class DriveBackend {
+ public:
+  virtual ~DriveBackend() = default;
+  /// Starts the bring-up of every axis.
+  virtual void start(Clock::time_point now) noexcept = 0;
+  /// The cycle: take the drives' frames and supervise, set each axis's torque at the joint,
+  /// send the commands (and whatever the protocol sends each cycle).
+  virtual void receive(Clock::time_point now) noexcept = 0;
+  virtual void set_torque(std::size_t axis, double tau_nm) noexcept = 0;
+  virtual void transmit(Clock::time_point now) noexcept = 0;
+  /// Brings the faulted axes up again (the explicit request a fault needs).
+  virtual void reset(Clock::time_point now) noexcept = 0;
+  /// Starts the clean stop; the cycle goes on until stopped().
+  virtual void shutdown(Clock::time_point now) noexcept = 0;
+  [[nodiscard]] virtual bool stopped() const noexcept = 0;
+
+  [[nodiscard]] virtual std::size_t size() const noexcept = 0;
+  [[nodiscard]] virtual const AxisStatus& status(std::size_t i) const noexcept = 0;
+  [[nodiscard]] virtual const AxisConfig& config(std::size_t i) const noexcept = 0;
+  [[nodiscard]] virtual std::uint64_t cycle() const noexcept = 0;
+  /// The oldest log event not read yet, from one reader thread.
+  virtual bool next_event(MasterEvent& e) noexcept = 0;
+};
+
+class Cia402Master final : public DriveBackend {
  public:
   Cia402Master(std::vector<CanBus*> buses, std::vector<AxisConfig> axes, MasterOptions options);
 
   /// Starts the bring-up of every axis.
-  void start(Clock::time_point now) noexcept;
+  void start(Clock::time_point now) noexcept override;
   /// Takes every frame the buses hold, then supervises each axis (timeouts, bring-up steps).
-  void receive(Clock::time_point now) noexcept;
+  void receive(Clock::time_point now) noexcept override;
   /// The torque for an axis at the joint (clamped to its limit; zero unless it is operational).
-  void set_torque(std::size_t axis, double tau_nm) noexcept;
+  void set_torque(std::size_t axis, double tau_nm) noexcept override;
   /// Sends each started axis's RPDO, one SYNC per bus and the master's heartbeat; ends the cycle.
-  void transmit(Clock::time_point now) noexcept;
+  void transmit(Clock::time_point now) noexcept override;
   /// Explicit reset: every faulted axis is brought up again (its drive fault reset on the way).
-  void reset(Clock::time_point now) noexcept;
+  void reset(Clock::time_point now) noexcept override;
   /// At the end of a run: every started drive gets zero torque and disable voltage; once its
   /// statusword confirms it is unpowered (by TPDO, else by SDO), its heartbeat consumer is
   /// disarmed (0x1016:01 = 0) and it goes NMT pre-operational; then the axis is idle. The cycle
   /// (receive, transmit) goes on until stopped(); an unconfirmed drive keeps its watch armed and
   /// goes pre-operational after stop_timeout.
-  void shutdown(Clock::time_point now) noexcept;
-  [[nodiscard]] bool stopped() const noexcept;
+  void shutdown(Clock::time_point now) noexcept override;
+  [[nodiscard]] bool stopped() const noexcept override;
 
-  [[nodiscard]] std::size_t size() const noexcept { return axes_.size(); }
-  [[nodiscard]] const AxisStatus& status(std::size_t i) const noexcept { return axes_[i].s; }
-  [[nodiscard]] const AxisConfig& config(std::size_t i) const noexcept { return axes_[i].c; }
+  [[nodiscard]] std::size_t size() const noexcept override { return axes_.size(); }
+  [[nodiscard]] const AxisStatus& status(std::size_t i) const noexcept override {
+    return axes_[i].s;
+  }
+  [[nodiscard]] const AxisConfig& config(std::size_t i) const noexcept override {
+    return axes_[i].c;
+  }
   [[nodiscard]] bool all_operational() const noexcept;
   /// every axis operational or faulted (bring-up over)
   [[nodiscard]] bool settled() const noexcept;
-  [[nodiscard]] std::uint64_t cycle() const noexcept { return cycle_; }
+  [[nodiscard]] std::uint64_t cycle() const noexcept override { return cycle_; }
   [[nodiscard]] int frames_sent_last_cycle() const noexcept { return sent_last_; }
   [[nodiscard]] int frames_received_last_cycle() const noexcept { return received_last_; }
   /// The oldest event not read yet; false when there is none. From one reader thread.
-  bool next_event(MasterEvent& e) noexcept;
+  bool next_event(MasterEvent& e) noexcept override;
   [[nodiscard]] std::uint64_t events_lost() const noexcept { return events_lost_.load(); }
 
  private:

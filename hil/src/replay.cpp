@@ -1,0 +1,93 @@
+// hil/src/replay.cpp
+#include "exo/hil/replay.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+
+#include "exo/hil/canopen.hpp"
+
+namespace exo::hil {
+
+namespace co = canopen;
+
+std::vector<CandumpLine> read_candump(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw CanBusError(path + ": cannot open the candump log");
+  std::vector<CandumpLine> out;
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    auto l = parse_candump(line);
+    if (!l)
+      throw CanBusError(path + ":" + std::to_string(n) +
+                        ": not a candump log line (\"(sec.usec) iface ID#DATA\"): " + line);
+    out.push_back(std::move(*l));
+  }
+  return out;
+}
+
+bool sent_by_master(const can_frame& f, std::uint8_t master_node) noexcept {
+  if (f.can_id & (CAN_ERR_FLAG | CAN_EFF_FLAG)) return false;
+  const canid_t id = f.can_id & CAN_SFF_MASK;
+  const canid_t fn = co::function(id);
+  if (id == co::kNmt || id == co::kSync) return true;
+  if (fn == co::kHeartbeat) return co::node_of(id) == master_node;
+  // RPDOs 1-4 (0x200, 0x300, 0x400, 0x500) and SDO requests (0x600)
+  return fn == 0x200 || fn == 0x300 || fn == 0x400 || fn == 0x500 || fn == co::kSdoRx;
+}
+
+namespace {
+bool conversational(const can_frame& f) {
+  const canid_t id = f.can_id & CAN_SFF_MASK;
+  return id == co::kNmt || co::function(id) == co::kSdoRx;
+}
+bool same(const can_frame& a, const can_frame& b) {
+  return a.can_id == b.can_id && a.can_dlc == b.can_dlc &&
+         std::memcmp(a.data, b.data, std::min<std::size_t>(a.can_dlc, 8)) == 0;
+}
+std::string text(const can_frame& f) { return format_candump(f, 0.0, "x").substr(13); }
+}  // namespace
+
+CandumpReplay::CandumpReplay(std::vector<CandumpLine> log, std::uint8_t master_node)
+    : log_(std::move(log)), master_node_(master_node) {}
+
+void CandumpReplay::step(CanBus& tap, CanBus& drive_side) {
+  can_frame f{};
+  while (tap.receive(f, std::chrono::microseconds(0)))
+    if (conversational(f)) pending_.push_back(f);
+  if (diverged()) return;
+  bool synced = false;
+  while (cursor_ < log_.size()) {
+    const can_frame& e = log_[cursor_].frame;
+    if (!sent_by_master(e, master_node_)) {
+      (void)drive_side.send(e);
+      ++drive_frames_;
+      ++cursor_;
+      continue;
+    }
+    if ((e.can_id & CAN_SFF_MASK) == co::kSync) {
+      if (synced) return;  // one SYNC per cycle: the next one is the next cycle's
+      synced = true;
+      ++cursor_;
+      continue;
+    }
+    if (!conversational(e)) {  // RPDOs and the master's heartbeat: its own, not matched
+      ++cursor_;
+      continue;
+    }
+    if (pending_.empty()) return;  // the master has not asked yet
+    if (!same(pending_.front(), e)) {
+      divergence_ = "line " + std::to_string(cursor_ + 1) + ": the log has " + text(e) +
+                    ", the master sent " + text(pending_.front());
+      return;
+    }
+    pending_.erase(pending_.begin());
+    ++matched_;
+    ++cursor_;
+  }
+}
+
+}  // namespace exo::hil
