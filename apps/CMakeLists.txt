@@ -75,6 +75,9 @@ target_link_libraries(exo_push PRIVATE exo_dds)
 add_executable(exo_drive_emu exo_drive_emu.cpp)
 exo_program(exo_drive_emu)
 target_link_libraries(exo_drive_emu PRIVATE exo_hil exo_dds)
+add_executable(exo_drive_check exo_drive_check.cpp)
+exo_program(exo_drive_check)
+target_link_libraries(exo_drive_check PRIVATE exo_hil exo_dds)
 
 add_executable(exo_monitor_app exo_monitor.cpp)
 set_target_properties(exo_monitor_app PROPERTIES OUTPUT_NAME exo_monitor)
@@ -146,6 +149,10 @@ if(EXO_BUILD_TESTS)
   add_test(NAME exo_hil_can_loop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/can_loop_test.sh
                                          ${EXO_BIN_DIR} ${EXO_MODELS_DIR})
   set_tests_properties(exo_hil_can_loop PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  # exo_drive_check (the first-time bench checks) against the strict drive emulations
+  add_test(NAME exo_drive_check_strict COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/drive_check_test.sh
+                                               ${EXO_BIN_DIR} ${EXO_MODELS_DIR})
+  set_tests_properties(exo_drive_check_strict PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   # exo_scenario check: verdicts, exit codes and the JUnit report
   add_test(NAME exo_scenario_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_test.sh
                                            $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})

@@ -36,6 +36,7 @@ constexpr const char* kUsage =
     "  --lenient              the forgiving drive exohil's master first met (0x6072 and a string\n"
     "                         0x2001, any PDO write, instant transitions, no boot EMCY)\n"
     "  --inverted             the motor mounted the other way (with --joints: direction -1)\n"
+    "  --encoder-inverted     its position polarity against its torque's (0x607E set wrong)\n"
     "  --power-on-counts N    0x6064 at power-on (strict default: as the joint map's offset says,\n"
     "                         or random from --seed where the map homes, or without --joints)\n"
     "  --mode-delay-s S       0x6060 -> 0x6061 (0.05)   --enable-delay-s S  the enable (0.1)\n"
@@ -82,39 +83,40 @@ std::uint32_t hex(const std::string& name, const std::string& v) {
 }
 
 Options parse(int argc, char** argv) {
-  const exo::apps::Args a(
-      argc, argv, {"--no-bootup", "--lenient", "--inverted", "--fault-persists", "--no-cst"},
-      {"--joints",
-       "--joint",
-       "--bus",
-       "--node",
-       "--gear-ratio",
-       "--rated-torque-nm",
-       "--torque-constant",
-       "--encoder-counts",
-       "--max-torque-nm",
-       "--load-inertia",
-       "--duration-s",
-       "--log",
-       "--fault-joint",
-       "--boot-delay-s",
-       "--sdo-abort",
-       "--sdo-silent",
-       "--heartbeat-stop-after-s",
-       "--emcy-after-s",
-       "--emcy-code",
-       "--power-cycle-after-s",
-       "--power-off-s",
-       "--drop-share",
-       "--delay-share",
-       "--seed",
-       "--profile",
-       "--power-on-counts",
-       "--mode-delay-s",
-       "--enable-delay-s",
-       "--quick-stop-after-s",
-       "--preop-after-s",
-       "--rt-priority"});
+  const exo::apps::Args a(argc, argv,
+                          {"--no-bootup", "--lenient", "--inverted", "--encoder-inverted",
+                           "--fault-persists", "--no-cst"},
+                          {"--joints",
+                           "--joint",
+                           "--bus",
+                           "--node",
+                           "--gear-ratio",
+                           "--rated-torque-nm",
+                           "--torque-constant",
+                           "--encoder-counts",
+                           "--max-torque-nm",
+                           "--load-inertia",
+                           "--duration-s",
+                           "--log",
+                           "--fault-joint",
+                           "--boot-delay-s",
+                           "--sdo-abort",
+                           "--sdo-silent",
+                           "--heartbeat-stop-after-s",
+                           "--emcy-after-s",
+                           "--emcy-code",
+                           "--power-cycle-after-s",
+                           "--power-off-s",
+                           "--drop-share",
+                           "--delay-share",
+                           "--seed",
+                           "--profile",
+                           "--power-on-counts",
+                           "--mode-delay-s",
+                           "--enable-delay-s",
+                           "--quick-stop-after-s",
+                           "--preop-after-s",
+                           "--rt-priority"});
   Options o;
   const double inertia = a.number("--load-inertia", 0.0, 0.0, 100.0);
   if (const auto map_path = a.get("--joints")) {
@@ -181,6 +183,7 @@ Options parse(int argc, char** argv) {
     if (profile) p.profile = profile->id;
     p.lenient = a.flag("--lenient");
     if (a.flag("--inverted")) p.inverted = true;
+    p.encoder_inverted = a.flag("--encoder-inverted");
     if (a.get("--power-on-counts"))
       p.power_on_counts =
           static_cast<std::int32_t>(a.integer("--power-on-counts", 0, -2147483647L, 2147483647L));

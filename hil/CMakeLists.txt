@@ -22,16 +22,25 @@ target_link_libraries(exo_hil PUBLIC exo_common Threads::Threads PRIVATE exo_war
 
 if(EXO_BUILD_TESTS)
   add_executable(exo_hil_tests tests/bus_test.cpp tests/sdo_test.cpp tests/master_test.cpp
-                               tests/joint_map_test.cpp tests/strict_test.cpp)
+                               tests/joint_map_test.cpp)
   # the allocation counter replaces the global operator new: not in a sanitizer build
   if(NOT EXO_SANITIZER)
     target_sources(exo_hil_tests PRIVATE tests/alloc_test.cpp)
   endif()
   target_link_libraries(exo_hil_tests PRIVATE exo_hil exo_controller GTest::gtest GTest::gtest_main
                         exo_warnings)
-  target_compile_definitions(exo_hil_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}"
-                                                 EXO_HIL_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
+  target_compile_definitions(exo_hil_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_hil_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+  # the master against the strict emulation of each drive profile (../shared/DRIVES.md), and the
+  # replay of recorded candump logs (tests/candump): ctest -R strict
+  add_executable(exo_hil_strict_tests tests/strict_test.cpp)
+  target_link_libraries(exo_hil_strict_tests PRIVATE exo_hil exo_controller GTest::gtest
+                        GTest::gtest_main exo_warnings)
+  target_compile_definitions(exo_hil_strict_tests
+                             PRIVATE EXO_HIL_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
+  gtest_discover_tests(exo_hil_strict_tests TEST_PREFIX "strict:" DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 120)
 
   # against the real Linux CAN stack: this host's kernel has none, so the tests run in a small
   # qemu VM with vcan0 (tests/vcan/run_in_vm.sh; scripts/vcan_vm_setup.sh prepares its kernel);

@@ -19,7 +19,7 @@ answers() {  # answers WHAT OPTION CMD...: exit 0, non-empty stdout, nothing on 
 }
 
 programs=(exo_scenario exo_sim exo_controller exo_record exo_push exo_monitor exo_drive_emu exo_plan
-          exo_model exo_dds_bench exo_can_bench)
+          exo_model exo_dds_bench exo_can_bench exo_drive_check)
 for p in "${programs[@]}"; do
   [ -x "$bin/$p" ] || fail "$bin/$p: not built"
   for opt in --help -h; do
@@ -36,6 +36,10 @@ for cmd in run sweep merge capture check; do
     grep -q "usage: exo_scenario $cmd" "$out" || fail "exo_scenario $cmd $opt: not its usage"
     [ "$(grep -c '^usage:' "$out")" -eq 1 ] || fail "exo_scenario $cmd $opt: more than its usage"
   done
+done
+for cmd in sign units kill; do
+  answers "exo_drive_check $cmd" --help "$bin/exo_drive_check" "$cmd"
+  grep -q "usage: exo_drive_check CHECK" "$out" || fail "exo_drive_check $cmd --help: not its usage"
 done
 # a wrong option: exit 2, the usage on stderr
 for p in exo_sim exo_scenario exo_plan exo_model; do
@@ -57,4 +61,4 @@ for s in "$scripts"/*.py; do
   fi
   answers "$(basename "$s")" --help "$py" "$s"
 done
-echo "help_test: ${#programs[@]} programs and 5 subcommands answer -h, --help and --version; the scripts --help"
+echo "help_test: ${#programs[@]} programs and 8 subcommands answer -h, --help and --version; the scripts --help"

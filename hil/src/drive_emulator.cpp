@@ -505,8 +505,9 @@ void DriveEmulator::step_motor(double dt) {
   }
   // what the drive reports is the motor's: its sign, its power-on position, its velocity unit
   const double rpc = joint.rad_per_count();
-  od_.set(co::kPositionActual, 0, u32(std::llround(sign_ * q_ / rpc) + offset_counts_));
-  double vel = sign_ * v_ / rpc;  // counts/s
+  const double enc = p_.encoder_inverted ? -sign_ : sign_;
+  od_.set(co::kPositionActual, 0, u32(std::llround(enc * q_ / rpc) + offset_counts_));
+  double vel = enc * v_ / rpc;  // counts/s
   if (strict())
     vel /=
         counts_per_s_per_unit(drive_profile(p_.profile).velocity_unit, p_.encoder_counts_per_rev);

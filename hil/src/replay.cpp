@@ -21,9 +21,12 @@ std::vector<CandumpLine> read_candump(const std::string& path) {
     ++n;
     if (line.empty()) continue;
     auto l = parse_candump(line);
-    if (!l)
-      throw CanBusError(path + ":" + std::to_string(n) +
-                        ": not a candump log line (\"(sec.usec) iface ID#DATA\"): " + line);
+    if (!l) {
+      std::string what = path;
+      what += ":" + std::to_string(n) + ": not a candump log line (\"(sec.usec) iface ID#DATA\"): ";
+      what += line;
+      throw CanBusError(what);
+    }
     out.push_back(std::move(*l));
   }
   return out;

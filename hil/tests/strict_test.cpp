@@ -500,7 +500,6 @@ TEST(StrictTiming, ASlowEnableAndBootAreWaitedForWithTheProfilesTimeouts) {
   EXPECT_EQ(c.d().boots(), 1u);  // one NMT reset was enough
 }
 
-
 // --- 8. replay: a recorded candump log read back into the master
 
 const std::string kCandumpDir = std::string(EXO_HIL_TESTS_DIR) + "/candump/";
@@ -603,8 +602,8 @@ TEST(StrictReplay, RecordedLogsReplayIntoTheMaster) {
     // the master decodes the drive's last feedback as the log has it
     const auto [pm, counts] = last_tpdo1(log);
     const AxisConfig& a = map.axes[0];
-    EXPECT_NEAR(r.status.tau_nm, a.direction * pm / 1000.0 * r.status.rated_torque_drive_nm *
-                                     a.gear_ratio, 1e-9);
+    EXPECT_NEAR(r.status.tau_nm,
+                a.direction * pm / 1000.0 * r.status.rated_torque_drive_nm * a.gear_ratio, 1e-9);
     const co::DriveScale sc{a.gear_ratio, a.rated_torque_nm, a.encoder_counts_per_rev};
     EXPECT_NEAR(r.status.q_rad,
                 a.direction * counts * sc.rad_per_count() + r.status.position_offset_rad, 1e-9);
@@ -622,7 +621,8 @@ TEST(StrictReplay, AMasterThatAsksOtherwiseDivergesAtTheLineThatDiffers) {
   const Replayed other = replay(map, read_candump(kCandumpDir + "epos4_knee.log"));
   EXPECT_TRUE(other.diverged);
   EXPECT_NE(other.divergence.find(": the log has 601#"), std::string::npos) << other.divergence;
-  EXPECT_NE(other.divergence.find(", the master sent 601#2F011A"), std::string::npos) << other.divergence;
+  EXPECT_NE(other.divergence.find(", the master sent 601#2F011A"), std::string::npos)
+      << other.divergence;
   EXPECT_THROW((void)read_candump(kCandumpDir + "epos4_knee.yaml"), CanBusError);
 }
 

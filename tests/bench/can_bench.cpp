@@ -49,7 +49,7 @@ Stats stats(std::vector<double> v) {
 void bus_loads() {
   std::printf(
       "1. bus load at 1000 Hz on 1 Mbit/s (per cycle: SYNC; per drive RPDO1 4 B, TPDO1 8 B, "
-      "TPDO2 4 B with velocity; heartbeats 100 ms)\n");
+      "TPDO2 4 B with velocity; the master's heartbeat 10 ms, the drives' 100 ms)\n");
   std::printf("   %-7s %-9s %8s %10s %9s %10s %9s\n", "drives", "velocity", "frames", "bits nom",
               "load", "bits worst", "load");
   for (const bool vel : {false, true}) {
@@ -62,7 +62,8 @@ void bus_loads() {
       std::vector<const hil::AxisConfig*> p;
       p.reserve(axes.size());
       for (auto& a : axes) p.push_back(&a);
-      const hil::BusLoad l = hil::bus_load(p, 1000.0, 1e6, 100);
+      const hil::BusLoad l =
+          hil::bus_load(p, 1000.0, 1e6, hil::MasterOptions{}.master_heartbeat_ms);
       std::printf("   %-7d %-9s %8.2f %10.0f %8.1f%% %10.0f %8.1f%%%s\n", n,
                   vel ? "TPDO2" : "derived", l.frames_per_cycle, l.bits_nominal,
                   100 * l.load_nominal, l.bits_worst, 100 * l.load_worst,

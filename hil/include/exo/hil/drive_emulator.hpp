@@ -54,6 +54,9 @@ struct DriveParams {
   DriveProfileId profile = DriveProfileId::kGeneric402;
   bool lenient = false;   ///< the forgiving drive (see above); only where a test needs it
   bool inverted = false;  ///< the motor mounted the other way: its positive turns the joint back
+  /// the encoder's polarity against the torque's (0x607E bit 7 set wrong): the position and
+  /// velocity it reports go the other way than its torque turns the motor
+  bool encoder_inverted = false;
   /// 0x6064 at power-on (strict: a random offset from the seed when not given; lenient: 0)
   std::optional<std::int32_t> power_on_counts;
   double mode_delay_s = 0.05;    ///< strict: 0x6060 written -> 0x6061 shows it
