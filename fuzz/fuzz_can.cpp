@@ -40,8 +40,9 @@ extern "C" int LLVMFuzzerTestOneInput(  // NOLINT(readability-identifier-naming)
   Cia402Master master(std::vector<CanBus*>{&master_bus}, {knee_axis()}, MasterOptions{});
   master.start(t);
   const std::size_t frames = size / kFrame;
-  // a few cycles of bring-up first, so frames also meet the later states
-  const int lead = frames > 0 ? data[0] % 64 : 0;
+  // up to 255 cycles of bring-up first (the strict drive is operational after ~180), so frames
+  // also meet the later states
+  const int lead = frames > 0 ? data[0] : 0;
   for (int k = 0; k < lead + static_cast<int>(frames) + 20; ++k) {
     const int i = k - lead;
     if (i >= 0 && static_cast<std::size_t>(i) < frames)
@@ -54,6 +55,14 @@ extern "C" int LLVMFuzzerTestOneInput(  // NOLINT(readability-identifier-naming)
     MasterEvent e;
     while (master.next_event(e)) {
     }
+  }
+  // the clean stop, with whatever the frames left behind
+  master.shutdown(t);
+  for (int k = 0; k < 40 && !master.stopped(); ++k) {
+    master.receive(t);
+    master.transmit(t);
+    drive.poll(t);
+    t += std::chrono::milliseconds(1);
   }
   (void)master.status(0);
   // the SDO server alone: each frame as a request to node 1

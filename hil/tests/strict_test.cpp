@@ -439,6 +439,32 @@ TEST(StrictPdo, TheEmulatorEnforcesTheMappingProcedure) {
   EXPECT_EQ(w32(co::kTpdoComm, 1, 0x40000191u), co::kAbortValueRange);  // a new id while valid
 }
 
+TEST(StrictPdo, TheLenientDriveAcceptsWhatAStrictOneRefuses) {
+  // --lenient, the drive exohil's master first met, kept for what needs it: it takes a TPDO
+  // COB-ID without bit 30 and a mapping written while the PDO is valid, and has 0x6072 and a
+  // string 0x2001; the master brings it up all the same
+  auto hub = std::make_shared<UserBusHub>();
+  UserBus bus(hub, "x");
+  DriveParams p;
+  p.lenient = true;
+  DriveEmulator d(bus, p, DriveFaults{}, Clock::time_point{});
+  auto& od = const_cast<ObjectDictionary&>(d.od());
+  std::array<std::uint8_t, 4> b{};
+  co::put_u32(b.data(), 0x00000181u);
+  EXPECT_EQ(od.write(co::kTpdoComm, 1, b), 0u);
+  co::put_u32(b.data(), co::mapping(co::kStatusword, 0, 16));
+  EXPECT_EQ(od.write(co::kTpdoMap, 1, b), 0u);
+  EXPECT_NE(od.find(co::kMaxTorque, 0), nullptr);
+  EXPECT_EQ(od.find(co::kJointName, 0)->size, 0);  // a string
+  AxisConfig a = knee_axis();
+  DriveParams lp = drive_params(a);
+  lp.lenient = true;
+  OneDrive c(a, lp);
+  ASSERT_LE(c.up(), 3000);
+  EXPECT_EQ(c.s().state, AxisState::kOperational) << c.s().detail.data();
+  EXPECT_EQ(c.s().emcys, 0u);  // no boot EMCY
+}
+
 TEST(StrictMode, NoCstOrAModeNeverShownIsRefusedASlowModeIsWaitedFor) {
   // finding 13: today's master never reads 0x6502, 0x6061 or statusword bit 12, and calls an
   // axis operational whose drive ignores 0x6071
@@ -498,6 +524,37 @@ TEST(StrictTiming, ASlowEnableAndBootAreWaitedForWithTheProfilesTimeouts) {
   ASSERT_LE(c.up(), 6000);
   EXPECT_EQ(c.s().state, AxisState::kOperational) << c.s().detail.data();
   EXPECT_EQ(c.d().boots(), 1u);  // one NMT reset was enough
+}
+
+TEST(StrictTiming, ALostTpdoGivesNoVelocitySpike) {
+  // finding 17: without TPDO2 the velocity is the position's difference over the cycles since the
+  // last TPDO1; today's master divides by one cycle, so a lost TPDO doubles the velocity
+  DriveFaults f;
+  f.drop_share = 0.05;
+  f.seed = 3;
+  AxisConfig a = knee_axis();
+  a.heartbeat_ms = 0;  // a lost heartbeat is not the point here
+  DriveParams p = drive_params(a);
+  p.load_inertia_kg_m2 = 0.5;
+  OneDrive c(a, p, f);
+  ASSERT_LE(c.up(), 3000);
+  ASSERT_EQ(c.s().state, AxisState::kOperational) << c.s().detail.data();
+  c.rig.torque = [](std::size_t) { return 2.0; };
+  double worst = 0.0;
+  std::uint64_t gaps = 0, last = c.s().feedback_cycle;
+  for (int k = 0; k < 400; ++k) {
+    c.rig.cycle();
+    if (c.s().feedback_cycle != c.rig.master->cycle() - 1) continue;  // no TPDO this cycle
+    if (c.s().feedback_cycle - last > 1) ++gaps;
+    last = c.s().feedback_cycle;
+    // the TPDO is of the SYNC before: the drive's speed then, within a cycle's acceleration
+    worst = std::max(worst, std::abs(c.s().qdot_radps - c.d().joint_velocity_radps()) /
+                                std::max(0.1, std::abs(c.d().joint_velocity_radps())));
+  }
+  EXPECT_GT(gaps, 5u);
+  // (a gap counted as one cycle would be twice the speed: 100 % off; what is left is the lag of
+  // a difference over two cycles while the load accelerates)
+  EXPECT_LT(worst, 0.2);
 }
 
 // --- 8. replay: a recorded candump log read back into the master
