@@ -255,16 +255,18 @@ std::uint32_t DriveEmulator::pdo_map_check(int k, bool tpdo, std::uint8_t sub,
 void DriveEmulator::power_on(Clock::time_point now) {
   powered_ = true;
   sign_ = p_.inverted ? -1.0 : 1.0;
+  // an incremental encoder reads wherever it starts at power-on, the joint staying where it is
+  std::int32_t counts = 0;
   if (p_.power_on_counts) {
-    offset_counts_ = *p_.power_on_counts;
+    counts = *p_.power_on_counts;
   } else if (strict()) {
-    // an incremental encoder reads wherever the shaft was at power-on
-    std::mt19937_64 g(faults_.seed * 7919u + p_.node);
-    offset_counts_ = static_cast<std::int32_t>(g() % 2000001u) - 1000000;
-  } else {
-    offset_counts_ = 0;
+    std::mt19937_64 g(faults_.seed * 7919u + p_.node + boots_ * 104729u);
+    counts = static_cast<std::int32_t>(g() % 2000001u) - 1000000;
   }
-  q_ = 0.0;
+  const co::DriveScale joint{p_.gear_ratio, p_.rated_torque_nm, p_.encoder_counts_per_rev};
+  const double enc = p_.encoder_inverted ? -sign_ : sign_;
+  offset_counts_ =
+      counts - static_cast<std::int32_t>(std::llround(enc * q_ / joint.rad_per_count()));
   build_od();
   sdo_.reset();
   actuator_.reset();

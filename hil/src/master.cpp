@@ -475,9 +475,19 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
     a.s.tau_nm = dir * sc.torque_nm(pm);
     a.s.current_a = a.s.tau_nm / a.c.gear_ratio / a.c.torque_constant_nm_per_a;
     const double per_count = sc.rad_per_count();
+    if (a.c.home_at_power_on && a.homed && a.s.boots != a.boots_at_homing) {
+      // the drive rebooted since: an incremental encoder starts from wherever it was, so the
+      // offset is stale; homed again, which is right only in the home pose
+      a.homed = false;
+      event(
+          "%s: the drive rebooted since it was homed: homing again (the joint must be in its "
+          "home pose, %.4f rad)",
+          a.c.joint.c_str(), a.c.home_position_rad);
+    }
     if (a.c.home_at_power_on && !a.homed) {
       // homing: this first position is the joint map's home pose
       a.homed = true;
+      a.boots_at_homing = a.s.boots;
       a.s.position_offset_rad = a.c.home_position_rad - dir * pos * per_count;
       event("%s: homed: drive position %d counts is %.4f rad (offset %.4f rad)", a.c.joint.c_str(),
             pos, a.c.home_position_rad, a.s.position_offset_rad);

@@ -23,7 +23,9 @@ std::vector<CandumpLine> read_candump(const std::string& path) {
     auto l = parse_candump(line);
     if (!l) {
       std::string what = path;
-      what += ":" + std::to_string(n) + ": not a candump log line (\"(sec.usec) iface ID#DATA\"): ";
+      what += ':';
+      what += std::to_string(n);
+      what += ": not a candump log line (\"(sec.usec) iface ID#DATA\"): ";
       what += line;
       throw CanBusError(what);
     }

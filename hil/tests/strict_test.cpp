@@ -22,8 +22,6 @@ using testing::knee_axis;
 using testing::Rig;
 namespace co = canopen;
 
-bool operational(const Rig& r) { return r.master->all_operational(); }
-
 AxisConfig axis(DriveProfileId p) {
   AxisConfig a = knee_axis();
   a.profile = p;
@@ -195,6 +193,30 @@ TEST(StrictJointMap, HomingMakesThePowerOnPoseTheGivenAngleAndTheLimitsUseIt) {
   ASSERT_LE(raw.up(), 3000);
   for (int k = 0; k < 10; ++k) raw.rig.cycle();
   EXPECT_EQ(raw.s().fault, AxisFault::kPositionLimit) << raw.s().detail.data();
+}
+
+TEST(StrictJointMap, ADriveThatRebootedIsHomedAgainAndSaysSo) {
+  // its incremental encoder starts over at power-on: the old offset would put the joint elsewhere
+  AxisConfig a = knee_axis();
+  a.home_at_power_on = true;
+  a.home_position_rad = 0.3;
+  DriveParams p = drive_params(a);
+  p.load_inertia_kg_m2 = 0.5;
+  DriveFaults f;
+  f.power_cycle_after_s = 0.3;
+  f.power_off_s = 0.05;
+  OneDrive c(a, p, f);
+  ASSERT_LE(c.up(), 3000);
+  c.rig.torque = [](std::size_t) { return 2.0; };
+  ASSERT_LE(c.rig.until([&] { return c.s().state == AxisState::kFault; }, 2000), 2000);
+  ASSERT_LE(c.rig.until([&] { return c.s().boots >= 2; }, 2000), 2000);
+  c.rig.torque = [](std::size_t) { return 0.0; };
+  c.rig.master->reset(c.rig.t);
+  ASSERT_LE(c.up(), 3000);
+  ASSERT_EQ(c.s().state, AxisState::kOperational) << c.s().detail.data();
+  EXPECT_NEAR(c.s().q_rad, 0.3, 1e-3);
+  EXPECT_NE(c.events().find("rebooted since it was homed: homing again"), std::string::npos)
+      << c.log;
 }
 
 // --- 3. safe fault reactions (findings 5, 6, 7, 15)

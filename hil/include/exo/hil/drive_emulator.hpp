@@ -113,6 +113,8 @@ class DriveEmulator {
   [[nodiscard]] std::uint64_t delayed() const noexcept { return delayed_; }
   [[nodiscard]] const ObjectDictionary& od() const noexcept { return od_; }
   [[nodiscard]] const DriveParams& params() const noexcept { return p_; }
+  /// 0x6064 minus the joint's angle in counts: what the encoder read at the last power-on, less
+  /// where the joint was then
   [[nodiscard]] std::int32_t power_on_counts() const noexcept { return offset_counts_; }
   /// a strict drive's voltage is on (ready to switch on .. quick stop active): it can hold torque
   [[nodiscard]] bool energised() const noexcept;

@@ -292,6 +292,7 @@ class Cia402Master final : public DriveBackend {
     bool fault_at_bringup = false;  ///< kFaultCheck found the drive in fault
     bool reset_requested = false;   ///< reset(): one fault reset allowed in this bring-up
     bool homed = false;
+    std::uint64_t boots_at_homing = 0;  ///< a later boot-up makes the homing stale
     // after a fault, and in kStopping: the confirmation that the drive is unpowered
     std::uint64_t safe_since_cycle = 0;  ///< the cycle the reaction began
     bool sdo_fallback = false;           ///< 0x6040 by SDO under way
