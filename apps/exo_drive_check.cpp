@@ -280,6 +280,48 @@ int units(const Options& o, Bench& b) {
   return 1;
 }
 
+/// The drive off by SDO (0x6040 = 0x0000, then 0x6041 read back), as the master's own fallback
+/// would: after a kill check whose drive did not switch its torque off by itself.
+void disable_by_sdo(Bench& b, hil::SdoClient& sdo) {
+  hil::CanBus& bus = b.bus();
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  bool written = false;
+  sdo.clear();
+  while (Clock::now() < until) {
+    const auto now = Clock::now();
+    if (sdo.state() == hil::SdoClient::State::kIdle ||
+        sdo.state() == hil::SdoClient::State::kFailed) {
+      sdo.clear();
+      if (!written) {
+        (void)sdo.download_value(bus, co::kControlword, 0, co::kCwDisableVoltage, 2, now,
+                                 std::chrono::milliseconds(50));
+      } else {
+        (void)sdo.upload(bus, co::kStatusword, 0, now, std::chrono::milliseconds(50));
+      }
+    }
+    can_frame f{};
+    while (bus.receive(f, std::chrono::microseconds(200))) (void)sdo.on_frame(bus, f, Clock::now());
+    sdo.poll(bus, Clock::now());
+    if (sdo.state() != hil::SdoClient::State::kDone) continue;
+    if (!written) {
+      written = true;
+      sdo.clear();
+      continue;
+    }
+    const auto sw = static_cast<std::uint16_t>(sdo.value());
+    const std::uint16_t st = sw & 0x4F;
+    if (st == 0x00 || st == 0x40 || st == 0x08) {
+      std::printf("kill: switched off by SDO now (statusword 0x%04X)\n", sw);
+      return;
+    }
+    written = false;
+    sdo.clear();
+  }
+  std::printf(
+      "kill: the drive did not confirm disable voltage by SDO either: switch its power "
+      "off\n");
+}
+
 int kill(const Options& o, Bench& b) {
   const double tau = o.percent / 100.0 * b.rated_at_joint();
   for (int k = 0; k < 200 && !exo::apps::g_stop; ++k) cycle_check(b, tau);
@@ -310,8 +352,10 @@ int kill(const Options& o, Bench& b) {
     sdo.poll(bus, now);
     if (sdo.state() == hil::SdoClient::State::kDone) {
       sw = static_cast<std::uint16_t>(sdo.value());
-      const co::DriveState d = co::decode_statusword(sw);
-      if (d != co::DriveState::kOperationEnabled) off_ms = ms(Clock::now());
+      // off: not ready, switch on disabled or fault, by their exact patterns (quick stop
+      // active and fault reaction active may still hold or brake)
+      const std::uint16_t st = sw & 0x4F;
+      if (st == 0x00 || st == 0x40 || st == 0x08) off_ms = ms(Clock::now());
       sdo.clear();
     } else if (sdo.state() == hil::SdoClient::State::kFailed) {
       sdo.clear();
@@ -321,12 +365,13 @@ int kill(const Options& o, Bench& b) {
       next_read = now + std::chrono::milliseconds(2);
     }
   }
+  if (off_ms < 0.0) disable_by_sdo(b, sdo);
   const double allowed = o.map.master.drive_watchdog_ms + o.map.master.master_heartbeat_ms + 5.0;
   if (emcy_ms >= 0.0)
     std::printf("kill: EMCY 0x%04X %.1f ms after the master stopped\n", emcy, emcy_ms);
   if (off_ms < 0.0) {
     std::printf(
-        "kill: the drive still showed operation enabled %.0f ms after the master stopped "
+        "kill: the drive was still powered %.0f ms after the master stopped "
         "(statusword 0x%04X): not fit for a person until its 0x1016 / 0x6007 settings "
         "drop the torque (drive_watchdog_ms is %u)\n",
         ms(Clock::now()), sw, o.map.master.drive_watchdog_ms);
@@ -365,7 +410,10 @@ int main(int argc, char** argv) {
       "exo_drive_check", kUsage, argc, argv, [&] { o = parse(argc, argv); },
       [&] {
         Bench b(o);
-        if (!b.up()) return 3;
+        if (!b.up()) {
+          b.stop();  // whatever came up of it: disabled, confirmed, its watch disarmed
+          return 3;
+        }
         if (o.check == "sign") return sign(o, b);
         if (o.check == "units") return units(o, b);
         return kill(o, b);

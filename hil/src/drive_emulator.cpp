@@ -436,8 +436,9 @@ void DriveEmulator::send(const can_frame& f, Clock::time_point now) {
     }
     if (u < faults_.drop_share + faults_.delay_share && held_.size() < held_.capacity()) {
       ++delayed_;
-      const auto cycle = std::chrono::microseconds(od_.get(co::kCyclePeriod, 0));
-      held_.push_back({f, now + cycle});
+      // one cycle late (0x1006, or 1 ms where it is 0)
+      const std::uint32_t period = od_.get(co::kCyclePeriod, 0);
+      held_.push_back({f, now + std::chrono::microseconds(period > 0 ? period : 1000)});
       return;
     }
   }
@@ -554,13 +555,18 @@ void DriveEmulator::send_tpdo(int k, Clock::time_point now) {
 
 void DriveEmulator::on_sync(Clock::time_point now) {
   ++syncs_;
+  // the motor steps by the time since the last SYNC (0x1006 says what it should be, and is 0
+  // unless the master arms the SYNC watchdog), within 0.05-20 ms
+  const double since = sync_seen_ ? std::chrono::duration<double>(now - last_sync_).count() : 0.0;
+  const std::uint32_t period = od_.get(co::kCyclePeriod, 0);
+  const double dt =
+      sync_seen_ ? std::clamp(since, 5e-5, 0.02) : (period > 0 ? period * 1e-6 : 0.001);
   last_sync_ = now;
   sync_seen_ = true;
   sync_fault_ = false;
   if (state_ == DriveState::kFaultReactionActive) state_ = DriveState::kFault;
   if (rpdo_pending_) apply_rpdo();
-  const std::uint32_t period = od_.get(co::kCyclePeriod, 0);
-  step_motor(static_cast<double>(period > 0 ? period : 1000) * 1e-6);
+  step_motor(dt);
   update_status();
   for (int k = 0; k < 4; ++k) send_tpdo(k, now);
 }

@@ -18,10 +18,14 @@ constexpr std::uint16_t kQuickStopOption = 0x605A, kShutdownOption = 0x605B,
                         kInterpolationPeriod = 0x60C2;
 constexpr std::uint16_t kSwRemote = 0x0200;         ///< statusword bit 9
 constexpr std::uint16_t kSwFollowsTarget = 0x1000;  ///< bit 12 in the cyclic synchronous modes
-bool unpowered(DriveState d) noexcept {
-  return d == DriveState::kSwitchOnDisabled || d == DriveState::kNotReady ||
-         d == DriveState::kFault;
+/// The statusword shows a state without voltage on the motor: not ready to switch on, switch on
+/// disabled or fault, by their exact CiA 402 patterns (an undefined pattern is not taken as one)
+bool unpowered(std::uint16_t sw) noexcept {
+  const std::uint16_t s = sw & 0x4F;
+  return s == 0x00 || s == 0x40 || s == 0x08;
 }
+/// ready to switch on .. quick stop active, fault reaction active: the motor may hold torque
+bool powered(std::uint16_t sw) noexcept { return !unpowered(sw); }
 }  // namespace
 
 const char* to_string(AxisState s) noexcept {
@@ -186,8 +190,10 @@ std::vector<Cia402Master::Step> Cia402Master::configuration(const AxisConfig& c,
   up(kSupportedModes, 0, C::kModes, true);
   // a drive in fault: one fault reset, on request (reset()), after the NMT reset communication
   // of the bring-up (an EPOS4's heartbeat fault 0x8130 needs both)
+  // a drive still powered (a run that ended without confirming it off) is disabled first: in
+  // pre-operational it would hold its last torque through the whole configuration
   up(co::kStatusword, 0, C::kFaultCheck);
-  down(co::kControlword, 0, co::kCwDisableVoltage, 2, false, C::kIfFault);
+  down(co::kControlword, 0, co::kCwDisableVoltage, 2, false, C::kIfFaultOrPowered);
   down(co::kControlword, 0, co::kCwFaultReset, 2, false, C::kIfFault);
   up(co::kStatusword, 0, C::kFaultPersists);
   // what the drive does on a quick stop, a shutdown, a fault and a lost master: torque off
@@ -215,10 +221,20 @@ std::vector<Cia402Master::Step> Cia402Master::configuration(const AxisConfig& c,
          4);
   const auto period_us = static_cast<std::uint32_t>(std::lround(1e6 / o.rate_hz));
   if (p.interpolation_period) {
-    // 0x60C2: value x 10^index s
-    const bool whole_ms = period_us % 1000 == 0;
-    down(kInterpolationPeriod, 1, whole_ms ? period_us / 1000 : period_us / 100, 1);
-    down(kInterpolationPeriod, 2, whole_ms ? 0xFDu : 0xFCu, 1);  // -3 or -4
+    // 0x60C2: value (u8) x 10^index s, exact: 1 ms = 1 x 10^-3, 250 us = 250 x 10^-6
+    std::uint32_t value = period_us;
+    int exponent = -6;
+    while (value % 10 == 0 && exponent < -3) {
+      value /= 10;
+      ++exponent;
+    }
+    while (value > 255) {  // (a period with more than 3 significant digits: rounded)
+      value = (value + 5) / 10;
+      ++exponent;
+    }
+    down(kInterpolationPeriod, 1, value, 1);
+    down(kInterpolationPeriod, 2, static_cast<std::uint32_t>(static_cast<std::uint8_t>(exponent)),
+         1);
   }
   const auto mnm = static_cast<std::uint32_t>(std::lround(c.rated_torque_nm * 1000.0));
   if (p.rated_torque == RatedTorqueRule::kWrite) down(co::kRatedTorque, 0, mnm, 4);
@@ -256,12 +272,13 @@ std::vector<Cia402Master::Step> Cia402Master::configuration(const AxisConfig& c,
     pdo(static_cast<std::uint16_t>(co::kTpdoComm + k), static_cast<std::uint16_t>(co::kTpdoMap + k),
         true, false, 0, {});
   down(co::kProducerHeartbeat, 0, c.heartbeat_ms, 2);
-  // the drive watches the master: 0x6007 acts when its heartbeat stops for drive_watchdog_ms
+  up(co::kModesDisplay, 0, C::kModeDisplay);
+  up(co::kErrorRegister, 0, C::kErrorRegister);
+  // last: the drive watches the master (0x6007 acts when its heartbeat stops for
+  // drive_watchdog_ms), so a configuration refused before leaves no watch armed
   if (o.master_heartbeat_ms > 0 && o.drive_watchdog_ms > 0)
     down(co::kConsumerHeartbeat, 1,
          (static_cast<std::uint32_t>(o.master_node) << 16) | o.drive_watchdog_ms, 4);
-  up(co::kModesDisplay, 0, C::kModeDisplay);
-  up(co::kErrorRegister, 0, C::kErrorRegister);
   return s;
 }
 
@@ -291,11 +308,13 @@ bool Cia402Master::next_event(MasterEvent& e) noexcept {
 
 void Cia402Master::fault(Axis& a, AxisFault f, const char* fmt, ...) noexcept {
   if (a.s.state == AxisState::kFault) return;
+  // still booting (nothing has answered): nothing to switch off; else the drive is confirmed
+  // unpowered by a TPDO or by SDO (make_safe), whether or not it was NMT-started
+  a.s.unpowered = a.s.state == AxisState::kBooting;
   a.s.state = AxisState::kFault;
   a.s.fault = f;
   a.s.fault_cycle = cycle_;
   a.s.tau_command_nm = 0.0;
-  a.s.unpowered = !a.started;  // never NMT-started: it has taken no controlword from us
   a.s.disabled_by_sdo = false;
   a.target_pm = 0;
   a.safe_since_cycle = cycle_;
@@ -325,6 +344,7 @@ void Cia402Master::begin_boot(Axis& a, Clock::time_point now) noexcept {
   a.have_feedback = false;
   a.fresh_tpdo = false;
   a.fault_at_bringup = false;
+  a.powered_at_bringup = false;
   a.rmw_valid = false;
   a.mode_deadline = {};
   a.sdo.clear();
@@ -339,6 +359,8 @@ void Cia402Master::start(Clock::time_point now) noexcept {
     a.tries = 0;
     a.reset_requested = false;
     a.homed = false;
+    a.homing_lost = false;
+    a.rehome_on_reset = false;
     begin_boot(a, now);
   }
 }
@@ -350,6 +372,13 @@ void Cia402Master::reset(Clock::time_point now) noexcept {
         "%s: reset requested after %s: NMT reset communication, one fault reset if the drive "
         "is in fault, bring-up",
         a.c.joint.c_str(), to_string(a.s.fault));
+    if (a.rehome_on_reset) {
+      a.rehome_on_reset = false;
+      a.homing_lost = false;
+      a.homed = false;
+      event("%s: homing again: the joint must be in its home pose (%.4f rad) now",
+            a.c.joint.c_str(), a.c.home_position_rad);
+    }
     a.tries = 0;
     a.reset_requested = true;
     begin_boot(a, now);
@@ -372,8 +401,10 @@ void Cia402Master::next_step(Axis& a, Clock::time_point now) noexcept {
   // steps that do not apply in this bring-up
   while (a.step < a.steps.size()) {
     const Step& s = a.steps[a.step];
+    const bool either = a.fault_at_bringup || a.powered_at_bringup;
     const bool skip =
-        ((s.check == C::kIfFault || s.check == C::kFaultPersists) && !a.fault_at_bringup) ||
+        (s.check == C::kIfFault && !a.fault_at_bringup) ||
+        ((s.check == C::kIfFaultOrPowered || s.check == C::kFaultPersists) && !either) ||
         (s.check == C::kRmw && !a.rmw_valid);
     if (!skip) break;
     ++a.step;
@@ -399,7 +430,7 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
   if (f.can_id & CAN_ERR_FLAG) {
     if (f.can_id & CAN_ERR_BUSOFF) {
       for (Axis& a : axes_)
-        if (a.c.bus == b && a.s.state != AxisState::kIdle)
+        if (a.c.bus == b && a.s.state != AxisState::kIdle && a.s.state != AxisState::kStopping)
           fault(a, AxisFault::kBusOff, "bus %s went bus-off", bus.name().c_str());
     } else if (f.can_id & CAN_ERR_RESTARTED) {
       event("bus %s: controller restarted after bus-off", bus.name().c_str());
@@ -428,6 +459,7 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
           // a second boot-up while configuring (the drive was booting when it got the NMT
           // reset): its settings are gone, configure again from the start
           ++a.boot_restarts;
+          if (a.homed) a.homing_lost = true;
           event("%s (node %u): boot-up frame while %s: configuring again", a.c.joint.c_str(),
                 a.c.node, to_string(a.s.state));
           a.started = false;
@@ -440,15 +472,20 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
         a.step = 0;
         a.sdo_tries = 0;
         a.fault_at_bringup = false;
+        a.powered_at_bringup = false;
+        a.mode_deadline = {};
+        a.have_feedback = false;
         a.sdo.clear();
         next_step(a, now);
       } else if (a.s.state == AxisState::kFault) {
+        if (a.homed) a.homing_lost = true;
         if (a.s.fault == AxisFault::kPdoTimeout || a.s.fault == AxisFault::kHeartbeatLost) {
           a.s.fault = AxisFault::kRebooted;
           event("%s: boot-up frame: the drive restarted (it stays off until reset)",
                 a.c.joint.c_str());
         }
       } else if (a.s.state != AxisState::kIdle && a.s.state != AxisState::kStopping) {
+        if (a.homed) a.homing_lost = true;
         fault(a, AxisFault::kRebooted, "boot-up frame in state %s: the drive restarted",
               to_string(a.s.state));
       }
@@ -475,19 +512,20 @@ void Cia402Master::handle(std::size_t b, const can_frame& f, Clock::time_point n
     a.s.tau_nm = dir * sc.torque_nm(pm);
     a.s.current_a = a.s.tau_nm / a.c.gear_ratio / a.c.torque_constant_nm_per_a;
     const double per_count = sc.rad_per_count();
-    if (a.c.home_at_power_on && a.homed && a.s.boots != a.boots_at_homing) {
-      // the drive rebooted since: an incremental encoder starts from wherever it was, so the
-      // offset is stale; homed again, which is right only in the home pose
-      a.homed = false;
-      event(
-          "%s: the drive rebooted since it was homed: homing again (the joint must be in its "
-          "home pose, %.4f rad)",
-          a.c.joint.c_str(), a.c.home_position_rad);
+    if (a.homing_lost && a.s.state == AxisState::kStarting) {
+      // the drive rebooted since it was homed: an incremental encoder starts over, so the
+      // offset is stale; homing again needs the joint in its home pose, which only the person
+      // at the bench knows: a second reset() says so
+      a.rehome_on_reset = true;
+      fault(a, AxisFault::kConfigMismatch,
+            "the drive rebooted since it was homed: its position is lost; put the joint in its "
+            "home pose (%.4f rad), then reset again to home it there",
+            a.c.home_position_rad);
+      return;
     }
     if (a.c.home_at_power_on && !a.homed) {
       // homing: this first position is the joint map's home pose
       a.homed = true;
-      a.boots_at_homing = a.s.boots;
       a.s.position_offset_rad = a.c.home_position_rad - dir * pos * per_count;
       event("%s: homed: drive position %d counts is %.4f rad (offset %.4f rad)", a.c.joint.c_str(),
             pos, a.c.home_position_rad, a.s.position_offset_rad);
@@ -607,6 +645,12 @@ void Cia402Master::configure(Axis& a, Clock::time_point now) noexcept {
       }
       break;
     case C::kFaultCheck:
+      a.persist_deadline = {};
+      if (powered(static_cast<std::uint16_t>(v))) {
+        a.powered_at_bringup = true;
+        event("%s: the drive is powered at bring-up (statusword 0x%04X): disable voltage first",
+              a.c.joint.c_str(), v);
+      }
       if (co::decode_statusword(static_cast<std::uint16_t>(v)) == DriveState::kFault) {
         if (!a.reset_requested) {
           fault(a, AxisFault::kDriveFault,
@@ -620,8 +664,23 @@ void Cia402Master::configure(Axis& a, Clock::time_point now) noexcept {
               a.c.joint.c_str(), v);
       }
       break;
-    case C::kFaultPersists:
-      if (co::decode_statusword(static_cast<std::uint16_t>(v)) == DriveState::kFault) {
+    case C::kFaultPersists: {
+      const auto sw = static_cast<std::uint16_t>(v);
+      const bool still = co::decode_statusword(sw) == DriveState::kFault || powered(sw);
+      if (still) {
+        // the drive takes its time: read again until the mode timeout
+        if (a.persist_deadline == Clock::time_point{}) a.persist_deadline = now + mode_timeout(a);
+        if (now < a.persist_deadline) {
+          next_step(a, now);
+          return;
+        }
+      }
+      if (powered(sw)) {
+        fault(a, AxisFault::kDriveFault,
+              "the drive stays powered after disable voltage (statusword 0x%04X)", sw);
+        return;
+      }
+      if (co::decode_statusword(sw) == DriveState::kFault) {
         fault(a, AxisFault::kDriveFault,
               "the drive is still in fault after one fault reset (statusword 0x%04X): its cause "
               "persists",
@@ -629,6 +688,7 @@ void Cia402Master::configure(Axis& a, Clock::time_point now) noexcept {
         return;
       }
       break;
+    }
     case C::kRatedTorque: {
       const double drive = v / 1000.0;
       const double map = a.c.rated_torque_nm;
@@ -676,6 +736,7 @@ void Cia402Master::configure(Axis& a, Clock::time_point now) noexcept {
       break;
     case C::kNone:
     case C::kIfFault:
+    case C::kIfFaultOrPowered:
     case C::kRmw:
       break;
   }
@@ -688,7 +749,7 @@ void Cia402Master::make_safe(Axis& a, Clock::time_point now) noexcept {
   if (a.s.unpowered) return;
   CanBus& bus = *buses_[a.c.bus];
   const DriveState d = co::decode_statusword(a.s.statusword);
-  if (a.fresh_tpdo && a.s.feedback_cycle > a.safe_since_cycle && unpowered(d)) {
+  if (a.fresh_tpdo && a.s.feedback_cycle > a.safe_since_cycle && unpowered(a.s.statusword)) {
     a.s.unpowered = true;
     event("%s: the drive is unpowered: %s (statusword 0x%04X)", a.c.joint.c_str(), co::to_string(d),
           a.s.statusword);
@@ -721,7 +782,7 @@ void Cia402Master::make_safe(Axis& a, Clock::time_point now) noexcept {
   }
   const auto sw = static_cast<std::uint16_t>(a.sdo.value());
   a.sdo.clear();
-  if (unpowered(co::decode_statusword(sw))) {
+  if (unpowered(sw)) {
     a.s.statusword = sw;
     a.s.unpowered = true;
     a.s.disabled_by_sdo = true;
@@ -745,6 +806,7 @@ void Cia402Master::stopping(Axis& a, Clock::time_point now) noexcept {
     make_safe(a, now);
     if (a.s.unpowered) {
       a.stop_phase = 1;
+      a.stop_deadline = now + 2 * o_.sdo_timeout;
       a.sdo.clear();
       // the drive's watch of the master off, or it faults when the heartbeat stops
       (void)a.sdo.download_value(
@@ -856,7 +918,7 @@ void Cia402Master::supervise(Axis& a, Clock::time_point now) noexcept {
       break;
     }
     case AxisState::kFault:
-      if (a.started) make_safe(a, now);
+      make_safe(a, now);
       break;
     case AxisState::kStopping:
       stopping(a, now);

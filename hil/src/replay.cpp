@@ -49,6 +49,16 @@ bool conversational(const can_frame& f) {
   const canid_t id = f.can_id & CAN_SFF_MASK;
   return id == co::kNmt || co::function(id) == co::kSdoRx;
 }
+/// an RPDO (0x200-0x5FF): matched by its COB-ID and its first two bytes (the controlword, as the
+/// master maps it); the target torque is the controller's, not the bring-up's
+bool rpdo(const can_frame& f) {
+  const canid_t fn = co::function(f.can_id & CAN_SFF_MASK);
+  return fn == 0x200 || fn == 0x300 || fn == 0x400 || fn == 0x500;
+}
+bool same_controlword(const can_frame& a, const can_frame& b) {
+  return a.can_id == b.can_id && a.can_dlc >= 2 && b.can_dlc >= 2 && a.data[0] == b.data[0] &&
+         a.data[1] == b.data[1];
+}
 bool same(const can_frame& a, const can_frame& b) {
   return a.can_id == b.can_id && a.can_dlc == b.can_dlc &&
          std::memcmp(a.data, b.data, std::min<std::size_t>(a.can_dlc, 8)) == 0;
@@ -61,8 +71,10 @@ CandumpReplay::CandumpReplay(std::vector<CandumpLine> log, std::uint8_t master_n
 
 void CandumpReplay::step(CanBus& tap, CanBus& drive_side) {
   can_frame f{};
-  while (tap.receive(f, std::chrono::microseconds(0)))
+  while (tap.receive(f, std::chrono::microseconds(0))) {
     if (conversational(f)) pending_.push_back(f);
+    if (rpdo(f)) pending_rpdo_.push_back(f);
+  }
   if (diverged()) return;
   bool synced = false;
   while (cursor_ < log_.size()) {
@@ -79,7 +91,18 @@ void CandumpReplay::step(CanBus& tap, CanBus& drive_side) {
       ++cursor_;
       continue;
     }
-    if (!conversational(e)) {  // RPDOs and the master's heartbeat: its own, not matched
+    if (rpdo(e)) {
+      if (pending_rpdo_.empty()) return;  // not sent yet this cycle
+      if (!same_controlword(pending_rpdo_.front(), e)) {
+        divergence_ = "line " + std::to_string(cursor_ + 1) + ": the log has the controlword " +
+                      text(e) + ", the master sent " + text(pending_rpdo_.front());
+        return;
+      }
+      pending_rpdo_.erase(pending_rpdo_.begin());
+      ++cursor_;
+      continue;
+    }
+    if (!conversational(e)) {  // the master's heartbeat: its own clock, not matched
       ++cursor_;
       continue;
     }

@@ -195,8 +195,9 @@ TEST(StrictJointMap, HomingMakesThePowerOnPoseTheGivenAngleAndTheLimitsUseIt) {
   EXPECT_EQ(raw.s().fault, AxisFault::kPositionLimit) << raw.s().detail.data();
 }
 
-TEST(StrictJointMap, ADriveThatRebootedIsHomedAgainAndSaysSo) {
-  // its incremental encoder starts over at power-on: the old offset would put the joint elsewhere
+TEST(StrictJointMap, ADriveThatRebootedMustBeHomedAgainOnRequest) {
+  // its incremental encoder starts over at power-on: the old offset would put the joint
+  // elsewhere, so the bring-up after the reboot refuses, and a second reset homes it where it is
   AxisConfig a = knee_axis();
   a.home_at_power_on = true;
   a.home_position_rad = 0.3;
@@ -213,10 +214,38 @@ TEST(StrictJointMap, ADriveThatRebootedIsHomedAgainAndSaysSo) {
   c.rig.torque = [](std::size_t) { return 0.0; };
   c.rig.master->reset(c.rig.t);
   ASSERT_LE(c.up(), 3000);
+  EXPECT_EQ(c.s().fault, AxisFault::kConfigMismatch);
+  EXPECT_NE(std::strstr(c.s().detail.data(), "its position is lost"), nullptr)
+      << c.s().detail.data();
+  c.rig.master->reset(c.rig.t);  // the joint is in its home pose now
+  ASSERT_LE(c.up(), 3000);
   ASSERT_EQ(c.s().state, AxisState::kOperational) << c.s().detail.data();
   EXPECT_NEAR(c.s().q_rad, 0.3, 1e-3);
-  EXPECT_NE(c.events().find("rebooted since it was homed: homing again"), std::string::npos)
+  EXPECT_NE(c.events().find("homing again: the joint must be in its home pose"), std::string::npos)
       << c.log;
+}
+
+TEST(StrictJointMap, AFaultAndResetWithoutARebootKeepTheHoming) {
+  // an NMT reset communication keeps the drive's position: the offset found at power-on stays
+  AxisConfig a = knee_axis();
+  a.home_at_power_on = true;
+  a.home_position_rad = 0.3;
+  DriveParams p = drive_params(a);
+  p.load_inertia_kg_m2 = 0.5;
+  DriveFaults f;
+  f.emcy_after_s = 0.3;
+  OneDrive c(a, p, f);
+  ASSERT_LE(c.up(), 3000);
+  const double offset = c.s().position_offset_rad;
+  c.rig.torque = [](std::size_t) { return 2.0; };
+  ASSERT_LE(c.rig.until([&] { return c.s().state == AxisState::kFault; }, 2000), 2000);
+  c.rig.torque = [](std::size_t) { return 0.0; };
+  c.rig.master->reset(c.rig.t);
+  ASSERT_LE(c.up(), 3000);
+  ASSERT_EQ(c.s().state, AxisState::kOperational) << c.s().detail.data();
+  EXPECT_DOUBLE_EQ(c.s().position_offset_rad, offset);
+  EXPECT_NEAR(c.s().q_rad, c.d().joint_position_rad() + 0.3, 1e-3);  // it moved since
+  EXPECT_GT(c.d().joint_position_rad(), 0.01);
 }
 
 // --- 3. safe fault reactions (findings 5, 6, 7, 15)
@@ -681,11 +710,13 @@ TEST(StrictReplay, RecordedLogsReplayIntoTheMaster) {
     // the master decodes the drive's last feedback as the log has it
     const auto [pm, counts] = last_tpdo1(log);
     const AxisConfig& a = map.axes[0];
-    EXPECT_NEAR(r.status.tau_nm,
-                a.direction * pm / 1000.0 * r.status.rated_torque_drive_nm * a.gear_ratio, 1e-9);
+    // (the drive's 0x6076 as the log has it: the joint map's 220 mNm; its offset the map's)
+    EXPECT_DOUBLE_EQ(r.status.rated_torque_drive_nm, a.rated_torque_nm);
+    EXPECT_NEAR(r.status.tau_nm, a.direction * pm / 1000.0 * a.rated_torque_nm * a.gear_ratio,
+                1e-9);
     const co::DriveScale sc{a.gear_ratio, a.rated_torque_nm, a.encoder_counts_per_rev};
-    EXPECT_NEAR(r.status.q_rad,
-                a.direction * counts * sc.rad_per_count() + r.status.position_offset_rad, 1e-9);
+    EXPECT_NEAR(r.status.q_rad, a.direction * counts * sc.rad_per_count() + a.position_offset_rad,
+                1e-9);
   }
   EXPECT_GE(logs, 1);
 }

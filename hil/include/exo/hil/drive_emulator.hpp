@@ -173,7 +173,6 @@ class DriveEmulator {
   std::array<Clock::time_point, 4> tpdo_event_at_{};
   std::int32_t offset_counts_ = 0;
   double sign_ = 1.0;
-  bool boot_emcy_due_ = false;
   Clock::time_point boot_emcy_clear_at_{};
   bool boot_emcy_active_ = false;
   Clock::time_point last_sync_{};

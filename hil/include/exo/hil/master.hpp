@@ -251,19 +251,20 @@ class Cia402Master final : public DriveBackend {
     std::uint8_t bytes = 0;   ///< download size
     enum class Check : std::uint8_t {
       kNone,
-      kDeviceType,     ///< 0x1000: profile 402
-      kVendor,         ///< 0x1018:01: the profile's vendor
-      kDeviceName,     ///< 0x1008: kept for the log
-      kModes,          ///< 0x6502: bit 9, cyclic synchronous torque
-      kFaultCheck,     ///< 0x6041: in fault? (then the next kIfFault steps, on request)
-      kIfFault,        ///< done only when kFaultCheck found a fault
-      kFaultPersists,  ///< 0x6041 after the one fault reset (only when kFaultCheck found one)
-      kRatedTorque,    ///< 0x6076: within the profile's tolerance of the joint map's
-      kRmwBase,        ///< an upload whose value the next kRmw downloads modify
-      kRmw,            ///< download (base & keep) | value
-      kExpect,         ///< an upload that must read back value (a PDO mapping)
-      kModeDisplay,    ///< 0x6061: 10, waited for up to the mode timeout
-      kErrorRegister,  ///< 0x1001 before NMT start: logged when an error is latched
+      kDeviceType,        ///< 0x1000: profile 402
+      kVendor,            ///< 0x1018:01: the profile's vendor
+      kDeviceName,        ///< 0x1008: kept for the log
+      kModes,             ///< 0x6502: bit 9, cyclic synchronous torque
+      kFaultCheck,        ///< 0x6041: in fault? (then the next kIfFault steps, on request)
+      kIfFault,           ///< done only when kFaultCheck found a fault
+      kIfFaultOrPowered,  ///< done when kFaultCheck found a fault or a powered drive
+      kFaultPersists,     ///< 0x6041 after the one fault reset (only when kFaultCheck found one)
+      kRatedTorque,       ///< 0x6076: within the profile's tolerance of the joint map's
+      kRmwBase,           ///< an upload whose value the next kRmw downloads modify
+      kRmw,               ///< download (base & keep) | value
+      kExpect,            ///< an upload that must read back value (a PDO mapping)
+      kModeDisplay,       ///< 0x6061: 10, waited for up to the mode timeout
+      kErrorRegister,     ///< 0x1001 before NMT start: logged when an error is latched
     };
     Check check = Check::kNone;
     bool optional = false;   ///< an abort skips the step (logged); a timeout is retried
@@ -292,7 +293,10 @@ class Cia402Master final : public DriveBackend {
     bool fault_at_bringup = false;  ///< kFaultCheck found the drive in fault
     bool reset_requested = false;   ///< reset(): one fault reset allowed in this bring-up
     bool homed = false;
-    std::uint64_t boots_at_homing = 0;  ///< a later boot-up makes the homing stale
+    bool homing_lost = false;         ///< a reboot since the homing: the position is lost
+    bool rehome_on_reset = false;     ///< the next reset() homes again (the joint is at home)
+    bool powered_at_bringup = false;  ///< kFaultCheck found the drive powered: disabled first
+    Clock::time_point persist_deadline{};
     // after a fault, and in kStopping: the confirmation that the drive is unpowered
     std::uint64_t safe_since_cycle = 0;  ///< the cycle the reaction began
     bool sdo_fallback = false;           ///< 0x6040 by SDO under way

@@ -2,7 +2,8 @@
 // the drive side of the conversation (a named test tool). The drives' frames (EMCY, TPDOs, SDO
 // answers, heartbeats: by their COB-ID) go to the master in the log's order; each waits until
 // the master has sent what came before it in the log (its NMT commands and SDO requests, matched
-// byte for byte), and the log's SYNCs pace the cycle, one per cycle. A master that asks for
+// byte for byte, and its RPDOs by their controlword), and the log's SYNCs pace the cycle, one
+// per cycle. A master that asks for
 // something else than the recorded one is a divergence, reported with both frames; so a log
 // recorded on a real bench (candump -l can0) keeps testing the master against that drive's
 // answers. See docs/bench_hil.md, "First time on a real bench".
@@ -41,7 +42,8 @@ class CandumpReplay {
   std::vector<CandumpLine> log_;
   std::uint8_t master_node_;
   std::size_t cursor_ = 0;
-  std::vector<can_frame> pending_;  ///< the master's NMT and SDO frames not matched yet
+  std::vector<can_frame> pending_;       ///< the master's NMT and SDO frames not matched yet
+  std::vector<can_frame> pending_rpdo_;  ///< its RPDOs not matched yet (by the controlword)
   std::string divergence_;
   std::size_t drive_frames_ = 0;
   std::size_t matched_ = 0;
