@@ -309,8 +309,7 @@ void disable_by_sdo(Bench& b, hil::SdoClient& sdo) {
       continue;
     }
     const auto sw = static_cast<std::uint16_t>(sdo.value());
-    const std::uint16_t st = sw & 0x4F;
-    if (st == 0x00 || st == 0x40 || st == 0x08) {
+    if (co::unpowered(sw)) {
       std::printf("kill: switched off by SDO now (statusword 0x%04X)\n", sw);
       return;
     }
@@ -352,10 +351,9 @@ int kill(const Options& o, Bench& b) {
     sdo.poll(bus, now);
     if (sdo.state() == hil::SdoClient::State::kDone) {
       sw = static_cast<std::uint16_t>(sdo.value());
-      // off: not ready, switch on disabled or fault, by their exact patterns (quick stop
-      // active and fault reaction active may still hold or brake)
-      const std::uint16_t st = sw & 0x4F;
-      if (st == 0x00 || st == 0x40 || st == 0x08) off_ms = ms(Clock::now());
+      // off: not ready, switch on disabled or fault (quick stop active and fault reaction
+      // active may still hold or brake)
+      if (co::unpowered(sw)) off_ms = ms(Clock::now());
       sdo.clear();
     } else if (sdo.state() == hil::SdoClient::State::kFailed) {
       sdo.clear();

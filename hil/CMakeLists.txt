@@ -10,7 +10,9 @@ add_library(exo_hil
   src/canopen.cpp
   src/sdo.cpp
   src/drive_emulator.cpp
+  src/drive_emulator_od.cpp
   src/master.cpp
+  src/master_bringup.cpp
   src/joint_map.cpp
   src/drive_profile.cpp
   src/replay.cpp
@@ -34,7 +36,7 @@ if(EXO_BUILD_TESTS)
 
   # the master against the strict emulation of each drive profile (../shared/DRIVES.md), and the
   # replay of recorded candump logs (tests/candump): ctest -R strict
-  add_executable(exo_hil_strict_tests tests/strict_test.cpp)
+  add_executable(exo_hil_strict_tests tests/strict_test.cpp tests/replay_test.cpp)
   target_link_libraries(exo_hil_strict_tests PRIVATE exo_hil exo_controller GTest::gtest
                         GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_hil_strict_tests

@@ -123,6 +123,14 @@ enum class DriveState : std::uint8_t {
 [[nodiscard]] DriveState decode_statusword(std::uint16_t sw) noexcept;
 /// The statusword of a state (bits 0-3, 5, 6; the caller adds voltage enabled, remote, warning).
 [[nodiscard]] std::uint16_t encode_state(DriveState s) noexcept;
+/// The statusword shows a state without voltage on the motor: not ready to switch on, switch on
+/// disabled or fault, by their exact patterns (an undefined pattern is not taken as one)
+[[nodiscard]] constexpr bool unpowered(std::uint16_t sw) noexcept {
+  const auto s = static_cast<std::uint16_t>(sw & 0x4F);
+  return s == 0x00 || s == 0x40 || s == 0x08;
+}
+/// ready to switch on .. quick stop active, fault reaction active: the motor may hold torque
+[[nodiscard]] constexpr bool powered(std::uint16_t sw) noexcept { return !unpowered(sw); }
 
 inline constexpr std::uint16_t kCwShutdown = 0x0006;
 inline constexpr std::uint16_t kCwSwitchOn = 0x0007;
