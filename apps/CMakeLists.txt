@@ -106,6 +106,16 @@ if(EXO_BUILD_TESTS)
                                            $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
                                            ${CMAKE_SOURCE_DIR}/scripts)
   set_tests_properties(exo_scenario_sweep PROPERTIES TIMEOUT 600)
+  # shards sharing one --out: many processes at once into one folder, over and over
+  add_test(NAME exo_scenario_sweep_shared
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep_shared_test.sh
+                   $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR})
+  set_tests_properties(exo_scenario_sweep_shared PROPERTIES TIMEOUT 600)
+  # scripts/slurm_sweep.sh on a real one-node Slurm started in a temporary folder (root only)
+  add_test(NAME exo_slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/slurm_test.sh
+                                        $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
+                                        ${CMAKE_SOURCE_DIR}/scripts)
+  set_tests_properties(exo_slurm_sweep PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
   # the paper's reproductions (scripts/plot_paper.py, scripts/reproduce.sh) on small sweeps
   add_test(NAME exo_paper_reproduction COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/paper_test.sh
                                                $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}

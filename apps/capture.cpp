@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -49,25 +50,38 @@ std::string tag(double v) {
   return s;
 }
 
-}  // namespace
+/// A capture spec loaded: its bisections as they start, and what capture.json says of it.
+struct CaptureSpec {
+  std::string name, hash, where;
+  fs::path spec_path, base_path;
+  Scenario base;
+  controller::ControllerConfig cc;
+  int iterations = 6;
+  double j_lo = 0.0, j_hi = 0.0;
+  std::size_t users = 0, conditions = 0, directions = 0;
+  std::vector<Bisection> all;
+  [[nodiscard]] int max_runs() const { return static_cast<int>(all.size()) * (iterations + 1); }
+};
 
-int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
+CaptureSpec load_capture(const fs::path& spec_path) {
+  CaptureSpec c;
+  c.spec_path = spec_path;
   const std::string text = read_text(spec_path);
   const YAML::Node root = load_yaml(spec_path, text);
-  const std::string where = spec_path.string();
+  const std::string& where = c.where = spec_path.string();
   reject_unknown(where, root,
                  {"name", "base", "fixed", "directions_deg", "impulse_ns", "iterations",
                   "conditions", "users"});
   if (!root["name"] || !root["base"] || !root["directions_deg"] || !root["impulse_ns"])
     throw ConfigError(where + ": needs name, base, directions_deg and impulse_ns: [lo, hi]");
-  const std::string name = root["name"].as<std::string>();
-  const fs::path base_path = spec_path.parent_path() / root["base"].as<std::string>();
-  const Scenario base = load_scenario(base_path.string());
-  const controller::ControllerConfig cc = controller_config_for(base);
-  if (base.pushes.size() != 1)
+  c.name = root["name"].as<std::string>();
+  c.base_path = spec_path.parent_path() / root["base"].as<std::string>();
+  c.base = load_scenario(c.base_path.string());
+  c.cc = controller_config_for(c.base);
+  if (c.base.pushes.size() != 1)
     throw ConfigError(where + ": the base scenario must have exactly one push (it has " +
-                      std::to_string(base.pushes.size()) + ")");
-  const auto fixed = overrides(where + ": fixed", root["fixed"], base);
+                      std::to_string(c.base.pushes.size()) + ")");
+  const auto fixed = overrides(where + ": fixed", root["fixed"], c.base);
   std::vector<double> directions;
   if (!root["directions_deg"].IsSequence() || root["directions_deg"].size() == 0)
     throw ConfigError(where + ": directions_deg: expected a list of angles");
@@ -76,46 +90,36 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
   const YAML::Node br = root["impulse_ns"];
   if (!br.IsSequence() || br.size() != 2)
     throw ConfigError(where + ": impulse_ns: expected [lo, hi] in N s");
-  const double j_lo = in_range(where, "impulse_ns", br[0].Scalar(), 0, 2000);
-  const double j_hi = in_range(where, "impulse_ns", br[1].Scalar(), 0, 2000);
-  if (j_hi <= j_lo) throw ConfigError(where + ": impulse_ns: hi must be above lo");
-  const int iterations =
-      root["iterations"]
-          ? static_cast<int>(in_range(where, "iterations", root["iterations"].Scalar(), 1, 30))
-          : 6;
+  c.j_lo = in_range(where, "impulse_ns", br[0].Scalar(), 0, 2000);
+  c.j_hi = in_range(where, "impulse_ns", br[1].Scalar(), 0, 2000);
+  if (c.j_hi <= c.j_lo) throw ConfigError(where + ": impulse_ns: hi must be above lo");
+  if (root["iterations"])
+    c.iterations =
+        static_cast<int>(in_range(where, "iterations", root["iterations"].Scalar(), 1, 30));
   std::vector<std::string> conditions = {"none", "zero_torque", "assist"};
   if (root["conditions"]) {
     conditions.clear();
-    for (const auto& c : root["conditions"]) conditions.push_back(c.Scalar());
-    for (const auto& c : conditions) {
-      Scenario check = base;
-      apply_param(check, "exo.mode", c, where + ": conditions");
+    for (const auto& cond : root["conditions"]) conditions.push_back(cond.Scalar());
+    for (const auto& cond : conditions) {
+      Scenario check = c.base;
+      apply_param(check, "exo.mode", cond, where + ": conditions");
     }
   }
   std::vector<std::pair<std::string, std::vector<std::pair<std::string, std::string>>>> users;
   if (root["users"]) {
-    users = named_overrides(where, "users", root["users"], base);
+    users = named_overrides(where, "users", root["users"], c.base);
   } else {
     users.emplace_back("default", std::vector<std::pair<std::string, std::string>>{});
   }
   // the highest impulse must be a push the simulator takes
   {
-    Scenario check = base;
-    apply_param(check, "push.impulse_ns", format_number(j_hi), where + ": impulse_ns");
+    Scenario check = c.base;
+    apply_param(check, "push.impulse_ns", format_number(c.j_hi), where + ": impulse_ns");
   }
-
-  const std::string hash = fnv1a(text + "\n--- base ---\n" + read_text(base_path) + models_text());
-  fs::create_directories(out_dir / "runs");
-  const fs::path meta_path = out_dir / "capture.json";
-  if (fs::exists(meta_path) && read_json(meta_path).value("hash", std::string()) != hash) {
-    std::cerr << "exo_scenario: " << out_dir.string()
-              << " holds another capturability map (or this spec or its base changed since): use "
-                 "another --out\n";
-    return 2;
-  }
-  fs::copy_file(spec_path, out_dir / "spec.yaml", fs::copy_options::overwrite_existing);
-
-  std::vector<Bisection> all;
+  c.hash = fnv1a(text + "\n--- base ---\n" + read_text(c.base_path) + models_text());
+  c.users = users.size();
+  c.conditions = conditions.size();
+  c.directions = directions.size();
   for (const auto& [user, over] : users) {
     for (const auto& cond : conditions) {
       for (const double dir : directions) {
@@ -123,81 +127,227 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
         b.user = user;
         b.condition = cond;
         b.direction_deg = dir;
-        b.lo = j_lo;
-        b.hi = j_hi;
-        b.scenario = base;
+        b.lo = c.j_lo;
+        b.hi = c.j_hi;
+        b.scenario = c.base;
         for (const auto& [k, v] : fixed) apply_param(b.scenario, k, v, where);
         for (const auto& [k, v] : over) apply_param(b.scenario, k, v, where);
         apply_param(b.scenario, "exo.mode", cond, where);
         apply_param(b.scenario, "push.direction_deg", format_number(dir), where);
         b.scenario.criteria = Criteria{};
-        warn_calibration(b.scenario, name, cc.calibration_s);
-        all.push_back(std::move(b));
+        c.all.push_back(std::move(b));
       }
     }
   }
-  const int total = static_cast<int>(all.size()) * (iterations + 1);
+  return c;
+}
+
+/// The folder name of a bisection's run at impulse j.
+std::string run_folder(const Bisection& b, double j) {
+  return b.user + "_" + b.condition + "_" + tag(b.direction_deg) + "deg_" + tag(j) + "Ns";
+}
+
+/// The outcome of a run: recovered or not.
+void record(Bisection& b, const fs::path& dir, double j) {
+  const json s = read_json(dir / "summary.json");
+  if (b.info.is_null() && fs::exists(dir / "run_info.json"))
+    b.info = read_json(dir / "run_info.json");
+  // a simulation that diverged counts as a fall (it happens after violent pushes, here
+  // after the fall has begun), and is counted
+  const bool diverged = s.value("diverged", false);
+  const bool fell = s["fell"].get<bool>() || diverged;
+  if (diverged) ++b.diverged;
+  if (!b.hi_tested) {
+    b.hi_tested = true;
+    if (!fell) b.censored = true;
+  } else if (fell) {
+    b.hi = j;
+  } else {
+    b.lo = j;
+  }
+  ++b.tested;
+}
+
+bool finished(const Bisection& b, int iterations) {
+  return b.failed || b.censored || (b.hi_tested && b.tested >= iterations + 1);
+}
+
+/// Takes a bisection as far as the runs found in dirs go (the first folder holding a run wins);
+/// with failures, a run that failed ends it as failed (a table's view: a later call runs it
+/// again). Returns the runs taken.
+int replay(Bisection& b, const std::vector<fs::path>& dirs, int iterations, bool failures) {
+  int n = 0;
+  while (!finished(b, iterations)) {
+    const double j = b.next_impulse();
+    const std::string name = run_folder(b, j);
+    std::optional<fs::path> ran, failed;
+    for (const auto& d : dirs) {
+      if (fs::exists(d / "runs" / name / "summary.json")) {
+        ran = d / "runs" / name;
+        break;
+      }
+      if (!failed && fs::exists(d / "runs" / (name + ".failed") / "point.json"))
+        failed = d / "runs" / (name + ".failed");
+    }
+    if (ran) {
+      record(b, *ran, j);
+      ++n;
+      continue;
+    }
+    if (failures && failed) {
+      b.failed = true;
+      b.error = read_json(*failed / "point.json").value("error", std::string("failed"));
+      ++b.tested;
+      ++n;
+    }
+    break;
+  }
+  return n;
+}
+
+/// capture.csv: a row per bisection (an unfinished one: no impulses, its error says so).
+std::string capture_table(const std::vector<Bisection>& all, int iterations) {
+  std::ostringstream csv;
+  csv << "user,condition,direction_deg,max_recovered_impulse_ns,fell_at_impulse_ns,censored,runs,"
+         "diverged_runs,total_mass_kg,com_height_m,error\n";
+  for (const auto& b : all) {
+    const bool open = !finished(b, iterations);
+    const bool none = b.failed || open;
+    const std::string error = open ? "unfinished: " + std::to_string(b.tested) +
+                                         " runs found (another shard's, or not "
+                                         "run yet)"
+                                   : b.error;
+    csv << b.user << ',' << b.condition << ',' << format_number(b.direction_deg) << ','
+        << (none ? "" : format_number(b.censored ? b.hi : b.lo)) << ','
+        << (none || b.censored ? "" : format_number(b.hi)) << ',' << (b.censored ? 1 : 0) << ','
+        << b.tested << ',' << b.diverged << ','
+        << (b.info.is_null() ? "" : format_number(b.info["total_mass_kg"].get<double>())) << ','
+        << (b.info.is_null() ? "" : format_number(b.info["com_height_m"].get<double>())) << ','
+        << csv_cell(error) << '\n';
+  }
+  return csv.str();
+}
+
+json capture_meta(const CaptureSpec& c) {
+  const sim::Push& push = c.base.pushes.front();
+  return {{"name", c.name},
+          {"hash", c.hash},
+          {"spec", fs::absolute(c.spec_path).string()},
+          {"base", c.base_path.string()},
+          {"impulse_ns", {c.j_lo, c.j_hi}},
+          {"iterations", c.iterations},
+          {"bisections", c.all.size()},
+          {"push", {{"start_s", push.start_s}, {"duration_s", push.duration_s}}},
+          {"gravity_m_per_s2", c.cc.gravity_m_per_s2},
+          // the step limits of the controller's QP, for the one-step capturability bound
+          {"step_limits",
+           {{"max_forward_m", c.cc.step.max_forward_m},
+            {"max_backward_m", c.cc.step.max_backward_m},
+            {"max_width_m", c.cc.step.max_width_m},
+            {"duration_min_s", c.cc.step.duration_min_s}}},
+          {"human_step_reaction_delay_s", c.base.sim.human.step_reaction_delay_s}};
+}
+
+/// The table of every bisection as the runs in dirs have it, to out (and capture.json beside
+/// it, with the runs found and the bisections unfinished or failed). Returns the bisections
+/// not finished.
+std::vector<std::string> write_capture(const CaptureSpec& c, const std::vector<fs::path>& dirs,
+                                       const fs::path& out, int* runs, int* failed) {
+  std::vector<Bisection> all = c.all;
+  std::vector<std::string> open;
+  *runs = *failed = 0;
+  for (auto& b : all) {
+    *runs += replay(b, dirs, c.iterations, true);
+    if (b.failed) ++*failed;
+    if (!finished(b, c.iterations))
+      open.push_back(b.user + " " + b.condition + " " + format_number(b.direction_deg) + " deg");
+  }
+  write_text(out, capture_table(all, c.iterations));
+  json meta = capture_meta(c);
+  meta["runs"] = *runs;
+  meta["failed"] = *failed;
+  meta["unfinished"] = open.size();
+  write_json(out.parent_path() / "capture.json", meta);
+  return open;
+}
+
+}  // namespace
+
+int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs, int shard,
+                int shard_count) {
+  const CaptureSpec c = load_capture(spec_path);
+  const std::string& name = c.name;
+  const std::string& where = c.where;
+  fs::create_directories(out_dir / "runs");
+  const fs::path meta_path = out_dir / "capture.json";
+  {
+    // shards sharing this folder start at once: one at a time checks and writes what it holds
+    const FileLock lock = FileLock::wait(out_dir / "capture.lock");
+    if (fs::exists(meta_path) && read_json(meta_path).value("hash", std::string()) != c.hash) {
+      std::cerr << "exo_scenario: " << out_dir.string()
+                << " holds another capturability map (or this spec or its base changed since): "
+                   "use another --out\n";
+      return 2;
+    }
+    if (!fs::exists(meta_path)) write_json(meta_path, capture_meta(c));
+    const std::string spec_text = read_text(spec_path);
+    if (!fs::exists(out_dir / "spec.yaml") || read_text(out_dir / "spec.yaml") != spec_text)
+      write_text(out_dir / "spec.yaml", spec_text);
+  }
+
+  // this shard's bisections: number % shard_count == shard
+  std::vector<Bisection> all;
+  for (std::size_t i = 0; i < c.all.size(); ++i) {
+    if (static_cast<int>(i % static_cast<std::size_t>(shard_count)) != shard) continue;
+    all.push_back(c.all[i]);
+    warn_calibration(all.back().scenario, name, c.cc.calibration_s);
+  }
+  const int total = static_cast<int>(all.size()) * (c.iterations + 1);
   std::fprintf(stderr,
                "exo_scenario capture %s: %zu users x %zu conditions x %zu directions, %d "
-               "bisection steps in [%g, %g] N s: up to %d runs with -j %d -> %s\n",
-               name.c_str(), users.size(), conditions.size(), directions.size(), iterations, j_lo,
-               j_hi, total, jobs, out_dir.c_str());
+               "bisection steps in [%g, %g] N s: %zu bisections",
+               name.c_str(), c.users, c.conditions, c.directions, c.iterations, c.j_lo, c.j_hi,
+               c.all.size());
+  if (shard_count > 1) std::fprintf(stderr, ", %zu in shard %d/%d", all.size(), shard, shard_count);
+  std::fprintf(stderr, ", up to %d runs with -j %d -> %s\n", total, jobs, out_dir.c_str());
   Pool pool(jobs, false);
   Progress progress("capture " + name, total);
   int done = 0, failed = 0, resumed = 0;
   std::map<fs::path, std::size_t> running;  // run directory -> bisection
   const auto run_dir = [&](const Bisection& b, double j) {
-    return out_dir / "runs" /
-           (b.user + "_" + b.condition + "_" + tag(b.direction_deg) + "deg_" + tag(j) + "Ns");
-  };
-  // the outcome of a run: recovered or not
-  const auto record = [&](Bisection& b, const fs::path& dir, double j) {
-    const json s = read_json(dir / "summary.json");
-    if (b.info.is_null() && fs::exists(dir / "run_info.json"))
-      b.info = read_json(dir / "run_info.json");
-    // a simulation that diverged counts as a fall (it happens after violent pushes, here
-    // after the fall has begun), and is counted
-    const bool diverged = s.value("diverged", false);
-    const bool fell = s["fell"].get<bool>() || diverged;
-    if (diverged) ++b.diverged;
-    if (!b.hi_tested) {
-      b.hi_tested = true;
-      if (!fell) b.censored = true;
-    } else if (fell) {
-      b.hi = j;
-    } else {
-      b.lo = j;
-    }
-    ++b.tested;
-  };
-  const auto finished = [&](const Bisection& b) {
-    return b.failed || b.censored || (b.hi_tested && b.tested >= iterations + 1);
+    return out_dir / "runs" / run_folder(b, j);
   };
   // replay what earlier calls ran
-  for (auto& b : all) {
-    while (!finished(b)) {
-      const double j = b.next_impulse();
-      const fs::path d = run_dir(b, j);
-      if (!fs::exists(d / "summary.json")) break;
-      record(b, d, j);
-      ++resumed;
-    }
-  }
+  for (auto& b : all) resumed += replay(b, {out_dir}, c.iterations, false);
   done = resumed;
   progress.resumed(resumed);
-  // each bisection has at most one run at a time; they all advance together
-  std::vector<bool> busy(all.size(), false);
+  // each bisection has at most one run at a time; they all advance together. One whose run
+  // another process holds (this shard started twice) is left to it.
+  std::vector<bool> busy(all.size(), false), elsewhere(all.size(), false);
   for (;;) {
     for (std::size_t i = 0; i < all.size() && !pool.full(); ++i) {
       Bisection& b = all[i];
-      if (busy[i] || finished(b)) continue;
+      if (busy[i] || elsewhere[i] || finished(b, c.iterations)) continue;
       const double j = b.next_impulse();
       Job job;
       job.dir = run_dir(b, j);
       job.scenario = b.scenario;
       apply_param(job.scenario, "push.impulse_ns", format_number(j), where);
       job.scenario.name = name + "_" + job.dir.filename().string();
-      pool.start(job);
+      job.point = {{"user", b.user},
+                   {"condition", b.condition},
+                   {"direction_deg", b.direction_deg},
+                   {"impulse_ns", j}};
+      const Pool::Start st = pool.start(job);
+      if (st == Pool::Start::kDoneElsewhere) {
+        record(b, job.dir, j);
+        ++done;
+        continue;
+      }
+      if (st == Pool::Start::kHeldElsewhere) {
+        elsewhere[i] = true;
+        continue;
+      }
       running[job.dir] = i;
       busy[i] = true;
     }
@@ -214,50 +364,69 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs) {
       b.failed = true;
       b.error = f.error;
       ++failed;
-      std::fprintf(stderr, "exo_scenario capture %s: run %s failed: %s\n", name.c_str(),
-                   f.dir.filename().c_str(), f.error.c_str());
+      progress.say("exo_scenario capture " + name + ": run " + f.dir.filename().string() +
+                   " failed: " + f.error);
     }
     progress.update(done, failed);
   }
   progress.update(done, failed, true);
+  const auto left = static_cast<std::size_t>(std::count(elsewhere.begin(), elsewhere.end(), true));
+  if (left > 0)
+    std::fprintf(stderr,
+                 "exo_scenario capture %s: %zu bisections left to another process (it held "
+                 "their next run)\n",
+                 name.c_str(), left);
 
-  std::ostringstream csv;
-  csv << "user,condition,direction_deg,max_recovered_impulse_ns,fell_at_impulse_ns,censored,runs,"
-         "diverged_runs,total_mass_kg,com_height_m,error\n";
-  for (const auto& b : all) {
-    csv << b.user << ',' << b.condition << ',' << format_number(b.direction_deg) << ','
-        << (b.failed ? "" : format_number(b.censored ? b.hi : b.lo)) << ','
-        << (b.failed || b.censored ? "" : format_number(b.hi)) << ',' << (b.censored ? 1 : 0) << ','
-        << b.tested << ',' << b.diverged << ','
-        << (b.info.is_null() ? "" : format_number(b.info["total_mass_kg"].get<double>())) << ','
-        << (b.info.is_null() ? "" : format_number(b.info["com_height_m"].get<double>())) << ','
-        << csv_cell(b.error) << '\n';
-  }
+  std::vector<std::string> open;
+  int runs = 0, failed_bisections = 0;
   {
-    std::ofstream f(out_dir / "capture.csv");
-    f << csv.str();
-    if (!f) throw std::runtime_error("cannot write " + (out_dir / "capture.csv").string());
+    // the table of every bisection in the folder, one shard at a time: the last sees them all
+    const FileLock lock = FileLock::wait(out_dir / "capture.lock");
+    open = write_capture(c, {out_dir}, out_dir / "capture.csv", &runs, &failed_bisections);
   }
-  const sim::Push& push = base.pushes.front();
-  json meta = {{"name", name},
-               {"hash", hash},
-               {"base", base_path.string()},
-               {"impulse_ns", {j_lo, j_hi}},
-               {"iterations", iterations},
-               {"push", {{"start_s", push.start_s}, {"duration_s", push.duration_s}}},
-               {"gravity_m_per_s2", cc.gravity_m_per_s2},
-               // the step limits of the controller's QP, for the one-step capturability bound
-               {"step_limits",
-                {{"max_forward_m", cc.step.max_forward_m},
-                 {"max_backward_m", cc.step.max_backward_m},
-                 {"max_width_m", cc.step.max_width_m},
-                 {"duration_min_s", cc.step.duration_min_s}}},
-               {"human_step_reaction_delay_s", base.sim.human.step_reaction_delay_s},
-               {"runs", done},
-               {"failed", failed}};
-  write_json(meta_path, meta);
-  std::fprintf(stderr, "exo_scenario capture %s: %d runs (%d resumed, %d failed) -> %s\n",
+  std::fprintf(stderr, "exo_scenario capture %s: %d runs (%d resumed, %d failed) -> %s",
                name.c_str(), done, resumed, failed, (out_dir / "capture.csv").c_str());
+  if (!open.empty())
+    std::fprintf(stderr, " (%zu of %zu bisections unfinished there: other shards' or not run)",
+                 open.size(), c.all.size());
+  std::fprintf(stderr, "\n");
+  return failed > 0 ? 1 : 0;
+}
+
+int merge_captures(const std::vector<fs::path>& dirs, const fs::path& out) {
+  const json first = read_json(dirs.front() / "capture.json");
+  const fs::path spec = first.value("spec", std::string());
+  if (spec.empty() || !fs::exists(spec)) {
+    std::cerr << "exo_scenario merge: " << (dirs.front() / "capture.json").string()
+              << " names the spec "
+              << (spec.empty() ? "(none: made by an older exohil)" : spec.string())
+              << ", which is not there: a capture map's merge reads its spec\n";
+    return 2;
+  }
+  const CaptureSpec c = load_capture(spec);
+  for (const auto& d : dirs) {
+    const json m = read_json(d / "capture.json");
+    if (m.value("hash", std::string()) != c.hash) {
+      std::cerr << "exo_scenario merge: " << d.string() << " holds another capturability map ("
+                << m.value("name", std::string("?")) << ") than " << spec.string()
+                << " describes now (" << c.name << ")\n";
+      return 2;
+    }
+  }
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  int runs = 0, failed = 0;
+  const std::vector<std::string> open = write_capture(c, dirs, out, &runs, &failed);
+  std::fprintf(stderr,
+               "exo_scenario merge: %zu of %zu bisections of %s (%d runs, %d failed) -> %s\n",
+               c.all.size() - open.size(), c.all.size(), c.name.c_str(), runs, failed, out.c_str());
+  if (!open.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < open.size() && i < 10; ++i) list += (i ? ", " : "") + open[i];
+    if (open.size() > 10) list += ", ...";
+    std::fprintf(stderr, "exo_scenario merge: %zu bisections unfinished: %s\n", open.size(),
+                 list.c_str());
+    return 1;
+  }
   return failed > 0 ? 1 : 0;
 }
 

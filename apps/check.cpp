@@ -177,14 +177,22 @@ int run_check(const std::vector<fs::path>& inputs, const fs::path& out_dir, int 
   }
   std::fprintf(stderr, "exo_scenario check: %zu scenarios (%zu to run) with -j %d -> %s\n",
                files.size(), jobs_todo.size(), jobs, out_dir.c_str());
-  Pool pool(jobs, true);
+  Pool pool(jobs, true, /*resume=*/false);
   std::map<fs::path, std::chrono::steady_clock::time_point> started;
   std::size_t next = 0;
   while (next < jobs_todo.size() || !pool.idle()) {
     while (next < jobs_todo.size() && !pool.full()) {
-      started[jobs_todo[next].dir] = std::chrono::steady_clock::now();
-      pool.start(jobs_todo[next++]);
+      const Job& job = jobs_todo[next++];
+      started[job.dir] = std::chrono::steady_clock::now();
+      if (pool.start(job) == Pool::Start::kHeldElsewhere) {
+        CheckResult& r = results.at(index_of.at(job.dir));
+        r.verdict = CheckResult::Verdict::kError;
+        r.error = "another process is running it into " + job.dir.string() +
+                  " (two checks with one --out): use another --out";
+        print_verdict(r);
+      }
     }
+    if (pool.idle()) break;
     const Finished f = pool.wait_one();
     CheckResult& r = results.at(index_of.at(f.dir));
     r.wall_s =

@@ -3,7 +3,7 @@
 //   exo_scenario run models/scenarios/NAME.yaml --out DIR
 //   exo_scenario sweep SPEC.yaml --out DIR [-j N] [--shard I/N]
 //   exo_scenario merge --out FILE.csv DIR...
-//   exo_scenario capture SPEC.yaml --out DIR [-j N]
+//   exo_scenario capture SPEC.yaml --out DIR [-j N] [--shard I/N]
 //   exo_scenario check FILE_OR_DIR... [--out DIR] [-j N] [--junit FILE]
 #include <unistd.h>
 
@@ -34,17 +34,21 @@ constexpr const char* kSweepUsage =
     "  Runs a grid or a random sample of variations of a scenario (SPEC: docs/scenarios.md,\n"
     "  'Sweeps'), N at a time (default: the number of CPUs), each in DIR/runs/NNNNNN; runs\n"
     "  already there are not run again (resume). --shard I/N: only the runs with number % N == I\n"
-    "  (0 <= I < N; e.g. a Slurm array task id). Writes DIR/results.csv, one row per run found.\n"
-    "  Exit 0, or 1 when a run failed (its log kept in DIR/runs/NNNNNN.failed).\n";
+    "  (0 <= I < N; e.g. a Slurm array task id). Shards may share one DIR (each run is claimed by\n"
+    "  a lock; docs/cluster.md). Writes DIR/results.csv, one row per run found. Progress on\n"
+    "  stderr: runs done, failed and the time left. Exit 0, or 1 when a run failed (its log kept\n"
+    "  in DIR/runs/NNNNNN.failed).\n";
 constexpr const char* kMergeUsage =
     "usage: exo_scenario merge --out FILE.csv DIR...\n"
-    "  One results.csv from the DIRs of a sweep's shards. Exit 1 and the missing runs named when\n"
-    "  some are in none of them.\n";
+    "  One results.csv from the DIRs of a sweep's shards, or one capture.csv (and capture.json\n"
+    "  beside it) from a capturability map's. Exit 1 and the missing runs (or unfinished\n"
+    "  bisections) named when some are in none of them.\n";
 constexpr const char* kCaptureUsage =
-    "usage: exo_scenario capture SPEC.yaml --out DIR [-j N]\n"
+    "usage: exo_scenario capture SPEC.yaml --out DIR [-j N] [--shard I/N]\n"
     "  Capturability map: per user, exo condition and push direction, the largest push impulse\n"
     "  recovered from (bisection), in DIR/capture.csv and DIR/capture.json; resumes like sweep.\n"
-    "  Plot it with scripts/plot_capture.py DIR.\n";
+    "  --shard I/N: only the bisections with number % N == I (shards may share one DIR); the\n"
+    "  table has every bisection finished in DIR. Plot it with scripts/plot_capture.py DIR.\n";
 constexpr const char* kCheckUsage =
     "usage: exo_scenario check FILE_OR_DIR... [--out DIR] [-j N] [--junit FILE]\n"
     "  Scenarios as tests (e.g. in CI): runs every scenario file given and every *.yaml in the\n"
@@ -135,7 +139,7 @@ int dispatch(const std::vector<std::string>& args) {
       jobs = parse_int("-j", a.substr(2), 1, 256);
     } else if (a == "--junit" && cmd == "check") {
       junit = value();
-    } else if (a == "--shard" && cmd == "sweep") {
+    } else if (a == "--shard" && (cmd == "sweep" || cmd == "capture")) {
       const std::string& v = value();
       const auto slash = v.find('/');
       if (slash == std::string::npos) throw UsageError("--shard: '" + v + "': expected I/N");
@@ -169,7 +173,7 @@ int dispatch(const std::vector<std::string>& args) {
   if (positional.size() != 1) throw UsageError(cmd + ": one spec or scenario file is required");
   if (cmd == "run") return run_one(positional[0], out);
   if (cmd == "sweep") return exo::apps::run_sweep(positional[0], out, jobs, shard, shards);
-  if (cmd == "capture") return exo::apps::run_capture(positional[0], out, jobs);
+  if (cmd == "capture") return exo::apps::run_capture(positional[0], out, jobs, shard, shards);
   throw UsageError("unknown command '" + cmd + "' (run, sweep, merge, capture or check)");
 }
 

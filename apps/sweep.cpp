@@ -29,19 +29,25 @@ int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int 
   meta["parameters"] = json::array();
   for (const auto& p : spec.params) meta["parameters"].push_back(p.key);
   const fs::path meta_path = out_dir / "sweep.json";
-  if (fs::exists(meta_path)) {
-    const json old = read_json(meta_path);
-    if (old.value("hash", std::string()) != spec.hash) {
-      std::cerr << "exo_scenario: " << out_dir.string() << " holds the runs of another sweep ("
-                << old.value("name", std::string("?"))
-                << ", or this spec or its base scenario changed since, or an older exohil made "
-                   "them): use another --out\n";
-      return 2;
+  {
+    // shards sharing this folder start at once: one at a time checks and writes what it holds
+    const FileLock lock = FileLock::wait(out_dir / "sweep.lock");
+    if (fs::exists(meta_path)) {
+      const json old = read_json(meta_path);
+      if (old.value("hash", std::string()) != spec.hash) {
+        std::cerr << "exo_scenario: " << out_dir.string() << " holds the runs of another sweep ("
+                  << old.value("name", std::string("?"))
+                  << ", or this spec or its base scenario changed since, or an older exohil made "
+                     "them): use another --out\n";
+        return 2;
+      }
     }
+    if (!fs::exists(meta_path) || read_json(meta_path) != meta) write_json(meta_path, meta);
+    // the spec beside the results, as it was
+    const std::string spec_text = read_text(spec_path);
+    if (!fs::exists(out_dir / "spec.yaml") || read_text(out_dir / "spec.yaml") != spec_text)
+      write_text(out_dir / "spec.yaml", spec_text);
   }
-  write_json(meta_path, meta);
-  // the spec beside the results, as it was
-  fs::copy_file(spec_path, out_dir / "spec.yaml", fs::copy_options::overwrite_existing);
 
   std::vector<Job> todo;
   int mine = 0, resumed = 0;
@@ -74,29 +80,38 @@ int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int 
   Pool pool(jobs, spec.keep_logs);
   Progress progress("sweep " + spec.name, mine);
   progress.resumed(resumed);
-  int done = resumed, failed = 0;
+  int done = resumed, failed = 0, ran = 0, elsewhere = 0;
   std::size_t next = 0;
   while (next < todo.size() || !pool.idle()) {
-    while (next < todo.size() && !pool.full()) pool.start(todo[next++]);
+    while (next < todo.size() && !pool.full()) {
+      if (pool.start(todo[next++]) != Pool::Start::kStarted) {
+        ++elsewhere;
+        ++done;
+        progress.update(done, failed, done == mine);
+      }
+    }
+    if (pool.idle()) break;
     const Finished f = pool.wait_one();
+    ++ran;
     if (!f.ok) {
-      const fs::path failed_dir = f.dir.string() + ".failed";
-      json point = read_json(failed_dir / "point.json");
-      point["error"] = f.error;
-      write_json(failed_dir / "point.json", point);
       ++failed;
-      std::fprintf(stderr, "exo_scenario sweep %s: run %s failed: %s (log: %s)\n",
-                   spec.name.c_str(), f.dir.filename().c_str(), f.error.c_str(),
-                   (failed_dir / "log.txt").c_str());
+      progress.say("exo_scenario sweep " + spec.name + ": run " + f.dir.filename().string() +
+                   " failed: " + f.error + " (log: " + (f.dir.string() + ".failed/log.txt") + ")");
     }
     ++done;
     progress.update(done, failed, done == mine);
   }
-  const std::vector<int> missing = write_results(meta, {out_dir}, out_dir / "results.csv");
+  std::vector<int> missing;
+  {
+    // the table of every run in the folder, by one shard at a time: the last to finish sees all
+    const FileLock lock = FileLock::wait(out_dir / "sweep.lock");
+    missing = write_results(meta, {out_dir}, out_dir / "results.csv");
+  }
+  // a run another process held or finished (a shard started twice) was its to do
   std::fprintf(stderr,
-               "exo_scenario sweep %s: %d runs of this shard done, %d failed; %zu of %d "
-               "in %s (%zu not here: other shards or not run)\n",
-               spec.name.c_str(), mine, failed,
+               "exo_scenario sweep %s: %d runs of this shard done (%d ran here, %d another "
+               "process's), %d failed; %zu of %d in %s (%zu not here: other shards or not run)\n",
+               spec.name.c_str(), mine, ran, elsewhere, failed,
                static_cast<std::size_t>(spec.runs) - missing.size(), spec.runs,
                (out_dir / "results.csv").c_str(), missing.size());
   return failed > 0 ? 1 : 0;

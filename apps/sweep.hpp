@@ -81,13 +81,21 @@ struct PoolOptions {
 int run_sweep(const std::filesystem::path& spec_path, const std::filesystem::path& out_dir,
               int jobs, int shard, int shard_count);
 
-/// exo_scenario merge: results.csv (out) from the runs in the directories of one sweep's shards;
-/// exit 1 and the missing runs named when some are not there.
+/// exo_scenario merge: results.csv (out) from the runs in the directories of one sweep's shards
+/// (or of a capturability map's: merge_captures); exit 1 and the missing runs named when some
+/// are not there.
 int merge_sweeps(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out);
 
 /// exo_scenario capture: the capturability map of a spec (bisection per direction, user and exo
-/// condition), written to out_dir/capture.csv and capture.json. Returns the exit code.
+/// condition), written to out_dir/capture.csv and capture.json. With shards, only the
+/// bisections numbered % shard_count == shard run; the table has every bisection finished in
+/// out_dir. Returns the exit code.
 int run_capture(const std::filesystem::path& spec_path, const std::filesystem::path& out_dir,
-                int jobs);
+                int jobs, int shard = 0, int shard_count = 1);
+
+/// exo_scenario merge of capture maps' folders: capture.csv (out) and capture.json beside it from
+/// the runs found in dirs, the bisections replayed from them; exit 1 naming the unfinished.
+int merge_captures(const std::vector<std::filesystem::path>& dirs,
+                   const std::filesystem::path& out);
 
 }  // namespace exo::apps

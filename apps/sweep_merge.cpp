@@ -14,6 +14,9 @@ using nlohmann::json;
 using namespace detail;  // NOLINT(google-build-using-namespace): the sweep's own helpers
 
 int merge_sweeps(const std::vector<fs::path>& dirs, const fs::path& out) {
+  if (!dirs.empty() && !fs::exists(dirs.front() / "sweep.json") &&
+      fs::exists(dirs.front() / "capture.json"))
+    return merge_captures(dirs, out);
   std::optional<json> meta;
   for (const auto& d : dirs) {
     if (!fs::exists(d / "sweep.json")) {

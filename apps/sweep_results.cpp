@@ -1,10 +1,8 @@
 // The results table of a sweep (results.csv): one row per run, the parameters and the outcome
 // columns read from its summary.
 #include <cstdio>
-#include <fstream>
 #include <optional>
 #include <sstream>
-#include <stdexcept>
 
 #include "run_pool.hpp"
 #include "sweep_detail.hpp"
@@ -155,13 +153,7 @@ std::vector<int> write_results(const json& meta, const std::vector<fs::path>& di
     for (const auto& v : outcome_row(*found, error)) csv << ',' << csv_cell(v);
     csv << '\n';
   }
-  const fs::path tmp = out.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << csv.str();
-    if (!f) throw std::runtime_error("cannot write " + out.string());
-  }
-  fs::rename(tmp, out);
+  write_text(out, csv.str());
   return missing;
 }
 

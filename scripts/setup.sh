@@ -21,6 +21,7 @@ packages=(
   python3-matplotlib                         # the report plots of scripts/run.sh (run by /usr/bin/python3)
   libboost-dev                               # exo_monitor's HTTP and WebSocket servers (Boost.Beast)
   chromium                                   # the dashboard's browser test (driven by playwright-core)
+  slurmctld slurmd slurm-client munge        # a one-node Slurm for the cluster test (scripts/slurm_local.sh)
 )
 
 missing=()

@@ -1,7 +1,13 @@
 // The parts of sweeps that are arithmetic: the grid's order, the random sample's determinism and
-// range, the parameters' checks and effects, and the Eurobench step metrics.
+// range, the parameters' checks and effects, and the Eurobench step metrics; and what lets
+// processes share one output folder: run claims, the folder's lock, per-process temporary names,
+// and the progress line.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +16,7 @@
 #include <string>
 
 #include "exo/common/yaml_reader.hpp"
+#include "run_pool.hpp"
 #include "step_metrics.hpp"
 #include "sweep.hpp"
 
@@ -198,6 +205,122 @@ TEST(StepMetrics, LengthWidthAndTimeAfterThePush) {
       ls((std::istreambuf_iterator<char>(l)), {});
   EXPECT_EQ(ns, "type: 'scalar'\nvalue: 2\n");
   EXPECT_EQ(ls, "type: 'vector'\nvalue: [0.35, 0.05]\n");
+}
+
+/// A child process that takes a claim (try_take, or the waiting lock), says so on a pipe, then
+/// holds it until it is killed or `hold_s` passed; the parent has its pid.
+pid_t holder(const fs::path& path, bool waiting, double hold_s) {
+  int p[2];
+  if (pipe(p) != 0) return -1;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    (void)close(p[0]);
+    {
+      const FileLock l = waiting ? FileLock::wait(path) : FileLock::try_take(path);
+      const char c = l.held() ? 'y' : 'n';
+      (void)!write(p[1], &c, 1);
+      usleep(static_cast<useconds_t>(hold_s * 1e6));
+      std::ofstream(path.string() + ".released") << "1";
+    }
+    _exit(0);
+  }
+  (void)close(p[1]);
+  char c = 0;
+  (void)!read(p[0], &c, 1);
+  (void)close(p[0]);
+  return c == 'y' ? pid : -1;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path dir = fs::temp_directory_path() / "exo_sweep_tests" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(RunClaim, AHeldRunIsRefusedAndTakenOnceItsHolderDied) {
+  const fs::path lock = fresh_dir("claim") / "000007.lock";
+  const pid_t pid = holder(lock, false, 60.0);
+  ASSERT_GT(pid, 0);
+  EXPECT_FALSE(FileLock::try_take(lock).held()) << "a run another process holds";
+  // a shard killed (preempted, cancelled) leaves its lock file but not its lock
+  (void)kill(pid, SIGKILL);
+  (void)waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(fs::exists(lock));
+  FileLock mine = FileLock::try_take(lock);
+  EXPECT_TRUE(mine.held());
+  mine.release_and_remove();
+  EXPECT_FALSE(fs::exists(lock));
+  EXPECT_TRUE(FileLock::try_take(lock).held()) << "a removed claim is taken anew";
+}
+
+TEST(RunClaim, TheFolderLockWaitsForItsHolder) {
+  const fs::path lock = fresh_dir("wait") / "sweep.lock";
+  const pid_t pid = holder(lock, true, 0.3);
+  ASSERT_GT(pid, 0);
+  {
+    const FileLock l = FileLock::wait(lock);
+    EXPECT_TRUE(l.held());
+    // the holder wrote this before it let go
+    EXPECT_TRUE(fs::exists(lock.string() + ".released"));
+  }
+  (void)waitpid(pid, nullptr, 0);
+  EXPECT_TRUE(fs::exists(lock)) << "the folder's lock file stays";
+}
+
+TEST(RunClaim, TemporaryNamesDifferBetweenProcesses) {
+  const fs::path f = fresh_dir("tmpname") / "results.csv";
+  const std::string mine = temp_name(f).string();
+  EXPECT_EQ(mine.rfind(f.string() + ".tmp.", 0), 0U) << mine;
+  EXPECT_NE(mine.find(std::to_string(getpid())), std::string::npos) << mine;
+  int p[2];
+  ASSERT_EQ(pipe(p), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string theirs = temp_name(f).string();
+    (void)!write(p[1], theirs.data(), theirs.size());
+    _exit(0);
+  }
+  (void)close(p[1]);
+  char buf[512] = {};
+  (void)!read(p[0], buf, sizeof buf - 1);
+  (void)close(p[0]);
+  (void)waitpid(pid, nullptr, 0);
+  EXPECT_NE(mine, std::string(buf));
+  write_text(f, "a,b\n");
+  EXPECT_FALSE(fs::exists(temp_name(f)));
+  std::ifstream in(f);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text, "a,b\n");
+}
+
+TEST(Progress, ALogGetsALineEveryIntervalATerminalOneLineRedrawn) {
+  Progress log("sweep x", 8);
+  log.set_terminal(false, 3600.0);
+  log.resumed(2);
+  testing::internal::CaptureStderr();
+  log.update(3, 0);
+  log.update(4, 1);  // within the interval: not printed
+  log.update(8, 1, true);
+  const std::string out = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 2) << out;
+  EXPECT_NE(out.find("sweep x: 3 / 8 runs (2 resumed, 0 failed), 0 s, about 0 s left\n"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("sweep x: 8 / 8 runs (2 resumed, 1 failed)"), std::string::npos) << out;
+
+  Progress tty("capture y", 4);
+  tty.set_terminal(true, 5.0);
+  testing::internal::CaptureStderr();
+  tty.update(1, 0);
+  tty.say("run 2 failed");
+  tty.update(4, 1, true);
+  const std::string t = testing::internal::GetCapturedStderr();
+  // redrawn in place, a message on a line of its own, the last line kept
+  EXPECT_EQ(t.rfind("\r\033[Kcapture y: 1 / 4 runs", 0), 0U) << t;
+  EXPECT_NE(t.find("\r\033[Krun 2 failed\ncapture y: 1 / 4 runs"), std::string::npos) << t;
+  EXPECT_EQ(t.substr(t.size() - 1), "\n");
+  EXPECT_EQ(std::count(t.begin(), t.end(), '\n'), 2) << t;
 }
 
 }  // namespace

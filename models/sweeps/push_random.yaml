@@ -1,9 +1,8 @@
 # A random sample of 200 pushes (strength, direction, duration, timing) on users of varied
 # height, mass and strength, with the exo in zero-torque or assist and cuffs softer or stiffer.
 #   build/release/bin/exo_scenario sweep models/sweeps/push_random.yaml --out reports/push_random -j 2
-# On a cluster: one task per shard, then merge:
-#   exo_scenario sweep models/sweeps/push_random.yaml --out out/shard_$SLURM_ARRAY_TASK_ID --shard $SLURM_ARRAY_TASK_ID/8
-#   exo_scenario merge --out out/results.csv out/shard_*
+# On a Slurm cluster (docs/cluster.md): 8 array tasks into one folder, then a merge job:
+#   scripts/slurm_sweep.sh models/sweeps/push_random.yaml --out out/push_random --shards 8 --wait
 name: push_random
 base: ../scenarios/forward_push_200n_exo_assist.yaml
 sampling: random
