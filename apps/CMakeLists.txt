@@ -116,6 +116,11 @@ if(EXO_BUILD_TESTS)
                                         $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
                                         ${CMAKE_SOURCE_DIR}/scripts)
   set_tests_properties(exo_slurm_sweep PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+  # the runs' animations (scripts/animate_run.py, ffmpeg): MP4s that decode and last the run
+  add_test(NAME exo_run_animation COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/animation_test.sh
+                                          $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
+                                          ${CMAKE_SOURCE_DIR}/scripts)
+  set_tests_properties(exo_run_animation PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
   # the paper's reproductions (scripts/plot_paper.py, scripts/reproduce.sh) on small sweeps
   add_test(NAME exo_paper_reproduction COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/paper_test.sh
                                                $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}

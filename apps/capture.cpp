@@ -195,10 +195,13 @@ int replay(Bisection& b, const std::vector<fs::path>& dirs, int iterations, bool
       continue;
     }
     if (failures && failed) {
-      b.failed = true;
-      b.error = read_json(*failed / "point.json").value("error", std::string("failed"));
-      ++b.tested;
-      ++n;
+      // (gone when another shard runs it again as we read: then not run yet)
+      if (const std::optional<json> p = read_json_if(*failed / "point.json")) {
+        b.failed = true;
+        b.error = p->value("error", std::string("failed"));
+        ++b.tested;
+        ++n;
+      }
     }
     break;
   }
@@ -324,10 +327,11 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs, in
   // each bisection has at most one run at a time; they all advance together. One whose run
   // another process holds (this shard started twice) is left to it.
   std::vector<bool> busy(all.size(), false), elsewhere(all.size(), false);
-  for (;;) {
-    for (std::size_t i = 0; i < all.size() && !pool.full(); ++i) {
-      Bisection& b = all[i];
-      if (busy[i] || elsewhere[i] || finished(b, c.iterations)) continue;
+  // the next run of bisection i, if it has one to start: started here, or recorded when another
+  // process did it; block: wait while another process holds it
+  const auto start_next = [&](std::size_t i, bool block) {
+    Bisection& b = all[i];
+    while (!pool.full() && !busy[i] && !finished(b, c.iterations)) {
       const double j = b.next_impulse();
       Job job;
       job.dir = run_dir(b, j);
@@ -338,20 +342,35 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs, in
                    {"condition", b.condition},
                    {"direction_deg", b.direction_deg},
                    {"impulse_ns", j}};
-      const Pool::Start st = pool.start(job);
+      const Pool::Start st = pool.start(job, block);
       if (st == Pool::Start::kDoneElsewhere) {
-        record(b, job.dir, j);
+        record(b, job.dir, j);  // and on to its next impulse
         ++done;
-        continue;
-      }
-      if (st == Pool::Start::kHeldElsewhere) {
+      } else if (st == Pool::Start::kHeldElsewhere) {
         elsewhere[i] = true;
-        continue;
+        return;
+      } else {
+        running[job.dir] = i;
+        busy[i] = true;
       }
-      running[job.dir] = i;
-      busy[i] = true;
     }
-    if (pool.idle()) break;
+  };
+  for (;;) {
+    for (std::size_t i = 0; i < all.size() && !pool.full(); ++i)
+      if (!elsewhere[i]) start_next(i, false);
+    if (pool.idle()) {
+      // nothing of ours runs: wait for a run another process holds (this shard started twice,
+      // or a requeued task while its dead predecessor's lock lasts), then go on with its
+      // bisection here
+      const auto held = std::find(elsewhere.begin(), elsewhere.end(), true);
+      if (held == elsewhere.end()) break;
+      const auto i = static_cast<std::size_t>(held - elsewhere.begin());
+      *held = false;
+      progress.say("exo_scenario capture " + name + ": waiting for a run of bisection " +
+                   std::to_string(i) + ", which another process holds");
+      start_next(i, true);
+      continue;
+    }
     const Finished f = pool.wait_one();
     const std::size_t i = running.at(f.dir);
     running.erase(f.dir);
@@ -370,12 +389,6 @@ int run_capture(const fs::path& spec_path, const fs::path& out_dir, int jobs, in
     progress.update(done, failed);
   }
   progress.update(done, failed, true);
-  const auto left = static_cast<std::size_t>(std::count(elsewhere.begin(), elsewhere.end(), true));
-  if (left > 0)
-    std::fprintf(stderr,
-                 "exo_scenario capture %s: %zu bisections left to another process (it held "
-                 "their next run)\n",
-                 name.c_str(), left);
 
   std::vector<std::string> open;
   int runs = 0, failed_bisections = 0;

@@ -1,10 +1,10 @@
 // exo_record: the logs and the summary of a run on DDS, the same files exo_scenario writes (one
 // report script reads both). Takes sim/truth and exo/status, pairs them by tick and records them
-// with exo::apps::Recorder; the loop timing of both processes (sim/timing, exo/timing) goes to
-// timing_sim.csv and timing_controller.csv. Ends when the simulator leaves (or on Ctrl-C), and
-// still writes the summary when the run failed.
-// Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no
-// simulator came.
+// with exo::apps::Recorder, and the bodies' poses of sim/poses into poses.csv; the loop timing of
+// both processes (sim/timing, exo/timing) goes to timing_sim.csv and timing_controller.csv. Ends
+// when the simulator leaves (or on Ctrl-C), and still writes the summary when the run failed. Exit
+// 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no simulator
+// came.
 #include <unistd.h>
 
 #include <atomic>
@@ -34,9 +34,9 @@ using exo::apps::g_stop;
 
 constexpr const char* kUsage =
     "usage: exo_record --scenario FILE --out DIR [--domain D] [--secure KEYSTORE] [--realtime]\n"
-    "  Records a run on DDS into DIR: the CSV logs and summary.json of exo_scenario, and the\n"
-    "  loop timing of both processes (timing_sim.csv, timing_controller.csv). Ends when the\n"
-    "  simulator leaves, or on Ctrl-C.\n"
+    "  Records a run on DDS into DIR: the CSV logs and summary.json of exo_scenario (the\n"
+    "  bodies' poses of sim/poses in poses.csv), and the loop timing of both processes\n"
+    "  (timing_sim.csv, timing_controller.csv). Ends when the simulator leaves, or on Ctrl-C.\n"
     "  --realtime   the run is in real time: a truth sample whose status has not come within\n"
     "               20 ticks is logged with the newest status before it (also chosen by itself\n"
     "               once the simulator's timing shows it pacing on the wall clock)\n"
@@ -83,12 +83,15 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
   }
   xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> sim_timing_reader(
       participant, xdds::kSimTimingTopic, xdds::Timing::kRecordLockstep);
+  xdds::Reader<msg::BodyPoses, msg::BodyPosesPubSubType> poses_reader(
+      participant, xdds::kPosesTopic, xdds::Timing::kRecordLockstep);
   xdds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(participant, xdds::kTruthTopic,
                                                                     xdds::Timing::kRecordLockstep);
 
   msg::SimTruth t_msg;
   msg::ControllerStatus s_msg;
   msg::LoopTiming timing_msg;
+  msg::BodyPoses poses_msg;
 
   // every sample the readers hold: to the run's logs and the MCAP file (its CDR bytes as on the
   // wire, log time the wall clock at take)
@@ -105,6 +108,7 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
       if (mcap) mcap->write(Topic::kSimTiming, cdr(timing_msg), exo::monitor::wall_ns());
       log.sim_timing(timing_msg);
     }
+    while (poses_reader.take(poses_msg)) log.poses(poses_msg);
     while (ctl_timing_reader.take(timing_msg)) {
       log.controller_timing(timing_msg);
       if (mcap) mcap->write(Topic::kControllerTiming, cdr(timing_msg), exo::monitor::wall_ns());

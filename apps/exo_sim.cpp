@@ -1,6 +1,7 @@
 // exo_sim: the physics and the virtual human of a scenario as a process on DDS. Publishes the
-// exoskeleton's sensors (exo/sensors) and the ground truth (sim/truth) of every tick, applies the
-// commands of exo/command and the pushes of sim/perturbation.
+// exoskeleton's sensors (exo/sensors) and the ground truth (sim/truth) of every tick and the
+// bodies' poses (sim/poses) at 100 Hz; applies the commands of exo/command and the pushes of
+// sim/perturbation.
 //   lockstep (default): tick k is published and the command of tick k awaited; the same run as
 //     exo_scenario's in-process loop, bit for bit, at whatever speed the two processes reach.
 //   real time: 1 kHz on the wall clock; the newest command is applied, a command older than one
@@ -39,7 +40,8 @@ using exo::apps::g_stop;
 constexpr const char* kUsage =
     "usage: exo_sim --scenario FILE [--lockstep | --realtime] [options]\n"
     "  The simulator of a scenario (exo and virtual human) on DDS: publishes exo/sensors and\n"
-    "  sim/truth each tick, applies exo/command and the pushes of sim/perturbation.\n"
+    "  sim/truth each tick and sim/poses at 100 Hz, applies exo/command and the pushes of\n"
+    "  sim/perturbation.\n"
     "  --lockstep             tick k waits for the command of tick k (default): the run of\n"
     "                         exo_scenario, bit for bit\n"
     "  --realtime             1 kHz on the wall clock; zero torque after 3 ticks without a\n"
@@ -116,6 +118,8 @@ struct Link {
               realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
         timing(participant, xdds::kSimTimingTopic,
                realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
+        poses(participant, xdds::kPosesTopic,
+              realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
         commands(participant, xdds::kCommandTopic, cyclic),
         pushes(participant, xdds::kPushTopic, xdds::Timing::kEvent) {}
 
@@ -123,6 +127,7 @@ struct Link {
   xdds::Writer<msg::SensorFrame, msg::SensorFramePubSubType> sensors;
   xdds::Writer<msg::SimTruth, msg::SimTruthPubSubType> truth;
   xdds::Writer<msg::LoopTiming, msg::LoopTimingPubSubType> timing;
+  xdds::Writer<msg::BodyPoses, msg::BodyPosesPubSubType> poses;
   xdds::Reader<msg::MotorCommand, msg::MotorCommandPubSubType> commands;
   xdds::Reader<msg::PushRequest, msg::PushRequestPubSubType> pushes;
 };
@@ -152,6 +157,9 @@ class SimProcess {
     dt_ = 1.0 / sc.sim.control_rate_hz;
     const double duration = o.duration_s.value_or(sc.duration_s);
     ticks_ = duration > 0.0 ? std::lround(duration / dt_) : -1;
+    pose_every_ = exo::apps::pose_every(sc.sim.control_rate_hz);
+    simulator_.poses(poses_);  // sized here, so that the loop allocates nothing for them
+    exo::apps::to_msg(poses_, header_, poses_msg_);
   }
 
   int run() {
@@ -187,6 +195,7 @@ class SimProcess {
     // nothing in flight is lost: the recorder acknowledges every sample before we leave
     (void)link_.truth.wait_acknowledged(std::chrono::seconds(10));
     (void)link_.timing.wait_acknowledged(std::chrono::seconds(2));
+    (void)link_.poses.wait_acknowledged(std::chrono::seconds(2));
     if (o_.progress) std::fprintf(stderr, "\n");
     const std::uint64_t invalid = gate_.invalid() + malformed_;
     std::fprintf(
@@ -217,6 +226,11 @@ class SimProcess {
     header_.publish_time_ns(xdds::steady_now_ns());
     exo::apps::to_msg(truth_, command_, header_, truth_msg_);
     publish_.timed([&] { (void)link_.truth.write(truth_msg_); });
+    if (sensors_.tick % pose_every_ == 0) {
+      simulator_.poses(poses_);
+      exo::apps::to_msg(poses_, header_, poses_msg_);
+      publish_.timed([&] { (void)link_.poses.write(poses_msg_); });
+    }
     if (o_.progress && sensors_.tick % static_cast<std::uint64_t>(sc_.sim.control_rate_hz) == 0) {
       std::fprintf(stderr, "\rexo_sim: %.0f s simulated", truth_.time_s);
     }
@@ -385,6 +399,9 @@ class SimProcess {
   msg::MotorCommand command_msg_;
   msg::PushRequest push_msg_;
   msg::LoopTiming timing_msg_;
+  std::uint64_t pose_every_ = 10;
+  sim::BodyPoses poses_;
+  msg::BodyPoses poses_msg_;
 };
 
 }  // namespace

@@ -79,6 +79,9 @@ struct Recorder::Impl {
   double last_time_s = 0.0;
   bool last_lifted = false;
   std::optional<Csv> truth_csv, human_csv, cuff_csv, exo_csv, ctl_csv;
+  std::optional<std::ofstream> poses_csv;
+  std::size_t human_links = 0, exo_links = 0;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
   RunEnd end;
   std::optional<double> fall_time, balance_loss_time, error_at_detection;
   Eigen::Vector2d com0 = Eigen::Vector2d::Zero(), dcm0 = Eigen::Vector2d::Zero();
@@ -153,11 +156,61 @@ struct Recorder::Impl {
                                                      names("q_desired_", jn, 6, "_rad")),
                                                  names("tau_command_", jn, 6, "_nm")),
                                              names("tau_applied_", jn, 6, "_nm")));
+    open_poses();
     ctl_csv.emplace(out_dir / "controller.csv",
                     std::vector<std::string>{
                         "time_s", "mode", "reason", "dcm_x_m", "dcm_y_m", "com_x_m", "com_y_m",
                         "balance_distance2", "step_active", "swing_leg", "cop_target_x_m",
                         "cop_target_y_m", "step_duration_s", "step_elapsed_s", "qp_status"});
+  }
+
+  /// poses.csv, its header from the models' URDFs, written beside it for viewers.
+  void open_poses() {
+    const auto urdf_file = [&](const char* name, const std::string& text) {
+      std::ofstream f(out_dir / name);
+      f << text;
+      if (!f) throw std::runtime_error("cannot write " + (out_dir / name).string());
+    };
+    const std::string human = sim::human_urdf(sc.sim.subject);
+    std::vector<std::string> links = sim::urdf_link_names(human, "human model");
+    human_links = links.size();
+    urdf_file("human.urdf", human);
+    if (sc.sim.with_exo) {
+      const std::string exo = sim::exo_urdf(sc.sim.subject);
+      const std::vector<std::string> exo_names = sim::urdf_link_names(exo, "exo model");
+      exo_links = exo_names.size();
+      links.insert(links.end(), exo_names.begin(), exo_names.end());
+      urdf_file("exo.urdf", exo);
+    }
+    poses_csv.emplace(out_dir / "poses.csv");
+    if (!*poses_csv) throw std::runtime_error("cannot write " + (out_dir / "poses.csv").string());
+    std::ofstream& f = *poses_csv;
+    f << "time_s";
+    for (const std::string& l : links)
+      for (const char* c : {".x", ".y", ".z", ".qx", ".qy", ".qz", ".qw"}) f << ',' << l << c;
+    f << '\n';
+  }
+
+  void write_poses(const sim::BodyPoses& p) {
+    if (!poses_csv) return;
+    if (p.human.size() != human_links || p.exo.size() != exo_links)
+      throw std::runtime_error("poses of " + std::to_string(p.human.size()) + " human and " +
+                               std::to_string(p.exo.size()) + " exo links; the models have " +
+                               std::to_string(human_links) + " and " + std::to_string(exo_links));
+    // 0.1 mm and 1e-5 of a unit quaternion: plenty to look at, a fifth of the full precision's size
+    char line[96];
+    std::ofstream& f = *poses_csv;
+    std::snprintf(line, sizeof line, "%.3f", p.time_s);
+    f << line;
+    for (const auto* body : {&p.human, &p.exo}) {
+      for (const sim::LinkPose& l : *body) {
+        const Eigen::Quaterniond& q = l.orientation;
+        std::snprintf(line, sizeof line, ",%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f", l.position_m.x(),
+                      l.position_m.y(), l.position_m.z(), q.x(), q.y(), q.z(), q.w());
+        f << line;
+      }
+    }
+    f << '\n';
   }
 
   /// One row of each CSV log.
@@ -348,6 +401,7 @@ struct Recorder::Impl {
     diverged = truth.diverged;
     if (diverged && !diverged_at_s) diverged_at_s = truth.time_s;
     last_time_s = truth.time_s;
+    origin = truth.origin_m;
     last_lifted = status.plan.lifted;
     ++ticks;
     // on disk every simulated second: a process that dies keeps its logs up to there
@@ -391,8 +445,12 @@ struct Recorder::Impl {
                                    {"duration_s", p.duration_s},
                                    {"force_n", p.force_n},
                                    {"direction_deg", p.direction_deg},
+                                   {"height_m", p.height_m},
                                    {"torque_nm", p.torque_nm}});
     }
+    // the support centre at t = 0, world: the origin of the logs' feet, CoP and plan positions
+    // (poses.csv is in the world frame)
+    summary["origin_m"] = {origin.x(), origin.y()};
     summary["simulated_s"] = static_cast<double>(ticks) * dt;
     summary["standing_com_height_m"] = com_height0;  // of person and exo together, at t = 0
     summary["fell"] = fall_time.has_value();
@@ -514,6 +572,12 @@ void Recorder::record(const sim::Truth& truth, const sim::ExoCommand& applied,
                       const controller::ControllerStatus* status) {
   static const controller::ControllerStatus no_controller{};
   impl_->record(truth, applied, status != nullptr ? *status : no_controller);
+}
+
+void Recorder::poses(const sim::BodyPoses& poses) { impl_->write_poses(poses); }
+
+std::uint64_t pose_every(double control_rate_hz) noexcept {
+  return static_cast<std::uint64_t>(std::max(1L, std::lround(control_rate_hz / kPoseRateHz)));
 }
 
 bool RunEnd::update(const sim::Truth& truth) noexcept {

@@ -3,6 +3,7 @@
 // scenario's pass criteria. The same recorder serves the in-process loop (exo_scenario) and, over
 // DDS, the recorder process, so one report script reads both.
 #pragma once
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -33,6 +34,11 @@ class RunEnd {
   bool done_ = false;
 };
 
+/// The rate of the bodies' poses in a run's logs (poses.csv) and on sim/poses: for viewing.
+inline constexpr double kPoseRateHz = 100.0;
+/// Poses are logged at the ticks that are multiples of this (10 at 1 kHz).
+[[nodiscard]] std::uint64_t pose_every(double control_rate_hz) noexcept;
+
 class Recorder {
  public:
   /// Opens the CSV logs in out_dir (created if missing; none when csv_logs is false: a sweep's
@@ -48,6 +54,12 @@ class Recorder {
   /// tick, and the controller's status after it (nullptr without a controller).
   void record(const sim::Truth& truth, const sim::ExoCommand& applied,
               const controller::ControllerStatus* status);
+
+  /// The bodies' poses at one tick (one of pose_every's): a row of poses.csv, whose columns are
+  /// time_s, then per link of the human and then of the exoskeleton (their URDFs, human.urdf and
+  /// exo.urdf beside it) the link frame's x, y, z (m) and orientation qx, qy, qz, qw, world.
+  /// Nothing without CSV logs. Throws std::runtime_error when the links are not the models'.
+  void poses(const sim::BodyPoses& poses);
 
   /// True once the person has been on the ground for 0.5 s: the rest would only be lying there.
   [[nodiscard]] bool done() const noexcept;

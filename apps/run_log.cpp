@@ -75,6 +75,16 @@ void RunLog::sim_timing(const msg::LoopTiming& m) {
   sim_timing_.write(m);
 }
 
+void RunLog::poses(const msg::BodyPoses& m) {
+  if (!from_msg(m, poses_)) {
+    if (poses_invalid_++ == 0)
+      std::fprintf(stderr, "%s: a sim/poses sample of tick %llu is malformed: dropped\n", who_,
+                   static_cast<unsigned long long>(m.header().tick()));
+    return;
+  }
+  recorder_.poses(poses_);
+}
+
 void RunLog::pair(bool flush) {
   constexpr std::uint64_t kRealtimeLagTicks = 20;
   while (!truths_.empty()) {

@@ -56,6 +56,9 @@ class RunLog {
   /// which switches the pairing to real time (lockstep publishes its timing once, at the end).
   void sim_timing(const msg::LoopTiming& m);
   void controller_timing(const msg::LoopTiming& m) { ctl_timing_.write(m); }
+  /// A sim/poses sample: a row of poses.csv, as it comes (a malformed one is dropped, counted).
+  void poses(const msg::BodyPoses& m);
+  [[nodiscard]] std::uint64_t poses_invalid() const noexcept { return poses_invalid_; }
 
   /// Records the truth samples whose status is here; in real time, or with flush, also those
   /// whose status is overdue (more than 20 ticks behind), with the newest status before them.
@@ -84,6 +87,8 @@ class RunLog {
   controller::ControllerStatus status_;
   std::uint64_t recorded_ = 0;
   std::uint64_t without_status_ = 0;
+  sim::BodyPoses poses_;
+  std::uint64_t poses_invalid_ = 0;
 };
 
 }  // namespace exo::apps

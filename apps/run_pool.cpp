@@ -30,8 +30,8 @@ Pool::~Pool() {
   for (const auto& r : running_) (void)waitpid(r.first, nullptr, 0);
 }
 
-Pool::Start Pool::start(const Job& job) {
-  FileLock claim = FileLock::try_take(job.dir.string() + ".lock");
+Pool::Start Pool::start(const Job& job, bool block) {
+  FileLock claim = FileLock::try_take(job.dir.string() + ".lock", block);
   if (!claim.held()) return Start::kHeldElsewhere;
   // a process that held it finished it in the meantime
   if (resume_ && fs::exists(job.dir / "summary.json")) {
@@ -177,6 +177,19 @@ json read_json(const fs::path& path) {
   }
 }
 
+std::optional<json> read_json_if(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) {
+    if (errno == ENOENT) return std::nullopt;
+    throw std::runtime_error("cannot open " + path.string() + ": " + std::strerror(errno));
+  }
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path.string() + ": not valid JSON: " + e.what());
+  }
+}
+
 fs::path temp_name(const fs::path& path) {
   static const std::string host = [] {
     char h[256] = {};
@@ -268,7 +281,7 @@ FileLock FileLock::wait(const fs::path& path) {
   return l;
 }
 
-FileLock FileLock::try_take(const fs::path& path) {
+FileLock FileLock::try_take(const fs::path& path, bool block) {
   for (;;) {
     FileLock l;
     l.path_ = path;
@@ -279,10 +292,16 @@ FileLock FileLock::try_take(const fs::path& path) {
     struct flock fl {};
     fl.l_type = F_WRLCK;
     fl.l_whence = SEEK_SET;
-    if (fcntl(l.fd_, F_SETLK, &fl) < 0) {
+    int rc = 0;
+    do {
+      rc = fcntl(l.fd_, block ? F_SETLKW : F_SETLK, &fl);
+    } while (rc < 0 && block && errno == EINTR);
+    if (rc < 0) {
       const int err = errno;
       (void)close(std::exchange(l.fd_, -1));
       if (err == EACCES || err == EAGAIN) return FileLock{};
+      // NFSv3: the holder removed the file we opened; as below, take the one at path now
+      if (err == ESTALE) continue;
       if (!no_locks(err))
         throw std::runtime_error("cannot lock " + path.string() + ": " + std::strerror(err));
       say_unlocked(path);

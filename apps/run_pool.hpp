@@ -44,9 +44,10 @@ class FileLock {
 
   /// Waits for the lock on path (created when missing, kept afterwards).
   [[nodiscard]] static FileLock wait(const std::filesystem::path& path);
-  /// The lock on path if nobody holds it, else an empty lock. The file is removed on release
-  /// (release_and_remove), so a taker checks that it locked the file still at path.
-  [[nodiscard]] static FileLock try_take(const std::filesystem::path& path);
+  /// The lock on path if nobody holds it, else an empty lock; with block, waits for the holder to
+  /// release it. The file is removed on release (release_and_remove), so a taker checks that it
+  /// locked the file still at path (and takes it again if not).
+  [[nodiscard]] static FileLock try_take(const std::filesystem::path& path, bool block = false);
   [[nodiscard]] bool held() const { return fd_ >= 0 || unlocked_; }
   /// Removes the file, then releases the lock.
   void release_and_remove();
@@ -67,8 +68,8 @@ struct Finished {
 
 /// Runs jobs in at most `jobs` child processes. A job runs in DIR.tmp and is renamed to DIR when
 /// it wrote its summary; otherwise to DIR.failed (its log kept, its error in point.json), and a
-/// later call runs it again. A job another process holds is not started, nor (resume) one that
-/// has its summary by the time it is claimed.
+/// later call runs it again. A job another process holds is not started (or, with block, once
+/// that process has let it go), nor (resume) one that has its summary by the time it is claimed.
 class Pool {
  public:
   Pool(int jobs, bool keep_logs, bool resume = true);
@@ -80,7 +81,9 @@ class Pool {
   [[nodiscard]] bool idle() const { return running_.empty(); }
   /// How a start went: started, or not because another process holds the run or finished it.
   enum class Start { kStarted, kHeldElsewhere, kDoneElsewhere };
-  Start start(const Job& job);
+  /// block: wait while another process holds the run (then it is done, or started here: the
+  /// holder died or its run failed); never kHeldElsewhere.
+  Start start(const Job& job, bool block = false);
   /// Waits for one child to end.
   Finished wait_one();
 
@@ -129,6 +132,9 @@ class Progress {
 
 /// A JSON file; std::runtime_error naming it when it is missing or not JSON.
 [[nodiscard]] nlohmann::json read_json(const std::filesystem::path& path);
+/// read_json, or nothing when the file is not there (a run folder another process removes as it
+/// runs the run again).
+[[nodiscard]] std::optional<nlohmann::json> read_json_if(const std::filesystem::path& path);
 /// A temporary name beside path unique to this process: path.tmp.HOST.PID (processes on several
 /// hosts may share the folder).
 [[nodiscard]] std::filesystem::path temp_name(const std::filesystem::path& path);

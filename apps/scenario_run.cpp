@@ -32,12 +32,19 @@ RunOutcome run_scenario(const Scenario& sc, const std::filesystem::path& out_dir
   ctl::SensorFrame frame;
   ctl::JointCommand joint_command;
   ctl::ControllerStatus status;
+  sim::BodyPoses poses;
+  simulator.poses(poses);  // sized here: the loop allocates nothing for them
+  const std::uint64_t pose_every = exo::apps::pose_every(sc.sim.control_rate_hz);
   const double dt = 1.0 / sc.sim.control_rate_hz;
   const long ticks = std::lround(sc.duration_s / dt);
   double com_height0 = 0.0;
   const auto wall0 = std::chrono::steady_clock::now();
   for (long k = 0; k < ticks && !recorder.done(); ++k) {
     simulator.step(command, sensors, truth);
+    if (options.keep_logs && sensors.tick % pose_every == 0) {
+      simulator.poses(poses);
+      recorder.poses(poses);
+    }
     if (k == 0) com_height0 = truth.com_m.z();
     const sim::ExoCommand applied = command;  // what the actuators were given during this tick
     if (controller) {

@@ -2,6 +2,7 @@
 #include "sweep.hpp"
 
 #include <cstdio>
+#include <deque>
 #include <iostream>
 #include <vector>
 
@@ -82,15 +83,35 @@ int run_sweep(const fs::path& spec_path, const fs::path& out_dir, int jobs, int 
   progress.resumed(resumed);
   int done = resumed, failed = 0, ran = 0, elsewhere = 0;
   std::size_t next = 0;
-  while (next < todo.size() || !pool.idle()) {
-    while (next < todo.size() && !pool.full()) {
-      if (pool.start(todo[next++]) != Pool::Start::kStarted) {
+  // runs another process holds (this shard started twice, or a requeued task while the lock of
+  // its dead predecessor lasts, as on NFS until its lease ends): waited for once nothing else is
+  // left, then done here unless that process finished them
+  std::deque<std::size_t> held;
+  while (next < todo.size() || !held.empty() || !pool.idle()) {
+    while (!pool.full()) {
+      std::size_t k = 0;
+      bool block = false;
+      if (next < todo.size()) {
+        k = next++;
+      } else if (!held.empty() && pool.idle()) {
+        k = held.front();
+        held.pop_front();
+        block = true;
+        progress.say("exo_scenario sweep " + spec.name + ": waiting for run " +
+                     todo[k].dir.filename().string() + ", which another process holds");
+      } else {
+        break;
+      }
+      const Pool::Start st = pool.start(todo[k], block);
+      if (st == Pool::Start::kHeldElsewhere) {
+        held.push_back(k);
+      } else if (st == Pool::Start::kDoneElsewhere) {
         ++elsewhere;
         ++done;
         progress.update(done, failed, done == mine);
       }
     }
-    if (pool.idle()) break;
+    if (pool.idle()) continue;
     const Finished f = pool.wait_one();
     ++ran;
     if (!f.ok) {

@@ -136,20 +136,21 @@ std::vector<int> write_results(const json& meta, const std::vector<fs::path>& di
         found = r;
         break;
       }
+      // (gone when another shard runs it again as we read: then it is missing here)
       const fs::path failed = r.string() + ".failed";
-      if (fs::exists(failed / "point.json")) {
+      if (const std::optional<json> p = read_json_if(failed / "point.json")) {
         found = failed;
-        const json p = read_json(failed / "point.json");
-        error = p.value("error", std::string("failed"));
+        error = p->value("error", std::string("failed"));
       }
     }
-    if (!found) {
+    const std::optional<json> point =
+        found ? read_json_if(*found / "point.json") : std::optional<json>();
+    if (!point) {
       missing.push_back(i);
       continue;
     }
-    const json point = read_json(*found / "point.json");
     csv << i;
-    for (const auto& k : keys) csv << ',' << csv_cell(point["values"].value(k, json(nullptr)));
+    for (const auto& k : keys) csv << ',' << csv_cell((*point)["values"].value(k, json(nullptr)));
     for (const auto& v : outcome_row(*found, error)) csv << ',' << csv_cell(v);
     csv << '\n';
   }

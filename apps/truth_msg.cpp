@@ -1,5 +1,6 @@
 #include "truth_msg.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "exo/dds/convert.hpp"
@@ -117,6 +118,54 @@ bool from_msg(const msg::MotorCommand& in, sim::ExoCommand& out) noexcept {
     out.measured[i] = m == msg::JOINT_MEASURED;
   }
   return true;
+}
+
+namespace {
+
+template <class Links>
+void to_links(const std::vector<sim::LinkPose>& in, Links& out, std::uint8_t& n) noexcept {
+  n = static_cast<std::uint8_t>(std::min(in.size(), out.size()));
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Quaterniond& q = in[i].orientation;
+    out[i].position_m({in[i].position_m.x(), in[i].position_m.y(), in[i].position_m.z()});
+    out[i].orientation_xyzw({q.x(), q.y(), q.z(), q.w()});
+  }
+}
+
+template <class Links>
+bool from_links(const Links& in, std::uint8_t n, std::vector<sim::LinkPose>& out) {
+  if (n > in.size()) return false;
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& p = in[i].position_m();
+    const auto& q = in[i].orientation_xyzw();
+    for (double v : p)
+      if (!std::isfinite(v)) return false;
+    for (double v : q)
+      if (!std::isfinite(v)) return false;
+    out[i].position_m = {p[0], p[1], p[2]};
+    out[i].orientation = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
+    if (std::abs(out[i].orientation.norm() - 1.0) > 1e-3) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void to_msg(const sim::BodyPoses& poses, const msg::TickHeader& header,
+            msg::BodyPoses& out) noexcept {
+  out.header(header);
+  out.header().tick(poses.tick);
+  out.header().sim_time_s(poses.time_s);
+  to_links(poses.human, out.human(), out.human_links());
+  to_links(poses.exo, out.exo(), out.exo_links());
+}
+
+bool from_msg(const msg::BodyPoses& in, sim::BodyPoses& out) {
+  out.tick = in.header().tick();
+  out.time_s = in.header().sim_time_s();
+  return std::isfinite(out.time_s) && from_links(in.human(), in.human_links(), out.human) &&
+         from_links(in.exo(), in.exo_links(), out.exo);
 }
 
 }  // namespace exo::apps

@@ -20,4 +20,13 @@ void to_msg(const sim::ExoSensors& sensors, msg::SensorFrame& out) noexcept;
 /// current mode, which the simulated actuators do not take).
 [[nodiscard]] bool from_msg(const msg::MotorCommand& in, sim::ExoCommand& out) noexcept;
 
+/// The bodies' poses as the sim/poses message (header.tick and sim_time_s from poses; at most 16
+/// links per body, the models have 13).
+void to_msg(const sim::BodyPoses& poses, const msg::TickHeader& header,
+            msg::BodyPoses& out) noexcept;
+/// A sim/poses message as poses (sized on the first call); false when it is malformed (more than
+/// 16 links, a time, position or orientation not finite, an orientation not of unit length within
+/// 1e-3).
+[[nodiscard]] bool from_msg(const msg::BodyPoses& in, sim::BodyPoses& out);
+
 }  // namespace exo::apps

@@ -34,7 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(  // NOLINT(readability-identifier-naming)
   if (size == 0) return 0;
   const std::uint8_t* d = data + 1;
   const std::size_t n = size - 1;
-  switch (data[0] % 7) {  // NOLINT(bugprone-branch-clone): each case decodes another type
+  switch (data[0] % 8) {  // NOLINT(bugprone-branch-clone): each case decodes another type
     case 0:
       decode<exo::msg::SensorFrame, exo::msg::SensorFramePubSubType>(d, n);
       break;
@@ -52,6 +52,9 @@ extern "C" int LLVMFuzzerTestOneInput(  // NOLINT(readability-identifier-naming)
       break;
     case 5:
       decode<exo::msg::PushRequest, exo::msg::PushRequestPubSubType>(d, n);
+      break;
+    case 7:
+      decode<exo::msg::BodyPoses, exo::msg::BodyPosesPubSubType>(d, n);
       break;
     default:
       decode<exo::msg::TickHeader, exo::msg::TickHeaderPubSubType>(d, n);

@@ -13,7 +13,8 @@
 #   buses answer); default scenario: the 200 N forward push with assistance. The report adds the
 #   candump log, drives.csv and drives.png.
 # Environment: EXO_DDS_DOMAIN (default: one from this process's id), EXO_REPORTS (default
-# reports/), EXO_BIN (a folder with the programs already built: no setup, no build). Every process it starts is stopped when it ends, on Ctrl-C, or when one of them fails.
+# reports/), EXO_BIN (a folder with the programs already built: no setup, no build), EXO_ANIMATE=0
+# (no animation.mp4 and compare.mp4). Every process it starts is stopped when it ends, on Ctrl-C, or when one of them fails.
 case "${1:-}" in -h | --help) sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0" | grep -v '^#!' ; exit 0 ;; esac
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -62,13 +63,14 @@ report="${EXO_REPORTS:-reports}/$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$report"
 
 pids=()
+animations=()  # the runs' animations being made, in the background
 stop_all() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   sleep 0.5
   for p in "${pids[@]}"; do kill -9 "$p" 2> /dev/null || true; done
   pids=()
 }
-trap 'echo; echo "run.sh: interrupted; the logs so far are in $report" >&2; stop_all; exit 130' INT TERM
+trap 'echo; echo "run.sh: interrupted; the logs so far are in $report" >&2; stop_all; [ ${#animations[@]} -eq 0 ] || kill "${animations[@]}" 2> /dev/null || true; exit 130' INT TERM
 trap 'stop_all' EXIT
 
 alive() { kill -0 "$1" 2> /dev/null; }
@@ -155,8 +157,43 @@ else
 fi
 runs=()
 failed=0
+# each run's animation is made as soon as it ends, beside the next run (a lockstep loop keeps
+# about one core busy) and the plots
+animate=0
+if [ "${EXO_ANIMATE:-1}" = 0 ]; then
+  :
+elif command -v ffmpeg > /dev/null && /usr/bin/python3 -c "import matplotlib" 2> /dev/null; then
+  animate=1
+else
+  echo "run.sh: no ffmpeg or matplotlib for /usr/bin/python3 (scripts/setup.sh installs them): no animations" >&2
+fi
+n_ok=0
 for s in "${scenarios[@]}"; do
-  if run_one "$s"; then runs+=("$report/$(basename "$s" .yaml)"); else failed=1; fi
+  n_ok=$((n_ok + 1))
+  if run_one "$s"; then
+    runs+=("$report/$(basename "$s" .yaml)")
+    if [ $animate -eq 1 ] && [ "$n_ok" -lt ${#scenarios[@]} ]; then
+      /usr/bin/python3 scripts/animate_run.py --no-compare "${runs[-1]}" 2>> "$report/animate_run.log" &
+      animations+=($!)
+    elif [ $animate -eq 1 ]; then
+      # the last: its animation, then (beside the plots) the runs side by side once the others'
+      # are there (each is renamed into place when it is complete)
+      (
+        /usr/bin/python3 scripts/animate_run.py --no-compare "${runs[-1]}" || exit 1
+        [ ${#runs[@]} -gt 1 ] || exit 0
+        for _ in $(seq 600); do
+          ready=1
+          for r in "${runs[@]}"; do [ -f "$r/animation.mp4" ] || ready=0; done
+          [ $ready -eq 1 ] && break
+          sleep 0.2
+        done
+        exec /usr/bin/python3 scripts/animate_run.py --compare-only "${runs[@]}"
+      ) 2>> "$report/animate_run.log" &
+      animations+=($!)
+    fi
+  else
+    failed=1
+  fi
 done
 if [ ${#runs[@]} -gt 0 ]; then
   if /usr/bin/python3 -c "import matplotlib" 2> /dev/null; then
@@ -164,9 +201,19 @@ if [ ${#runs[@]} -gt 0 ]; then
   else
     echo "run.sh: no matplotlib for /usr/bin/python3 (scripts/setup.sh installs it): no plots" >&2
   fi
+  # the animations (side and front views), and the runs side by side in sync at the push
+  if [ $animate -eq 1 ]; then
+    ok=1
+    for p in "${animations[@]}"; do wait "$p" || ok=0; done
+    # (the last scenario failed: the others side by side now)
+    if [ $ok -eq 1 ] && [ ${#runs[@]} -gt 1 ] && [ ! -f "$report/compare.mp4" ]; then
+      /usr/bin/python3 scripts/animate_run.py --compare-only "${runs[@]}" 2>> "$report/animate_run.log" || ok=0
+    fi
+    [ $ok -eq 1 ] || echo "run.sh: the animations failed (see $report/animate_run.log)" >&2
+  fi
 fi
 echo "report: $report"
-echo "  per run: summary.json, CSV logs, top_view.png, joint_angles.png, exo_torques.png, interaction.png"
+echo "  per run: summary.json, CSV logs, top_view.png, joint_angles.png, exo_torques.png, interaction.png, animation.mp4"
 [ -n "$hil" ] && echo "  bench HIL: drives.csv, drives.png, can.log (candump log of the controller's buses)"
-[ ${#runs[@]} -gt 1 ] && echo "  compare.png: the runs side by side"
+[ ${#runs[@]} -gt 1 ] && echo "  compare.png, compare.mp4: the runs side by side"
 exit $failed

@@ -5,8 +5,10 @@
 #          generated code too); the real-time, browser, benchmark and VM tests are left to the
 #          release build, as a sanitizer's slowdown breaks their timing, not their code, and so
 #          are the three longest lockstep suites (exo_scenario_cli, _sweep, exo_human_report:
-#          7 of the 9 minutes the stage took with them), whose code the others run, and the
-#          one-node Slurm test (the sweep code it runs is the unit tests' and those suites')
+#          7 of the 9 minutes the stage took with them; the pattern also leaves out
+#          exo_scenario_sweep_shared, 200 starts of the release build's timing), whose code the
+#          others run, and the one-node Slurm test (the sweep code it runs is the unit tests'
+#          and those suites')
 #          (tests/sanitizers/asan_exclude.txt)
 #   tsan   the threaded parts under ThreadSanitizer (preset tsan): the user-space CAN buses and
 #          the candump logger, the monitor's server, the DDS wrappers and their loop helpers

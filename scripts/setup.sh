@@ -22,6 +22,7 @@ packages=(
   libboost-dev                               # exo_monitor's HTTP and WebSocket servers (Boost.Beast)
   chromium                                   # the dashboard's browser test (driven by playwright-core)
   slurmctld slurmd slurm-client munge        # a one-node Slurm for the cluster test (scripts/slurm_local.sh)
+  ffmpeg                                     # the runs' animations of scripts/run.sh (scripts/animate_run.py), ffprobe for their test
 )
 
 missing=()

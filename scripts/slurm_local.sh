@@ -26,6 +26,14 @@ daemons() {
 
 stop() {
   local pids=() pidfile comm pid
+  # the jobs first: under proctrack/linuxproc their steps outlive slurmd
+  if [ -s "$dir/slurm.conf" ] && [ -s "$dir/run/slurmctld.pid" ]; then
+    SLURM_CONF=$dir/slurm.conf timeout 10 scancel --full --partition debug 2> /dev/null || true
+    for _ in $(seq 100); do
+      [ -z "$(SLURM_CONF=$dir/slurm.conf timeout 5 squeue -h 2> /dev/null)" ] && break
+      sleep 0.1
+    done
+  fi
   while read -r pidfile comm; do
     [ -s "$pidfile" ] || continue
     pid=$(cat "$pidfile")
@@ -57,8 +65,11 @@ done
 ctld_port=${SLURM_TEST_CTLD_PORT:-16817} slurmd_port=${SLURM_TEST_SLURMD_PORT:-16818}
 mkdir -p "$dir"
 dir=$(cd "$dir" && pwd)
-[ -e "$dir/slurm.conf" ] && die "$dir already holds a cluster: stop it and use a fresh folder"
+{ [ -e "$dir/slurm.conf" ] || [ -e "$dir/munge/munge.key" ]; } &&
+  die "$dir already holds a cluster: stop it and use a fresh folder"
 mkdir -p "$dir"/{munge,run,state,spool,log}
+# a daemon that does not come up leaves the others stopped and its log's tail
+trap 'echo "slurm_local: the cluster did not come up; logs in $dir/log:" >&2; tail -n 5 "$dir"/log/*.log >&2 || true; stop' ERR
 # the socket's folder searchable by all, the key's private (munged refuses otherwise)
 chmod 700 "$dir/munge"
 chmod 755 "$dir" "$dir/run"
@@ -104,8 +115,6 @@ $node NodeAddr=127.0.0.1 State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOF
 export SLURM_CONF=$dir/slurm.conf
-# a daemon that does not come up leaves the others stopped and its log's tail
-trap 'echo "slurm_local: the cluster did not come up; logs in $dir/log:" >&2; tail -n 5 "$dir"/log/*.log >&2 || true; stop' ERR
 slurmctld -f "$SLURM_CONF"
 slurmd -f "$SLURM_CONF" -N "$(echo "$node" | sed 's/^NodeName=\([^ ]*\).*/\1/')"
 for _ in $(seq 200); do

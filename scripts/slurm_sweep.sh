@@ -85,17 +85,23 @@ name=$(sed -n 's/^name: *\([A-Za-z0-9_.-]*\).*/\1/p' "$spec" | head -1)
 q() { printf '%q' "$1"; }
 
 # the shards: $SLURM_ARRAY_TASK_ID/N is right for --array=0-(N-1) without a step
+# (each task leaves its exit code in slurm/shard_I.rc: what --wait names when one fails)
+rm -f "$out"/slurm/shard_*.rc
 array=$(sbatch --parsable --job-name "exo_${name:-sweep}" --array=0-$((shards - 1)) \
-  --cpus-per-task="$cpus" "${sb[@]}" "${extra[@]}" --chdir "$out" -o "$out/slurm/shard_%a.log" --wrap \
-  "exec $(q "$bin") $what $(q "$spec") --out $(q "$out") --shard \$SLURM_ARRAY_TASK_ID/$shards -j $cpus") ||
+  --cpus-per-task="$cpus" ${sb[@]+"${sb[@]}"} ${extra[@]+"${extra[@]}"} --chdir "$out" -o "$out/slurm/shard_%a.log" --wrap \
+  "$(q "$bin") $what $(q "$spec") --out $(q "$out") --shard \$SLURM_ARRAY_TASK_ID/$shards -j $cpus; rc=\$?; echo \$rc > $(q "$out")/slurm/shard_\$SLURM_ARRAY_TASK_ID.rc; exit \$rc") ||
   die "sbatch of the array refused (its message above)"
 array=${array%%;*}
 # the merge, once every shard ended well; cancelled (not pending for ever) when one did not
 rm -f "$out/slurm/merge.rc"
-partition=()
-for ((i = 0; i < ${#sb[@]}; i += 2)); do [ "${sb[i]}" = --partition ] && partition=(--partition "${sb[i + 1]}"); done
+# (the merge reads the summaries only: 1 GB and the shards' time limit, if one was given, are
+# plenty; without a --mem a cluster may give it a whole node's memory, and wait for one)
+msb=(--mem 1G)
+for ((i = 0; i < ${#sb[@]}; i += 2)); do
+  case ${sb[i]} in --partition | --time) msb+=("${sb[i]}" "${sb[i + 1]}") ;; esac
+done
 merge=$(sbatch --parsable --job-name "exo_${name:-sweep}_merge" --dependency="afterok:$array" \
-  --kill-on-invalid-dep=yes "${partition[@]}" "${extra[@]}" --chdir "$out" -o "$out/slurm/merge.log" --wrap \
+  --kill-on-invalid-dep=yes "${msb[@]}" ${extra[@]+"${extra[@]}"} --chdir "$out" -o "$out/slurm/merge.log" --wrap \
   "$(q "$bin") merge --out $(q "$out/$table") $(q "$out"); rc=\$?; echo \$rc > $(q "$out/slurm/merge.rc"); exit \$rc") || {
   scancel "$array" 2> /dev/null || true
   die "sbatch of the merge refused (its message above); the array $array is cancelled"
@@ -119,11 +125,28 @@ else:
 PY
 }
 # (scontrol and find fail when a job or the runs folder is not there yet: nothing to count)
-count() { { find "$out/runs" -mindepth 2 -maxdepth 2 -name "$1" 2> /dev/null || true; } | wc -l; }
-job_states() { { scontrol -o show job "$1" 2> /dev/null || true; } | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p'; }
+count() { { find "$out/runs" -mindepth 2 -maxdepth 2 -name "$1" ! -path '*.tmp*/*' ! -path '*.failed/*' 2> /dev/null || true; } | wc -l; }
+# a job's states, "gone" when Slurm no longer knows it, "" when scontrol did not answer (a busy
+# controller: asked again)
+job_states() {
+  local o
+  if o=$(scontrol -o show job "$1" 2>&1); then
+    sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' <<< "$o"
+  elif grep -qi "invalid job id" <<< "$o"; then
+    echo gone
+  fi
+}
+# the shards that ended badly: a non-zero exit code in slurm/shard_I.rc, or none at all
+failed_shards() {
+  local i rc
+  for ((i = 0; i < shards; i++)); do
+    rc=$(cat "$out/slurm/shard_$i.rc" 2> /dev/null || echo "none")
+    [ "$rc" = 0 ] || echo "$i $rc"
+  done
+}
 state_of() { job_states "$1" | sort | uniq -c | awk '{printf "%s%d %s", (NR > 1 ? ", " : ""), $1, tolower($2)}'; }
-t0=$(date +%s) done0=$(count summary.json) last=""
-while :; do
+t0=$(date +%s) done0=$(count summary.json) last="" silent_since="" ended_since=""
+progress() {
   now=$(date +%s) el=$((now - t0))
   done_n=$(count summary.json)
   failed_n=$({ find "$out/runs" -mindepth 1 -maxdepth 1 -name '*.failed' 2> /dev/null || true; } | wc -l)
@@ -139,23 +162,41 @@ while :; do
     line="$done_n / $total runs, $failed_n failed, ${el} s$eta; shards: $(state_of "$array")"
   fi
   [ "$line" != "$last" ] && { echo "slurm_sweep: $line" >&2; last=$line; }
+  return 0
+}
+while :; do
+  progress
   mstate=$(job_states "$merge")
   if [ -s "$out/slurm/merge.rc" ] && [ "$mstate" != RUNNING ] && [ "$mstate" != COMPLETING ]; then
+    progress  # the runs as the merge found them
     rc=$(cat "$out/slurm/merge.rc")
     tail -n 3 "$out/slurm/merge.log" >&2 || true
     echo "slurm_sweep: merge job $merge ended with exit $rc -> $out/$table" >&2
     exit "$rc"
   fi
+  # scontrol silent for 60 s: the controller is not there for us
+  if [ -z "$mstate" ]; then
+    silent_since=${silent_since:-$now}
+    [ $((now - silent_since)) -lt 60 ] || { echo "slurm_sweep: scontrol has not answered for 60 s; the jobs $array and $merge may go on (see $out/slurm)" >&2; exit 3; }
+  else
+    silent_since=""
+  fi
   case $mstate in
-    CANCELLED | FAILED | TIMEOUT | NODE_FAIL | PREEMPTED | OUT_OF_MEMORY | DEADLINE | BOOT_FAIL)
-      echo "slurm_sweep: merge job $merge $mstate: a shard did not end well:" >&2
-      for log in "$out"/slurm/shard_*.log; do
-        grep -q "failed" "$log" 2> /dev/null && { echo "  $log:" >&2; grep "failed\|error" "$log" | tail -n 3 | sed 's/^/    /' >&2; }
+    CANCELLED | TIMEOUT | NODE_FAIL | PREEMPTED | OUT_OF_MEMORY | DEADLINE | BOOT_FAIL)
+      echo "slurm_sweep: merge job $merge $mstate$([ "$mstate" = CANCELLED ] && echo ": a shard did not end well"):" >&2
+      failed_shards | while read -r i rc; do
+        echo "  shard $i ($([ "$rc" = none ] && echo "no exit code: killed or never started" || echo "exit $rc")), $out/slurm/shard_$i.log:" >&2
+        { grep -v '^\s*$' "$out/slurm/shard_$i.log" 2> /dev/null || true; } | tr '\r' '\n' | grep -v ' runs (.* resumed, .* failed), ' | tail -n 3 | sed 's/^/    /' >&2
       done
       echo "slurm_sweep: submit again to run what is missing (runs done are kept)" >&2
       exit 1 ;;
-    "")
-      [ -s "$out/slurm/merge.rc" ] || { echo "slurm_sweep: merge job $merge is gone without a result (see $out/slurm)" >&2; exit 1; } ;;
+    COMPLETED | FAILED | gone)
+      # ended, but its merge.rc not seen (yet: a shared filesystem's cache): 30 s of grace
+      ended_since=${ended_since:-$now}
+      if [ $((now - ended_since)) -ge 30 ]; then
+        echo "slurm_sweep: merge job $merge $([ "$mstate" = gone ] && echo "is gone" || echo "ended $mstate") without $out/slurm/merge.rc (see $out/slurm/merge.log)" >&2
+        exit 1
+      fi ;;
   esac
   if [ -n "$wait_timeout" ] && [ "$el" -ge "$wait_timeout" ]; then
     echo "slurm_sweep: still running after $wait_timeout s; jobs $array and $merge go on" >&2

@@ -45,7 +45,10 @@ d=$tmp/lockstep; mkdir -p "$d"
 "$bin/exo_sim" --scenario "$assist" --wait-recorder 2> "$d/sim.err" || fail "lockstep exo_sim exit $?"
 wait "$ctl" || fail "lockstep exo_controller exit $?"
 wait "$rec" || fail "lockstep exo_record exit $? (criteria)"
-for f in "${logs[@]}"; do cmp -s "$d/dds/$f" "$d/inproc/$f" || fail "lockstep: $f differs from the in-process run"; done
+for f in "${logs[@]}" poses.csv human.urdf exo.urdf; do cmp -s "$d/dds/$f" "$d/inproc/$f" || fail "lockstep: $f differs from the in-process run"; done
+# the poses of sim/poses, at 100 Hz: a row per 10 ticks of truth
+np=$(($(wc -l < "$d/dds/poses.csv") - 1)); nt=$(($(wc -l < "$d/dds/truth.csv") - 1))
+[ "$np" -eq $((nt / 10)) ] || fail "lockstep: $np rows of poses for $nt ticks"
 python3 - "$d" <<'PY' || fail "lockstep summary"
 import json, sys
 a = json.load(open(sys.argv[1] + "/inproc/summary.json"))
@@ -76,7 +79,7 @@ d=$tmp/alone; mkdir -p "$d"
 "$bin/exo_record" --scenario "$alone" --out "$d/dds" > /dev/null 2> "$d/rec.err" & rec=$!; pids+=($rec)
 "$bin/exo_sim" --scenario "$alone" --wait-recorder 2> "$d/sim.err" || fail "exo_sim (alone) exit $?"
 wait "$rec" || fail "exo_record (alone) exit $?"
-for f in truth.csv human.csv cuffs.csv exo.csv; do cmp -s "$d/dds/$f" "$d/inproc/$f" || fail "alone: $f differs"; done
+for f in truth.csv human.csv cuffs.csv exo.csv poses.csv; do cmp -s "$d/dds/$f" "$d/inproc/$f" || fail "alone: $f differs"; done
 echo "ok 2: lockstep without a controller = in-process"
 
 # 3. 1 % of the commands lost on the way: the simulator sends those frames again, the controller

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -81,6 +82,8 @@ TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
   controller::ControllerStatus status;
   msg::SimTruth truth_msg;
   msg::ControllerStatus status_msg;
+  sim::BodyPoses poses, poses_in;
+  msg::BodyPoses poses_msg;
   const long ticks = std::lround(sc.duration_s * sc.sim.control_rate_hz);
   for (long k = 0; k < ticks && !direct.done(); ++k) {
     simulator.step(command, sensors, truth);
@@ -89,6 +92,11 @@ TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
     (void)ctl.tick(frame, joint_command, status);
     to_command(joint_command, command);
     direct.record(truth, applied, &status);
+    const bool pose_tick = sensors.tick % pose_every(sc.sim.control_rate_hz) == 0;
+    if (pose_tick) {
+      simulator.poses(poses);
+      direct.poses(poses);
+    }
 
     msg::TickHeader h;
     h.tick(sensors.tick);
@@ -104,12 +112,19 @@ TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
     from_msg(truth_in, t, a);
     dds::from_msg(status_in, s);
     over_messages.record(t, a, &s);
+    if (pose_tick) {
+      to_msg(poses, h, poses_msg);
+      ASSERT_TRUE(
+          from_msg(through_cdr<msg::BodyPoses, msg::BodyPosesPubSubType>(poses_msg), poses_in));
+      over_messages.poses(poses_in);
+    }
   }
   // 4.5 s: before the fall the scenario's criteria expect, so both fail them, alike
   const RunOutcome ra = direct.finish(1.0);
   const RunOutcome rb = over_messages.finish(1.0);
   EXPECT_EQ(ra.passed, rb.passed);
-  for (const char* f : {"truth.csv", "human.csv", "cuffs.csv", "exo.csv", "controller.csv"}) {
+  for (const char* f :
+       {"truth.csv", "human.csv", "cuffs.csv", "exo.csv", "controller.csv", "poses.csv"}) {
     const std::string a = slurp(dir / "direct" / f);
     ASSERT_GT(a.size(), 100000u) << f;
     EXPECT_TRUE(a == slurp(dir / "messages" / f)) << f << " differs";
@@ -121,6 +136,39 @@ TEST(RecorderOverMessages, GivesTheLogsAndTheSummaryOfTheDirectRun) {
   EXPECT_EQ(sa["controller_steps"], sb["controller_steps"]);
   EXPECT_GE(sa["controller_steps"].size(), 1u);
   EXPECT_EQ(sa, sb);
+}
+
+// sim/poses: a sample that is not a pose of the bodies is refused, not drawn.
+TEST(PosesMessage, AMalformedPoseIsRefused) {
+  sim::BodyPoses poses;
+  poses.tick = 20;
+  poses.time_s = 0.02;
+  poses.human.resize(2);
+  poses.exo.resize(1);
+  poses.human[1].position_m = {0.1, -0.2, 0.9};
+  poses.human[1].orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
+  msg::TickHeader h;
+  msg::BodyPoses m;
+  to_msg(poses, h, m);
+  EXPECT_EQ(m.header().tick(), 20u);
+  sim::BodyPoses back;
+  ASSERT_TRUE(from_msg(m, back));
+  ASSERT_EQ(back.human.size(), 2u);
+  ASSERT_EQ(back.exo.size(), 1u);
+  EXPECT_EQ(back.human[1].position_m, poses.human[1].position_m);
+  EXPECT_TRUE(back.human[1].orientation.isApprox(poses.human[1].orientation, 1e-15));
+  msg::BodyPoses bad = m;
+  bad.exo()[0].position_m()[2] = std::nan("");
+  EXPECT_FALSE(from_msg(bad, back));
+  bad = m;
+  bad.human()[1].orientation_xyzw({0.0, 0.0, 0.0, 0.5});  // not a rotation
+  EXPECT_FALSE(from_msg(bad, back));
+  bad = m;
+  bad.human_links(17);  // more than the message holds
+  EXPECT_FALSE(from_msg(bad, back));
+  bad = m;
+  bad.header().sim_time_s(std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(from_msg(bad, back));
 }
 
 // Only the feet touch the ground: a body that has fallen sinks through it and may blow up while

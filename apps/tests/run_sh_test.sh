@@ -24,6 +24,13 @@ for run in forward_right_push_470n_weak_exo_zero_torque_falls forward_right_push
   done
 done
 [ "$(stat -c %s "$report/compare.png")" -gt 20000 ] || fail "compare.png"
+# the animations (their content: exo_run_animation), where ffmpeg is installed
+if command -v ffmpeg > /dev/null; then
+  for run in forward_right_push_470n_weak_exo_zero_torque_falls forward_right_push_470n_weak_exo_assist_recovers; do
+    [ "$(stat -c %s "$report/$run/animation.mp4")" -gt 20000 ] || fail "$run/animation.mp4 missing or empty"
+  done
+  [ "$(stat -c %s "$report/compare.mp4")" -gt 20000 ] || fail "compare.mp4"
+fi
 # bench HIL: --hil with the example joint map (on a port of this run, the TPDO timeout kept out of
 # a stall of this shared host), the drive emulated
 sed -e "s/udp:47100/udp:$((47600 + $$ % 300))/" -e "s/pdo_timeout_cycles: 10 /pdo_timeout_cycles: 50 /" \

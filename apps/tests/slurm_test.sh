@@ -8,6 +8,7 @@
 #   3. submitted again: every run resumed, nothing run twice, the same table
 #   4. a shard that fails: the merge is cancelled, not pending for ever (--kill-on-invalid-dep),
 #      and --wait exits 1 naming it
+# The waits add up to less than ctest's 600 s, so the clean-up always runs.
 # Skipped (77) without root: slurmd runs jobs as their users.
 # Usage: slurm_test.sh EXO_SCENARIO MODELS_DIR SCRIPTS_DIR
 set -euo pipefail
@@ -52,7 +53,7 @@ echo "the one-node cluster is up in $(echo "$(date +%s.%N) - $t0" | awk '{printf
 
 # 1. a sweep: 4 shards, one folder, a merge job
 t1=$(date +%s)
-timeout 300 "$scripts/slurm_sweep.sh" "$spec" --out "$tmp/sw" --shards 4 --bin "$bin" --time 10:00 --mem 1G \
+timeout 150 "$scripts/slurm_sweep.sh" "$spec" --out "$tmp/sw" --shards 4 --bin "$bin" --time 10:00 --mem 1G \
   --wait > "$tmp/sw.out" 2> "$tmp/sw.err" || fail "slurm_sweep exit $?: $(cat "$tmp/sw.out" "$tmp/sw.err")"
 t2=$(date +%s)
 grep -Eq "^slurm_sweep: array job [0-9]+ \(4 shards of sweep ci_small.yaml\), merge job [0-9]+ " "$tmp/sw.out" ||
@@ -77,7 +78,7 @@ impulse_ns: [0, 60]
 iterations: 1
 conditions: [none, assist]
 EOF
-timeout 300 "$scripts/slurm_sweep.sh" "$cap" --capture --out "$tmp/cap" --shards 3 --bin "$bin" \
+timeout 150 "$scripts/slurm_sweep.sh" "$cap" --capture --out "$tmp/cap" --shards 3 --bin "$bin" \
   --wait > "$tmp/cap.out" 2> "$tmp/cap.err" || fail "capture exit $?: $(cat "$tmp/cap.out" "$tmp/cap.err")"
 "$bin" capture "$cap" --out "$tmp/cref" -j 2 2> "$tmp/cref.err" || fail "single-machine capture"
 cmp -s "$tmp/cap/capture.csv" "$tmp/cref/capture.csv" ||
@@ -86,7 +87,7 @@ grep -q '"unfinished": 0' "$tmp/cap/capture.json" || fail "capture.json: $(cat "
 echo "ok 2: a 3-shard capture map + merge: the same capture.csv"
 
 # 3. again: all resumed
-timeout 120 "$scripts/slurm_sweep.sh" "$spec" --out "$tmp/sw" --shards 4 --bin "$bin" --wait \
+timeout 90 "$scripts/slurm_sweep.sh" "$spec" --out "$tmp/sw" --shards 4 --bin "$bin" --wait \
   > /dev/null 2> "$tmp/again.err" || fail "resubmitted: $(cat "$tmp/again.err")"
 for i in 0 1 2 3; do
   grep -q "1 done before, 0 to run" "$tmp/sw/slurm/shard_$i.log" || fail "shard $i ran again: $(cat "$tmp/sw/slurm/shard_$i.log")"
@@ -102,10 +103,13 @@ exec $bin "\$@"
 EOF
 chmod +x "$tmp/failing"
 rc=0
-timeout 120 "$scripts/slurm_sweep.sh" "$spec" --out "$tmp/f" --shards 2 --bin "$tmp/failing" --wait \
+timeout 90 "$scripts/slurm_sweep.sh" "$spec" --out "$tmp/f" --shards 2 --bin "$tmp/failing" --wait \
   > /dev/null 2> "$tmp/f.err" || rc=$?
 [ $rc -eq 1 ] && grep -q "merge job [0-9]* CANCELLED: a shard did not end well" "$tmp/f.err" ||
   fail "a failed shard: exit $rc: $(cat "$tmp/f.err")"
+# the failing shard is named with its message, the one that ended well is not
+grep -q "shard 1 (exit 1)" "$tmp/f.err" && grep -q "shard 1 fails on purpose" "$tmp/f.err" &&
+  ! grep -q "shard 0 (" "$tmp/f.err" || fail "a failed shard: not named: $(cat "$tmp/f.err")"
 [ -z "$(squeue -h 2> /dev/null)" ] || fail "jobs left in the queue: $(squeue)"
 echo "ok 4: a failed shard cancels the merge; --wait exits 1 naming it"
 echo "all Slurm tests passed"

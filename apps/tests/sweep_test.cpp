@@ -209,18 +209,19 @@ TEST(StepMetrics, LengthWidthAndTimeAfterThePush) {
 
 /// A child process that takes a claim (try_take, or the waiting lock), says so on a pipe, then
 /// holds it until it is killed or `hold_s` passed; the parent has its pid.
-pid_t holder(const fs::path& path, bool waiting, double hold_s) {
+pid_t holder(const fs::path& path, bool waiting, double hold_s, bool remove = false) {
   int p[2];
   if (pipe(p) != 0) return -1;
   const pid_t pid = fork();
   if (pid == 0) {
     (void)close(p[0]);
     {
-      const FileLock l = waiting ? FileLock::wait(path) : FileLock::try_take(path);
+      FileLock l = waiting ? FileLock::wait(path) : FileLock::try_take(path);
       const char c = l.held() ? 'y' : 'n';
       (void)!write(p[1], &c, 1);
       usleep(static_cast<useconds_t>(hold_s * 1e6));
       std::ofstream(path.string() + ".released") << "1";
+      if (remove) l.release_and_remove();  // as a run's claim when the run is in place
     }
     _exit(0);
   }
@@ -266,6 +267,29 @@ TEST(RunClaim, TheFolderLockWaitsForItsHolder) {
   }
   (void)waitpid(pid, nullptr, 0);
   EXPECT_TRUE(fs::exists(lock)) << "the folder's lock file stays";
+}
+
+// A process that meets a claimed run with nothing else left waits for it (the holder may be a
+// requeued task's dead predecessor whose lock NFS keeps for a while), also when the holder
+// removes the lock file as it lets go (a run put in place): then the file at the path is taken.
+TEST(RunClaim, ABlockingClaimWaitsForTheHolder) {
+  for (const bool removed : {false, true}) {
+    const fs::path lock = fresh_dir("block") / "000003.lock";
+    const pid_t pid = holder(lock, false, 0.3, removed);
+    ASSERT_GT(pid, 0);
+    EXPECT_FALSE(FileLock::try_take(lock).held());
+    FileLock mine = FileLock::try_take(lock, true);
+    EXPECT_TRUE(mine.held()) << removed;
+    EXPECT_TRUE(fs::exists(lock.string() + ".released")) << "taken before the holder let go";
+    EXPECT_TRUE(fs::exists(lock)) << "the claim is on the file at the path";
+    (void)waitpid(pid, nullptr, 0);
+    // held: another taker is refused
+    const pid_t other = holder(lock, false, 0.0);
+    EXPECT_EQ(other, -1);
+    if (other > 0) (void)waitpid(other, nullptr, 0);
+    if (other < 0) (void)wait(nullptr);  // the refused holder's process
+    mine.release_and_remove();
+  }
 }
 
 TEST(RunClaim, TemporaryNamesDifferBetweenProcesses) {

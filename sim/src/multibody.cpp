@@ -43,7 +43,28 @@ std::unique_ptr<btCollisionShape> shape_of(const urdf::Geometry& g, const std::s
   }
 }
 
+// The links in MultiBody's order: parents before children, depth-first from the root.
+std::vector<urdf::LinkConstSharedPtr> depth_first(const urdf::LinkConstSharedPtr& root) {
+  std::vector<urdf::LinkConstSharedPtr> order;
+  std::function<void(const urdf::LinkConstSharedPtr&)> visit =
+      [&](const urdf::LinkConstSharedPtr& l) {
+        order.push_back(l);
+        for (const auto& c : l->child_links) visit(c);
+      };
+  visit(root);
+  return order;
+}
+
 }  // namespace
+
+std::vector<std::string> urdf_link_names(const std::string& urdf_text, const std::string& source) {
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_text);
+  if (!model) throw ModelError(source + ": not a valid URDF (urdfdom could not parse it)");
+  if (!model->getRoot()) throw ModelError(source + ": URDF has no root link");
+  std::vector<std::string> names;
+  for (const auto& l : depth_first(model->getRoot())) names.push_back(l->name);
+  return names;
+}
 
 MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::string& source,
                      const BuildOptions& options) {
@@ -52,16 +73,12 @@ MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::stri
   const urdf::LinkConstSharedPtr root = model->getRoot();
   if (!root) throw ModelError(source + ": URDF has no root link");
 
-  // depth-first order: parents before children
-  std::vector<urdf::LinkConstSharedPtr> order;
-  std::function<void(const urdf::LinkConstSharedPtr&)> visit =
-      [&](const urdf::LinkConstSharedPtr& l) {
-        order.push_back(l);
-        for (const auto& c : l->child_links) visit(c);
-      };
-  visit(root);
+  const std::vector<urdf::LinkConstSharedPtr> order = depth_first(root);
   const int n_links = static_cast<int>(order.size()) - 1;
-  for (int i = 0; i <= n_links; ++i) links_[order[i]->name] = i - 1;
+  for (int i = 0; i <= n_links; ++i) {
+    links_[order[i]->name] = i - 1;
+    link_names_.push_back(order[i]->name);
+  }
 
   auto inertial = [&](const urdf::LinkConstSharedPtr& l, double& mass, btVector3& inertia,
                       Eigen::Vector3d& com) {

@@ -131,6 +131,31 @@ bool Simulator::add_push(const Push& push) {
 }
 
 double Simulator::total_mass_kg() const { return impl_->total_mass; }
+
+const std::vector<std::string>& Simulator::human_links() const {
+  return impl_->human_body->link_names();
+}
+
+const std::vector<std::string>& Simulator::exo_links() const {
+  static const std::vector<std::string> none;
+  return impl_->exo ? impl_->exo->link_names() : none;
+}
+
+void Simulator::poses(BodyPoses& out) const {
+  const auto fill = [](const MultiBody* body, std::vector<LinkPose>& poses) {
+    const std::size_t n = body != nullptr ? body->link_names().size() : 0;
+    poses.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Isometry3d pose = body->link_pose(static_cast<int>(i) - 1);
+      poses[i].position_m = pose.translation();
+      poses[i].orientation = Eigen::Quaterniond(pose.linear());
+    }
+  };
+  out.tick = static_cast<std::uint64_t>(impl_->tick);
+  out.time_s = time_s_;
+  fill(impl_->human_body.get(), out.human);
+  fill(impl_->exo.get(), out.exo);
+}
 human::Human& Simulator::human() { return *impl_->human; }
 const human::Human& Simulator::human() const { return *impl_->human; }
 

@@ -2,6 +2,8 @@
 // opposite, and the simulator is deterministic.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "exo/sim/models.hpp"
 #include "exo/sim/simulator.hpp"
 
@@ -111,6 +113,60 @@ TEST(Interaction, SameSeedSameRunOtherSeedOtherNoise) {
   };
   EXPECT_EQ(run(5), run(5));
   EXPECT_NE(run(5), run(6));
+}
+
+// The poses the views draw: every link of both bodies where the physics has it, the exo's
+// segments strapped beside the person's, in the order of the URDFs.
+TEST(Interaction, PosesPlaceEveryLinkOfBothBodies) {
+  SimParams p;
+  p.with_exo = true;
+  Simulator sim(p);
+  ExoCommand zero;
+  ExoSensors s;
+  Truth t;
+  for (int k = 0; k < 100; ++k) sim.step(zero, s, t);
+  BodyPoses poses;
+  sim.poses(poses);
+  EXPECT_EQ(poses.tick, s.tick);
+  EXPECT_DOUBLE_EQ(poses.time_s, t.time_s);
+  ASSERT_EQ(sim.human_links(), urdf_link_names(human_urdf(p.subject), "human"));
+  ASSERT_EQ(sim.exo_links(), urdf_link_names(exo_urdf(p.subject), "exo"));
+  ASSERT_EQ(poses.human.size(), 13u);
+  ASSERT_EQ(poses.exo.size(), 13u);
+  const auto at = [&](const std::vector<LinkPose>& body, const std::vector<std::string>& names,
+                      const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    EXPECT_NE(it, names.end()) << name;
+    return body[static_cast<std::size_t>(it - names.begin())];
+  };
+  const auto human = [&](const std::string& n) { return at(poses.human, sim.human_links(), n); };
+  const auto exo = [&](const std::string& n) { return at(poses.exo, sim.exo_links(), n); };
+  EXPECT_EQ(sim.human_links()[0], "pelvis");
+  EXPECT_NEAR(human("pelvis").position_m.z(), t.pelvis_height_m, 1e-12);
+  for (const auto* body : {&poses.human, &poses.exo})
+    for (const LinkPose& l : *body) EXPECT_NEAR(l.orientation.norm(), 1.0, 1e-9);
+  // standing: the feet on the ground, left and right of the pelvis, the knees between
+  const Anthropometry a = anthropometry(p.subject);
+  for (const std::string leg : {"left", "right"}) {
+    const double y = leg == "left" ? 1.0 : -1.0;
+    EXPECT_LT(human(leg + "_foot").position_m.z(), a.ankle_height + 0.02) << leg;
+    EXPECT_GT(y * (human(leg + "_foot").position_m.y() - human("pelvis").position_m.y()), 0.05);
+    const double knee_z = human(leg + "_shank").position_m.z();
+    EXPECT_NEAR(knee_z, a.ankle_height + a.shank_length, 0.03) << leg;
+    // the exo's knee joint beside the person's, its foot plate under the person's foot
+    EXPECT_LT((exo("exo_" + leg + "_shank").position_m - human(leg + "_shank").position_m).norm(),
+              0.03)
+        << leg;
+    EXPECT_LT((exo("exo_" + leg + "_foot").position_m - human(leg + "_foot").position_m).norm(),
+              0.1)
+        << leg;
+  }
+  // sized once: the next call allocates nothing
+  const LinkPose* storage = poses.human.data();
+  sim.step(zero, s, t);
+  sim.poses(poses);
+  EXPECT_EQ(poses.human.data(), storage);
+  EXPECT_EQ(poses.tick, s.tick);
 }
 
 }  // namespace

@@ -14,7 +14,9 @@
 #   --out       keep the VM's console log there (it is printed anyway when the run fails)
 #   --verbose   stream the console while the VM runs
 # Environment: EXOHIL_VM_MEM (default 512M), EXOHIL_VM_SMP (vCPUs, default 2),
-#   EXOHIL_VM_KVM=0 (never use /dev/kvm), EXOHIL_VM_APPEND (extra kernel command line),
+#   EXOHIL_VM_KVM=1 (use /dev/kvm; by default TCG, which boots and runs the tests in 4-5 s
+#   here, while this host's KVM stops the VM with "KVM internal error" after 55 s: then the run
+#   boots again under TCG), EXOHIL_VM_APPEND (extra kernel command line),
 #   EXOHIL_VM_KEEP_TMP=1 (keep the temp dir with the initramfs, for debugging).
 #
 # In the VM: busybox, the modules can can-raw can-dev vcan loaded, vcan0 and vcan1 up, lo up
@@ -219,7 +221,7 @@ chmod 755 "$root/init" "$root/opt/test/run.sh"
   || die "cpio failed" 125
 
 accel=(-accel tcg -cpu max)
-if [ "${EXOHIL_VM_KVM:-1}" != 0 ] && [ -e /dev/kvm ] && (exec 3<> /dev/kvm) 2> /dev/null; then
+if [ "${EXOHIL_VM_KVM:-0}" = 1 ] && [ -e /dev/kvm ] && (exec 3<> /dev/kvm) 2> /dev/null; then
   accel=(-enable-kvm -cpu host)
 fi
 log="${out:-$tmp/console.log}"
@@ -228,39 +230,53 @@ mkdir -p "$(dirname "$log")"
 append="console=ttyS0 panic=-1 oops=panic quiet loglevel=4 ${EXOHIL_VM_APPEND:-}"
 
 start=$(date +%s.%N)
-# qemu runs under timeout(1) as a safety net: should this script itself be killed with SIGKILL,
-# qemu still dies 30 s after the deadline. A TERM to timeout is passed on to qemu.
-timeout -s KILL $((timeout_s + 30)) qemu-system-x86_64 "${accel[@]}" -m "$mem" -smp "$smp" \
-  -nodefaults -no-user-config -display none -monitor none -serial stdio -no-reboot \
-  -kernel "$kernel" -initrd "$tmp/initramfs.cpio" -append "$append" \
-  < /dev/null >> "$log" 2>&1 &
-qemu_pid=$!
-if [ "$verbose" = 1 ]; then
-  tail -n +1 -f --pid="$qemu_pid" "$log" &
-  tail_pid=$!
-fi
-
-# Wait for qemu, at most timeout_s seconds (checked 10 times a second).
-deadline=$((timeout_s * 10))
-ticks=0
-while kill -0 "$qemu_pid" 2> /dev/null && [ "$ticks" -lt "$deadline" ]; do
-  sleep 0.1
-  ticks=$((ticks + 1))
-done
-timed_out=0
-if kill -0 "$qemu_pid" 2> /dev/null; then
-  timed_out=1
-  kill "$qemu_pid" 2> /dev/null || true
-  for _ in 1 2 3 4 5 6 7 8 9 10; do
-    kill -0 "$qemu_pid" 2> /dev/null || break
-    sleep 0.2
+# One boot; sets timed_out, kvm_failed and qemu_rc.
+boot() {
+  # qemu runs under timeout(1) as a safety net: should this script itself be killed with SIGKILL,
+  # qemu still dies 30 s after the deadline. A TERM to timeout is passed on to qemu.
+  timeout -s KILL $((timeout_s + 30)) qemu-system-x86_64 "${accel[@]}" -m "$mem" -smp "$smp" \
+    -nodefaults -no-user-config -display none -monitor none -serial stdio -no-reboot \
+    -kernel "$kernel" -initrd "$tmp/initramfs.cpio" -append "$append" \
+    < /dev/null >> "$log" 2>&1 &
+  qemu_pid=$!
+  if [ "$verbose" = 1 ]; then
+    tail -n +1 -f --pid="$qemu_pid" "$log" &
+    tail_pid=$!
+  fi
+  # Wait for qemu, at most timeout_s seconds (checked 10 times a second). A KVM that cannot
+  # emulate an instruction (seen on a nested-virtualisation host: "KVM internal error", the VM
+  # stopped for good) ends the wait at once.
+  local deadline=$((timeout_s * 10)) ticks=0
+  kvm_failed=0
+  while kill -0 "$qemu_pid" 2> /dev/null && [ "$ticks" -lt "$deadline" ]; do
+    sleep 0.1
+    ticks=$((ticks + 1))
+    if [ $((ticks % 10)) -eq 0 ] && grep -q "^KVM internal error" "$log"; then kvm_failed=1; break; fi
   done
-  kill -9 "$qemu_pid" 2> /dev/null || true
+  timed_out=0
+  if kill -0 "$qemu_pid" 2> /dev/null; then
+    [ "$kvm_failed" = 1 ] || timed_out=1
+    kill "$qemu_pid" 2> /dev/null || true
+    for _ in 1 2 3 4 5 6 7 8 9 10; do
+      kill -0 "$qemu_pid" 2> /dev/null || break
+      sleep 0.2
+    done
+    kill -9 "$qemu_pid" 2> /dev/null || true
+  fi
+  qemu_rc=0
+  wait "$qemu_pid" 2> /dev/null || qemu_rc=$?
+  qemu_pid=""
+  if [ -n "$tail_pid" ]; then wait "$tail_pid" 2> /dev/null || true; tail_pid=""; fi
+}
+boot
+if [ "$kvm_failed" = 1 ]; then
+  echo "run_in_vm: KVM failed on this host (\"KVM internal error\": an instruction it could not" \
+    "emulate); booting again under TCG (the default without EXOHIL_VM_KVM=1)" >&2
+  mv "$log" "$log.kvm"
+  : > "$log"
+  accel=(-accel tcg -cpu max)
+  boot
 fi
-qemu_rc=0
-wait "$qemu_pid" 2> /dev/null || qemu_rc=$?
-qemu_pid=""
-if [ -n "$tail_pid" ]; then wait "$tail_pid" 2> /dev/null || true; tail_pid=""; fi
 elapsed=$(awk -v s="$start" -v e="$(date +%s.%N)" 'BEGIN { printf "%.1f", e - s }')
 
 # Serial consoles end lines with \r\n.

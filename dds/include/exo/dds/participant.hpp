@@ -36,6 +36,7 @@ inline constexpr const char* kTruthTopic = "sim/truth";
 inline constexpr const char* kPushTopic = "sim/perturbation";
 inline constexpr const char* kSimTimingTopic = "sim/timing";
 inline constexpr const char* kControllerTimingTopic = "exo/timing";
+inline constexpr const char* kPosesTopic = "sim/poses";
 
 /// The highest domain id whose RTPS ports fit the UDP port range with the default port mapping.
 inline constexpr int kMaxDomain = 232;

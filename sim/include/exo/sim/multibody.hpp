@@ -28,6 +28,11 @@ struct BuildOptions {
   bool collides = true;
 };
 
+/// The link names of a URDF in MultiBody's order (the root first, then depth-first: the order of
+/// MultiBody::link_names and of Simulator::poses). Throws ModelError naming source.
+[[nodiscard]] std::vector<std::string> urdf_link_names(const std::string& urdf_text,
+                                                       const std::string& source);
+
 /// A URDF model built as one btMultiBody (Featherstone, revolute and fixed joints). Links are
 /// numbered depth-first from the root (the base, index -1); every link frame is the URDF link frame
 /// and the Bullet link is placed at its centre of mass.
@@ -45,6 +50,8 @@ class MultiBody {
   /// Bullet link index of the child of a revolute joint, throws ModelError when unknown.
   [[nodiscard]] int joint(const std::string& name) const;
   [[nodiscard]] const std::vector<std::string>& joint_names() const { return joint_names_; }
+  /// Every link's URDF name, the root first: link_names()[i + 1] is link i.
+  [[nodiscard]] const std::vector<std::string>& link_names() const { return link_names_; }
   [[nodiscard]] const std::vector<int>& joint_links() const { return joint_links_; }
   [[nodiscard]] double total_mass() const { return total_mass_; }
 
@@ -88,6 +95,7 @@ class MultiBody {
   std::map<std::string, int> links_;
   std::map<std::string, int> joints_;
   std::vector<std::string> joint_names_;
+  std::vector<std::string> link_names_;
   std::vector<int> joint_links_;
   std::vector<Eigen::Vector3d> com_offset_;  // per link + 1
   double total_mass_ = 0.0;

@@ -1,6 +1,7 @@
 // sim/include/exo/sim/simulator.hpp
 #pragma once
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -175,6 +176,21 @@ struct Truth {
   bool diverged = false;  ///< the state is no longer finite or left the scene: the run is invalid
 };
 
+/// One link's pose, world: the origin and orientation of its URDF frame.
+struct LinkPose {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+};
+
+/// Every link of the human and of the exoskeleton at one tick, for viewing (the run's poses.csv,
+/// the sim/poses topic), in the order of Simulator::human_links() and exo_links().
+struct BodyPoses {
+  std::uint64_t tick = 0;  ///< the control tick (1, 2, ...), as ExoSensors::tick
+  double time_s = 0.0;
+  std::vector<LinkPose> human;
+  std::vector<LinkPose> exo;  ///< empty without an exoskeleton
+};
+
 /// The physics of a person wearing the exoskeleton: two Bullet multibodies coupled by cuffs, the
 /// virtual human's muscles and balance layer, the exo's actuators and sensors, pushes.
 /// Deterministic for a given SimParams (every noise source is seeded from params.seed).
@@ -200,6 +216,13 @@ class Simulator {
   /// The virtual human (for tests and read-outs).
   [[nodiscard]] human::Human& human();
   [[nodiscard]] const human::Human& human() const;
+  /// The links of the human's and of the exoskeleton's URDF (exo: empty without one), the root
+  /// first, then depth-first: the order of poses().
+  [[nodiscard]] const std::vector<std::string>& human_links() const;
+  [[nodiscard]] const std::vector<std::string>& exo_links() const;
+  /// Every link's pose now. Sizes out's vectors on the first call; allocates nothing once sized.
+  void poses(BodyPoses& out) const;
+
   /// The ground's wrench on a human foot over the last tick, world: force, and the point where it
   /// acts (CoP, on the ground).
   void foot_ground_wrench(int foot, Eigen::Vector3d& force_n, Eigen::Vector3d& cop_m) const;
