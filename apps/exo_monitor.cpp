@@ -18,9 +18,11 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -77,6 +79,9 @@ constexpr const char* kUsage =
     "  --csv DIR           each run's logs as exo_scenario writes them, in DIR/run_001, ...\n"
     "  --scenario FILE     the scenario of the runs, for --csv's summary criteria (default: none)\n"
     "  --www DIR           the dashboard files (default: the build's bundle)\n"
+    "  --replay DIR        the 3D view replays a run folder (exo_scenario run, exo_record:\n"
+    "                      its poses.csv, truth.csv, controller.csv, summary.json and URDFs)\n"
+    "                      with a time slider, play / pause and speed; the live view goes on\n"
     "  --client-queue-mb N unsent data per client before it is dropped as not reading (default 8)\n"
     "  --duration-s S      stop after S seconds (default: run until Ctrl-C)\n"
     "  --nice N            scheduling niceness (default 0)\n"
@@ -121,7 +126,12 @@ class Batch {
   std::vector<double> rows_;
 };
 
-std::string hello_json() {
+/// The link names of the bodies' URDFs (served at /models/), in the order of sim/poses.
+struct Links {
+  std::vector<std::string> human, exo;
+};
+
+std::string hello_json(const Links& links, const std::string& replay) {
   json topics = json::array();
   for (const Topic t : mon::kAllTopics)
     topics.push_back({{"id", static_cast<int>(t)},
@@ -152,7 +162,9 @@ std::string hello_json() {
                 {"drive_fault", faults}}},
               {"joints", exo::controller::kJointNames},
               {"human_joints", exo::sim::kHumanJointNames},
-              {"cuffs", exo::sim::kCuffNames}}
+              {"cuffs", exo::sim::kCuffNames},
+              {"links", {{"human", links.human}, {"exo", links.exo}}},
+              {"replay", replay.empty() ? json(nullptr) : json(replay)}}
       .dump();
 }
 
@@ -223,6 +235,8 @@ struct Options {
   mon::ServerOptions server;
   int domain = 0;
   std::string mcap, csv;
+  std::string replay;  ///< --replay DIR: the run folder's name (its files are in server.files)
+  Links links;
   std::optional<exo::apps::Scenario> scenario;
   double duration_s = 0.0;
   int nice = 0;
@@ -246,7 +260,8 @@ class Watch {
         truth_(p, xdds::kTruthTopic, xdds::Timing::kMonitor),
         sim_timing_(p, xdds::kSimTimingTopic, xdds::Timing::kMonitor),
         ctl_timing_(p, xdds::kControllerTimingTopic, xdds::Timing::kMonitor),
-        push_(p, xdds::kPushTopic, xdds::Timing::kEvent) {
+        push_(p, xdds::kPushTopic, xdds::Timing::kEvent),
+        poses_(p, xdds::kPosesTopic, xdds::Timing::kMonitor) {
     for (const Topic t : mon::kAllTopics) batches_.emplace_back(t);
     if (!o.mcap.empty()) mcap_.emplace(o.mcap, exo::apps::kIdlText, mon::kAllTopics);
     fox_ = std::make_shared<mon::FoxgloveBatch>();
@@ -264,6 +279,7 @@ class Watch {
     drain(sim_timing_, Topic::kSimTiming, tm_, dashboard, foxglove);
     drain(ctl_timing_, Topic::kControllerTiming, tm_, dashboard, foxglove);
     drain(push_, Topic::kPush, p_, dashboard, foxglove);
+    drain(poses_, Topic::kPoses, po_, dashboard, foxglove);
     if (dashboard) {
       // one frame per poll with every topic's new samples: u8 kind (1), u8 sections, 6 bytes 0,
       // then the sections (Batch::append_to)
@@ -387,6 +403,9 @@ class Watch {
     else
       log_->controller_timing(m);
   }
+  void on_sample(Topic, const msg::BodyPoses& m) {
+    if (log_) log_->poses(m);
+  }
   template <class M>
   void on_sample(Topic, const M&) {}
 
@@ -438,12 +457,14 @@ class Watch {
   xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> sim_timing_;
   xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> ctl_timing_;
   xdds::Reader<msg::PushRequest, msg::PushRequestPubSubType> push_;
+  xdds::Reader<msg::BodyPoses, msg::BodyPosesPubSubType> poses_;
   msg::SensorFrame s_;
   msg::MotorCommand c_;
   msg::ControllerStatus st_;
   msg::SimTruth t_;
   msg::LoopTiming tm_;
   msg::PushRequest p_;
+  msg::BodyPoses po_;
   std::vector<Batch> batches_;
   std::optional<mon::TopicMcap> mcap_;
   mon::CdrSerializer cdr_;
@@ -457,6 +478,45 @@ class Watch {
   bool csv_failed_ = false;
   std::chrono::steady_clock::time_point run_started_;
 };
+
+/// The bodies' URDFs at /models/ (the scenario's subject, else the default one; a replayed run's
+/// own) and, with --replay DIR, the run's files at /replay/. A folder that is not a run with poses
+/// is a UsageError naming what is missing.
+void serve_models(Options& o, const std::optional<std::string>& replay) {
+  const auto slurp = [](const std::filesystem::path& p) -> std::optional<std::string> {
+    std::ifstream in(p, std::ios::binary);
+    if (!in) return std::nullopt;
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  const exo::sim::Subject subject = o.scenario ? o.scenario->sim.subject : exo::sim::Subject{};
+  std::string human = exo::sim::human_urdf(subject), exo_model = exo::sim::exo_urdf(subject);
+  bool with_exo = !o.scenario || o.scenario->sim.with_exo;
+  if (replay) {
+    const std::filesystem::path dir(*replay);
+    for (const char* f : {"poses.csv", "truth.csv", "summary.json", "human.urdf"})
+      if (!std::filesystem::exists(dir / f))
+        throw exo::apps::UsageError("--replay " + *replay + ": no " + f +
+                                    " (a run folder of exo_scenario run or exo_record, with its "
+                                    "CSV logs)");
+    for (const char* f :
+         {"poses.csv", "truth.csv", "controller.csv", "summary.json", "human.urdf", "exo.urdf"})
+      if (const auto text = slurp(dir / f)) o.server.files[std::string("/replay/") + f] = *text;
+    human = o.server.files["/replay/human.urdf"];
+    with_exo = o.server.files.count("/replay/exo.urdf") > 0;
+    if (with_exo) exo_model = o.server.files["/replay/exo.urdf"];
+    o.replay = std::filesystem::weakly_canonical(dir).filename().string();
+  }
+  try {
+    o.links.human = exo::sim::urdf_link_names(human, "human model");
+    if (with_exo) o.links.exo = exo::sim::urdf_link_names(exo_model, "exo model");
+  } catch (const exo::sim::ModelError& e) {
+    throw exo::apps::UsageError(e.what());
+  }
+  o.server.files["/models/human.urdf"] = human;
+  if (with_exo) o.server.files["/models/exo.urdf"] = exo_model;
+}
 
 int run(const Options& o) {
   // before any thread exists (Fast DDS's inherit it)
@@ -475,11 +535,12 @@ int run(const Options& o) {
   std::optional<mon::Server> server;
   std::atomic<const class Watch*> watch_ptr{nullptr};
   try {
-    server.emplace(o.server, hello_json(), channels, [&](const std::string& text, bool authorized) {
-      const Watch* w = watch_ptr.load();
-      return push_command(text, authorized, push_writer, w != nullptr ? w->simulators() : 0,
-                          pushes);
-    });
+    server.emplace(o.server, hello_json(o.links, o.replay), channels,
+                   [&](const std::string& text, bool authorized) {
+                     const Watch* w = watch_ptr.load();
+                     return push_command(text, authorized, push_writer,
+                                         w != nullptr ? w->simulators() : 0, pushes);
+                   });
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 3;
@@ -523,10 +584,11 @@ int main(int argc, char** argv) {
   return exo::apps::process_main(
       "exo_monitor", kUsage, argc, argv,
       [&] {
-        const exo::apps::Args a(argc, argv, {"--no-foxglove"},
-                                {"--port", "--foxglove-port", "--bind", "--domain", "--secure",
-                                 "--mcap", "--csv", "--scenario", "--www", "--client-queue-mb",
-                                 "--duration-s", "--nice", "--token-file", "--allow-origin"});
+        const exo::apps::Args a(
+            argc, argv, {"--no-foxglove"},
+            {"--port", "--foxglove-port", "--bind", "--domain", "--secure", "--mcap", "--csv",
+             "--scenario", "--www", "--client-queue-mb", "--duration-s", "--nice", "--token-file",
+             "--allow-origin", "--replay"});
         o.server.http_port = static_cast<std::uint16_t>(a.integer("--port", 8080, 0, 65535));
         o.server.foxglove_port =
             static_cast<std::uint16_t>(a.integer("--foxglove-port", 8765, 0, 65535));
@@ -561,6 +623,7 @@ int main(int argc, char** argv) {
         o.mcap = a.get("--mcap").value_or("");
         o.csv = a.get("--csv").value_or("");
         if (a.get("--scenario")) o.scenario = exo::apps::load_scenario(*a.get("--scenario"));
+        serve_models(o, a.get("--replay"));
         o.duration_s = a.number("--duration-s", 0.0, 0.0, 1e6);
         o.nice = static_cast<int>(a.integer("--nice", 0, 0, 19));
       },

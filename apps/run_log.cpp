@@ -1,6 +1,7 @@
 #include "run_log.hpp"
 
 #include <cstdio>
+#include <stdexcept>
 
 #include "exo/dds/convert.hpp"
 #include "exo/hil/master.hpp"
@@ -82,7 +83,12 @@ void RunLog::poses(const msg::BodyPoses& m) {
                    static_cast<unsigned long long>(m.header().tick()));
     return;
   }
-  recorder_.poses(poses_);
+  try {
+    recorder_.poses(poses_);
+  } catch (const std::runtime_error& e) {
+    // not the bodies of this scenario (a simulator of another one): dropped, the run goes on
+    if (poses_invalid_++ == 0) std::fprintf(stderr, "%s: sim/poses: %s: dropped\n", who_, e.what());
+  }
 }
 
 void RunLog::pair(bool flush) {

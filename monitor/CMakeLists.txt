@@ -53,7 +53,7 @@ if(EXO_BUILD_TESTS)
   # exo_monitor against a real-time loop with the official clients (Node.js, monitor/tests/node):
   # serial, as the loop's timing is part of what they check; the screenshot and the processes'
   # logs are kept in monitor/artifacts/ of the build
-  foreach(mode browser foxglove bad_input)
+  foreach(mode browser foxglove bad_input 3d)
     set(name exo_monitor_${mode})
     if(mode STREQUAL "bad_input")
       set(name exo_monitor_bad_input_dashboard_and_foxglove)

@@ -6,7 +6,8 @@ usage: /usr/bin/python3 scripts/animate_run.py [--fps F] [--no-compare | --compa
 
 Writes into each RUN_DIR animation.mp4: the side view (x forward, z up) and the front view (seen
 from in front of the person: their left on the right) of both bodies, drawn from the run's
-poses.csv (100 Hz) and its URDFs (human.urdf, exo.urdf):
+poses.csv (100 Hz) and its URDFs (human.urdf, exo.urdf); y grows to the right in the front view,
+as a person facing them sees them:
   the person      dark blue: the legs' segments between the joints, the trunk and head from
                   Winter's proportions of the subject's height, the feet as their boxes
   the exoskeleton orange: its segments between its joints, over the person's (strapped to them),
@@ -16,8 +17,8 @@ poses.csv (100 Hz) and its URDFs (human.urdf, exo.urdf):
   the steps       the controller's planned step (orange x, while it plans one) and the person's
                   landed steps (black rings, from their touchdown), on the floor
   the time        and the run's mode; at the end whether the person fell
-With several RUN_DIRs (and without --no-compare), also compare.mp4 in the folder of the first: the
-runs side by side, in sync at their first push; --compare-only makes only that, of the runs'
+With several RUN_DIRs (and without --no-compare), also compare.mp4 in the folder that holds the
+first (a report folder of scripts/run.sh): the runs side by side, in sync at their first push; --compare-only makes only that, of the runs'
 animation.mp4 already made (scripts/run.sh animates each run as it ends).
 --fps F   frames per second (default 25). Needs matplotlib (Debian's python3-matplotlib, hence
 /usr/bin/python3) and ffmpeg. Exit 0 when every animation was written, 1 when one failed, 2 on bad
@@ -114,9 +115,8 @@ class Run:
         height = self.summary["subject"]["height_m"]
         # Winter: hip 0.530 H, shoulder 0.818 H, chin 0.870 H, top of the head 1.0 H
         self.trunk_len, self.head_r = 0.288 * height, 0.065 * height
-        push = self.summary.get("pushes", [])
-        self.push_start = min((p["start_s"] for p in push), default=0.0)
-        self.push_height = push[0].get("height_m", 0.3) if push else 0.3
+        self.pushes = self.summary.get("pushes", [])
+        self.push_start = min((p["start_s"] for p in self.pushes), default=0.0)
         truth = read_columns(os.path.join(d, "truth.csv"), ["time_s", "push_force_x_n", "push_force_y_n", "push_force_z_n"])
         self.truth_t, self.push = truth[0], list(zip(truth[1], truth[2], truth[3]))
         ctl_path = os.path.join(d, "controller.csv")
@@ -127,6 +127,13 @@ class Run:
             self.plan = c
         self.landed = [(s["touchdown_time_s"], s["landed_position_m"]) for s in self.summary.get("steps", [])
                        if s.get("landed_position_m") and s.get("touchdown_time_s") is not None]
+
+    def push_height(self, t):
+        """The height above the hips of the push acting at t (0.3 m, the default, if none is)."""
+        for p in self.pushes:
+            if p["start_s"] - 0.002 <= t <= p["start_s"] + p["duration_s"] + 0.002:
+                return p.get("height_m", 0.3)
+        return 0.3
 
     def pose(self, row, name):
         k = 1 + 7 * self.index[name]
@@ -196,7 +203,6 @@ class Frame:
             ax.set_aspect("equal", adjustable="box")
             ax.axhline(0.0, color="0.5", lw=1)
             ax.set_xlabel(label)
-        self.front.invert_xaxis()  # seen from in front: the person's left on the right
         self.side.set_title("side", fontsize=10)
         self.front.set_title("front", fontsize=10)
         # the moving parts, made once and updated frame after frame (drawn over the background)
@@ -248,7 +254,7 @@ class Frame:
         f = run.push[i]
         push = None
         if math.hypot(*f) > 1.0:
-            at = in_world(pelvis, (0, 0, run.push_height))
+            at = in_world(pelvis, (0, 0, run.push_height(t)))
             push = (at, tuple(0.001 * c for c in f))
         plan = None
         if run.plan is not None:

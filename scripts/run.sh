@@ -63,15 +63,19 @@ report="${EXO_REPORTS:-reports}/$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$report"
 
 pids=()
-animations=()  # the runs' animations being made, in the background
+animations=()  # the runs' animations being made, in the background: each its own process group
+stop_animations() {
+  for p in "${animations[@]}"; do kill -- "-$p" 2> /dev/null || true; done
+  animations=()
+}
 stop_all() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   sleep 0.5
   for p in "${pids[@]}"; do kill -9 "$p" 2> /dev/null || true; done
   pids=()
 }
-trap 'echo; echo "run.sh: interrupted; the logs so far are in $report" >&2; stop_all; [ ${#animations[@]} -eq 0 ] || kill "${animations[@]}" 2> /dev/null || true; exit 130' INT TERM
-trap 'stop_all' EXIT
+trap 'echo; echo "run.sh: interrupted; the logs so far are in $report" >&2; stop_all; stop_animations; exit 130' INT TERM
+trap 'stop_all; stop_animations' EXIT
 
 alive() { kill -0 "$1" 2> /dev/null; }
 
@@ -158,7 +162,7 @@ fi
 runs=()
 failed=0
 # each run's animation is made as soon as it ends, beside the next run (a lockstep loop keeps
-# about one core busy) and the plots
+# about one core busy) and the plots, at a lower priority; in real time (--hil) only after the runs
 animate=0
 if [ "${EXO_ANIMATE:-1}" = 0 ]; then
   :
@@ -167,29 +171,42 @@ elif command -v ffmpeg > /dev/null && /usr/bin/python3 -c "import matplotlib" 2>
 else
   echo "run.sh: no ffmpeg or matplotlib for /usr/bin/python3 (scripts/setup.sh installs them): no animations" >&2
 fi
-n_ok=0
+# in the background, a process group of its own (stopped whole on Ctrl-C): animate_run.py ARGS
+animate_bg() {
+  setsid nice -n 10 /usr/bin/python3 scripts/animate_run.py "$@" 2>> "$report/animate_run.log" &
+  animations+=($!)
+}
+# the last run's: its animation, then, once the earlier ones have ended, the runs side by side
+# (args: N, the earlier animations' pids, the last run, every run)
+last_job='
+  n=$1; shift; earlier=("${@:1:n}"); shift "$n"; last=$1; shift
+  /usr/bin/python3 scripts/animate_run.py --no-compare "$last" || exit 1
+  [ $# -ge 2 ] || exit 0
+  for _ in $(seq 1500); do
+    alive=0
+    for p in "${earlier[@]}"; do kill -0 "$p" 2> /dev/null && alive=1; done
+    [ $alive -eq 0 ] && break
+    sleep 0.2
+  done
+  for r in "$@"; do
+    [ -f "$r/animation.mp4" ] || { echo "animate_run: $r: no animation.mp4, so no compare.mp4" >&2; exit 1; }
+  done
+  exec /usr/bin/python3 scripts/animate_run.py --compare-only "$@"'
+last_animated=0
+n_done=0
 for s in "${scenarios[@]}"; do
-  n_ok=$((n_ok + 1))
+  n_done=$((n_done + 1))
   if run_one "$s"; then
     runs+=("$report/$(basename "$s" .yaml)")
-    if [ $animate -eq 1 ] && [ "$n_ok" -lt ${#scenarios[@]} ]; then
-      /usr/bin/python3 scripts/animate_run.py --no-compare "${runs[-1]}" 2>> "$report/animate_run.log" &
-      animations+=($!)
-    elif [ $animate -eq 1 ]; then
-      # the last: its animation, then (beside the plots) the runs side by side once the others'
-      # are there (each is renamed into place when it is complete)
-      (
-        /usr/bin/python3 scripts/animate_run.py --no-compare "${runs[-1]}" || exit 1
-        [ ${#runs[@]} -gt 1 ] || exit 0
-        for _ in $(seq 600); do
-          ready=1
-          for r in "${runs[@]}"; do [ -f "$r/animation.mp4" ] || ready=0; done
-          [ $ready -eq 1 ] && break
-          sleep 0.2
-        done
-        exec /usr/bin/python3 scripts/animate_run.py --compare-only "${runs[@]}"
-      ) 2>> "$report/animate_run.log" &
-      animations+=($!)
+    if [ $animate -eq 1 ] && [ -z "$hil" ]; then
+      if [ "$n_done" -lt ${#scenarios[@]} ]; then
+        animate_bg --no-compare "${runs[-1]}"
+      else
+        setsid nice -n 10 bash -c "$last_job" run.sh ${#animations[@]} "${animations[@]}" "${runs[-1]}" \
+          "${runs[@]}" 2>> "$report/animate_run.log" &
+        animations+=($!)
+        last_animated=1
+      fi
     fi
   else
     failed=1
@@ -204,10 +221,14 @@ if [ ${#runs[@]} -gt 0 ]; then
   # the animations (side and front views), and the runs side by side in sync at the push
   if [ $animate -eq 1 ]; then
     ok=1
+    [ -z "$hil" ] || animate_bg "${runs[@]}"  # real time: only now, the runs are over
     for p in "${animations[@]}"; do wait "$p" || ok=0; done
-    # (the last scenario failed: the others side by side now)
-    if [ $ok -eq 1 ] && [ ${#runs[@]} -gt 1 ] && [ ! -f "$report/compare.mp4" ]; then
-      /usr/bin/python3 scripts/animate_run.py --compare-only "${runs[@]}" 2>> "$report/animate_run.log" || ok=0
+    animations=()
+    # the last scenario failed: the others side by side now
+    if [ -z "$hil" ] && [ $last_animated -eq 0 ] && [ ${#runs[@]} -gt 1 ] && [ $ok -eq 1 ]; then
+      animate_bg --compare-only "${runs[@]}"
+      wait "${animations[0]}" || ok=0
+      animations=()
     fi
     [ $ok -eq 1 ] || echo "run.sh: the animations failed (see $report/animate_run.log)" >&2
   fi

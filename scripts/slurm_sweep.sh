@@ -186,7 +186,7 @@ while :; do
       echo "slurm_sweep: merge job $merge $mstate$([ "$mstate" = CANCELLED ] && echo ": a shard did not end well"):" >&2
       failed_shards | while read -r i rc; do
         echo "  shard $i ($([ "$rc" = none ] && echo "no exit code: killed or never started" || echo "exit $rc")), $out/slurm/shard_$i.log:" >&2
-        { grep -v '^\s*$' "$out/slurm/shard_$i.log" 2> /dev/null || true; } | tr '\r' '\n' | grep -v ' runs (.* resumed, .* failed), ' | tail -n 3 | sed 's/^/    /' >&2
+        { grep -v '^\s*$' "$out/slurm/shard_$i.log" 2> /dev/null || true; } | tr '\r' '\n' | { grep -v ' runs (.* resumed, .* failed), ' || true; } | tail -n 3 | sed 's/^/    /' >&2
       done
       echo "slurm_sweep: submit again to run what is missing (runs done are kept)" >&2
       exit 1 ;;

@@ -63,6 +63,11 @@ c=$tmp/report/compare.mp4
 [ -s "$c" ] || fail "no compare.mp4"
 [ "$(probe "$c" width)x$(probe "$c" height)" = 2560x540 ] || fail "compare.mp4: $(probe "$c" width)x$(probe "$c" height)"
 err=$(ffmpeg -v error -i "$c" -f null - 2>&1) && [ -z "$err" ] || fail "compare.mp4 does not decode: $err"
+# both pushes at 3 s: side by side from the start, as long as the longer run
+longest=$(for m in assist zero_torque; do ffprobe -v error -show_entries format=duration -of default=nw=1:nk=1 "$tmp/report/$m/animation.mp4"; done | sort -g | tail -1)
+python3 -c "import sys; a, b = map(float, sys.argv[1:]); sys.exit(0 if abs(a - b) <= 0.1 else 1)" \
+  "$(ffprobe -v error -show_entries format=duration -of default=nw=1:nk=1 "$c")" "$longest" ||
+  fail "compare.mp4 does not last as long as the longer run ($longest s)"
 echo "ok: two animations and compare.mp4 ($(ffprobe -v error -show_entries format=duration -of default=nw=1:nk=1 "$c") s)"
 
 # bad input: exit 2 naming it; a run folder without poses: exit 1 naming the file

@@ -40,6 +40,8 @@ const char* content_type(const std::string& path) {
   if (ext == ".json" || ext == ".map") return "application/json";
   if (ext == ".svg") return "image/svg+xml";
   if (ext == ".png") return "image/png";
+  if (ext == ".urdf") return "application/xml";
+  if (ext == ".csv") return "text/csv; charset=utf-8";
   return "application/octet-stream";
 }
 
@@ -436,6 +438,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (path.empty() || path[0] != '/' || path.find("..") != std::string::npos ||
         path.find('\\') != std::string::npos) {
       reply(http::status::bad_request, "exo_monitor: bad path\n", keep);
+      return;
+    }
+    if (const auto f = server_.opt.files.find(path); f != server_.opt.files.end()) {
+      reply(http::status::ok, f->second, keep, content_type(path),
+            req.method() == http::verb::head);
       return;
     }
     std::ifstream in(server_.opt.www_dir + path, std::ios::binary);

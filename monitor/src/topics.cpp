@@ -150,6 +150,34 @@ void visit(const msg::PushRequest& m, V& v) {
   v("profile", m.profile());
 }
 
+/// The poses of 16 links per body (the message's arrays, used or not: human_links and exo_links
+/// say how many are links).
+template <class V, class L>
+void visit_links(V& v, const char* body, const L& links) {
+  static const std::array<std::string, 16 * 7> names = [] {
+    std::array<std::string, 16 * 7> n;
+    constexpr std::array<const char*, 7> kParts = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+    for (std::size_t i = 0; i < 16; ++i)
+      for (std::size_t k = 0; k < 7; ++k) n[7 * i + k] = std::to_string(i) + "/" + kParts[k];
+    return n;
+  }();
+  for (std::size_t i = 0; i < links.size() && i < 16; ++i) {
+    const auto& p = links[i].position_m();
+    const auto& q = links[i].orientation_xyzw();
+    for (std::size_t k = 0; k < 3; ++k) v(body, names[7 * i + k], p[k]);
+    for (std::size_t k = 0; k < 4; ++k) v(body, names[7 * i + 3 + k], q[k]);
+  }
+}
+
+template <class V>
+void visit(const msg::BodyPoses& m, V& v) {
+  visit_header(m.header(), v);
+  v("human_links", m.human_links());
+  v("exo_links", m.exo_links());
+  visit_links(v, "human", m.human());
+  visit_links(v, "exo", m.exo());
+}
+
 /// Collects the names: "prefix/field" or "prefix/field/element".
 struct Names {
   std::string prefix;
@@ -202,6 +230,8 @@ const char* topic_name(Topic t) noexcept {
       return dds::kControllerTimingTopic;
     case Topic::kPush:
       return dds::kPushTopic;
+    case Topic::kPoses:
+      return dds::kPosesTopic;
   }
   return "";
 }
@@ -221,6 +251,8 @@ const char* type_name(Topic t) noexcept {
       return "exo::msg::LoopTiming";
     case Topic::kPush:
       return "exo::msg::PushRequest";
+    case Topic::kPoses:
+      return "exo::msg::BodyPoses";
   }
   return "";
 }
@@ -233,7 +265,8 @@ const std::vector<std::string>& signal_names(Topic t) {
       names_of<msg::SimTruth>(Topic::kTruth),
       names_of<msg::LoopTiming>(Topic::kSimTiming),
       names_of<msg::LoopTiming>(Topic::kControllerTiming),
-      names_of<msg::PushRequest>(Topic::kPush)};
+      names_of<msg::PushRequest>(Topic::kPush),
+      names_of<msg::BodyPoses>(Topic::kPoses)};
   return names[static_cast<std::size_t>(t)];
 }
 
@@ -248,5 +281,6 @@ template void flatten(const msg::ControllerStatus&, double*) noexcept;
 template void flatten(const msg::SimTruth&, double*) noexcept;
 template void flatten(const msg::LoopTiming&, double*) noexcept;
 template void flatten(const msg::PushRequest&, double*) noexcept;
+template void flatten(const msg::BodyPoses&, double*) noexcept;
 
 }  // namespace exo::monitor

@@ -7,6 +7,10 @@
 #             runs; a screenshot is kept in ARTIFACTS/dashboard.png
 #   foxglove  the Foxglove bridge with @foxglove/ws-protocol, started after the loop: channels,
 #             subscribe, CDR messages decoded with the advertised schema, statuses for bad requests
+#   3d        the dashboard's 3D view (three.js, WebGL through SwiftShader): it draws, and changes
+#             between two moments of a push, live (a push from the page) and in replay
+#             (exo_monitor --replay of an exo_scenario run: the slider, play at 2x); a folder
+#             without poses is refused naming the file; screenshots in ARTIFACTS/
 #   bad_input malformed WebSocket frames and HTTP, oversized messages, unknown subscription ids,
 #             bad pushes and a client that never reads: the monitor keeps serving and the loop
 #             keeps its timing
@@ -16,7 +20,7 @@ set -euo pipefail
 mode=$1 build=$2 node_dir=$3 models=$4 artifacts=$5
 command -v node > /dev/null || { echo "skip: no Node.js"; exit 77; }
 [ -d "$node_dir/node_modules/@foxglove/ws-protocol" ] || { echo "skip: npm ci in $node_dir first (scripts/setup.sh)"; exit 77; }
-if [ "$mode" = browser ] && [ ! -x /usr/bin/chromium ]; then echo "skip: no /usr/bin/chromium (scripts/setup.sh)"; exit 77; fi
+if { [ "$mode" = browser ] || [ "$mode" = 3d ]; } && [ ! -x /usr/bin/chromium ]; then echo "skip: no /usr/bin/chromium (scripts/setup.sh)"; exit 77; fi
 tmp=$(mktemp -d)
 pids=()
 cleanup() {
@@ -62,6 +66,27 @@ stop_monitor() {
 }
 
 case "$mode" in
+3d)
+  start_monitor
+  start_loop 1 0 --wait-recorder
+  rc=0; timeout 120 node "$node_dir/scene3d.mjs" live "http://127.0.0.1:$http/?token=$token" "$artifacts/live.png" > "$tmp/live.out" 2>&1 || rc=$?
+  cat "$tmp/live.out"
+  kill -INT "$sim"; wait "$sim" || true
+  stop_monitor
+  [ "$rc" -eq 0 ] || fail "the live 3D view"
+  # replay: a 5 s run of the 400 N push on the impaired user with assistance
+  sed 's/^duration_s: .*/duration_s: 5.0/' "$models/scenarios/forward_push_400n_impaired_exo_assist_falls.yaml" > "$tmp/run.yaml"
+  "$build/bin/exo_scenario" run "$tmp/run.yaml" --out "$tmp/run" > /dev/null || true  # its criteria are not the point
+  start_monitor --replay "$tmp/run"
+  rc=0; timeout 120 node "$node_dir/scene3d.mjs" replay "http://127.0.0.1:$http/?token=$token" "$artifacts/replay.png" > "$tmp/replay.out" 2>&1 || rc=$?
+  cat "$tmp/replay.out"
+  stop_monitor
+  [ "$rc" -eq 0 ] || fail "the replayed 3D view"
+  mkdir -p "$tmp/old" && cp "$tmp/run/summary.json" "$tmp/old/"
+  rc=0; "$build/bin/exo_monitor" --port 0 --foxglove-port 0 --replay "$tmp/old" 2> "$tmp/old.err" || rc=$?
+  [ "$rc" -eq 2 ] && grep -q "old: no poses.csv" "$tmp/old.err" || fail "--replay of a folder without poses: exit $rc, $(cat "$tmp/old.err")"
+  echo "ok: the 3D view live and replayed; --replay of a folder without poses refused"
+  ;;
 browser)
   start_monitor --csv "$tmp/csv" --mcap "$tmp/mon.mcap"
   # until Ctrl-C: once the page has pushed and taken its screenshot. --wait-recorder: the run
@@ -160,6 +185,6 @@ bad_input)
   grep -q "is not reading" "$tmp/mon.err" || fail "the slow client was not reported"
   echo "ok: $(grep "is not reading" "$tmp/mon.err" | head -1)"
   ;;
-*) echo "usage: $0 browser|foxglove|bad_input BUILD_DIR NODE_DIR MODELS_DIR ARTIFACTS_DIR" >&2; exit 2 ;;
+*) echo "usage: $0 browser|foxglove|bad_input|3d BUILD_DIR NODE_DIR MODELS_DIR ARTIFACTS_DIR" >&2; exit 2 ;;
 esac
 echo "ok ($mode)"

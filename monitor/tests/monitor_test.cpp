@@ -86,6 +86,21 @@ TEST(MonitorTopics, EachValueLandsUnderItsName) {
   EXPECT_EQ(w[index_of(Topic::kStatus, "exo/status/tau_desired_nm/right_knee_flex_ext")], 12.25);
   EXPECT_EQ(w[index_of(Topic::kStatus, "exo/status/balance_covariance_m2/xy")], 3e-6);
   EXPECT_EQ(w[index_of(Topic::kStatus, "exo/status/mode")], 2.0);
+
+  // sim/poses: each link's position and orientation under its index in the message
+  msg::BodyPoses p;
+  p.human_links(13);
+  p.human()[12].position_m()[2] = 0.05;    // the right foot's height
+  p.exo()[0].orientation_xyzw()[3] = 1.0;  // the back module, qw
+  std::vector<double> q(signal_names(Topic::kPoses).size() + 1,
+                        std::numeric_limits<double>::quiet_NaN());
+  flatten(p, q.data());
+  EXPECT_TRUE(std::isnan(q.back()));
+  EXPECT_EQ(signal_names(Topic::kPoses).size(), 2u + 2u + 2u * 16u * 7u);
+  EXPECT_EQ(q[index_of(Topic::kPoses, "sim/poses/human_links")], 13.0);
+  EXPECT_EQ(q[index_of(Topic::kPoses, "sim/poses/human/12/z")], 0.05);
+  EXPECT_EQ(q[index_of(Topic::kPoses, "sim/poses/exo/0/qw")], 1.0);
+  EXPECT_EQ(q[index_of(Topic::kPoses, "sim/poses/exo/15/qx")], 0.0);
 }
 
 TEST(MonitorRecording, CdrBytesCarryTheTickAfterTheEncapsulationHeader) {

@@ -266,6 +266,8 @@ boot() {
   qemu_rc=0
   wait "$qemu_pid" 2> /dev/null || qemu_rc=$?
   qemu_pid=""
+  # (qemu may also have ended right after saying it)
+  if grep -q "^KVM internal error" "$log"; then kvm_failed=1; timed_out=0; fi
   if [ -n "$tail_pid" ]; then wait "$tail_pid" 2> /dev/null || true; tail_pid=""; fi
 }
 boot

@@ -5,12 +5,15 @@
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
 import "./style.css";
+import { Scene3D, parseUrdf, ellipse, type Moment, type Pose } from "./scene3d";
 
 interface TopicInfo { id: number; name: string; type: string; signals: string[] }
 interface Hello {
   op: "hello"; version: number; topics: TopicInfo[];
   enums: { mode: string[]; reason: string[]; qp_status: string[]; drive_state: string[]; drive_fault: string[] };
   joints: string[]; human_joints: string[]; cuffs: string[];
+  links: { human: string[]; exo: string[] };
+  replay?: string;  // exo_monitor --replay DIR: the run folder's name
 }
 
 const CAPACITY = 20000;      // samples kept per topic (20 s at 1 kHz)
@@ -19,25 +22,27 @@ const MAX_POINTS = 500;      // points per series drawn (about one per pixel)
 const COLOURS = ["#1c7ed6", "#e8590c", "#2b8a3e", "#ae3ec9", "#f08c00", "#0c8599", "#c2255c",
                  "#5c940d", "#364fc7", "#862e9c", "#d9480f", "#495057"];
 
-/// The newest CAPACITY samples of one topic, column by column.
+/// The newest samples of one topic (CAPACITY; sim/poses, at 100 Hz, 2000), column by column.
 class Ring {
   readonly cols: Float64Array[];
+  readonly capacity: number;
   head = 0;   // next write position
   count = 0;
   total = 0;  // samples ever received (this run)
   readonly index = new Map<string, number>();
   constructor(readonly info: TopicInfo) {
-    this.cols = info.signals.map(() => new Float64Array(CAPACITY));
+    this.capacity = info.name === "sim/poses" ? 2000 : CAPACITY;
+    this.cols = info.signals.map(() => new Float64Array(this.capacity));
     info.signals.forEach((s, i) => this.index.set(s, i));
   }
   push(values: Float64Array, n: number): void {
     const k = this.cols.length;
     for (let s = 0; s < k; ++s) {
       const col = this.cols[s];
-      for (let i = 0; i < n; ++i) col[(this.head + i) % CAPACITY] = values[s * n + i];
+      for (let i = 0; i < n; ++i) col[(this.head + i) % this.capacity] = values[s * n + i];
     }
-    this.head = (this.head + n) % CAPACITY;
-    this.count = Math.min(CAPACITY, this.count + n);
+    this.head = (this.head + n) % this.capacity;
+    this.count = Math.min(this.capacity, this.count + n);
     this.total += n;
   }
   clear(): void { this.head = 0; this.count = 0; this.total = 0; }
@@ -49,18 +54,18 @@ class Ring {
   /// The newest value of a signal (NaN when none).
   last(name: string): number {
     if (this.count === 0) return NaN;
-    return this.cols[this.col(name)][(this.head - 1 + CAPACITY) % CAPACITY];
+    return this.cols[this.col(name)][(this.head - 1 + this.capacity) % this.capacity];
   }
   /// Positions (oldest first) of the samples of the last WINDOW_S seconds, thinned to MAX_POINTS.
   window(): number[] {
     if (this.count === 0) return [];
     const t = this.cols[this.col(`${this.info.name}/sim_time_s`)];
-    const newest = t[(this.head - 1 + CAPACITY) % CAPACITY];
+    const newest = t[(this.head - 1 + this.capacity) % this.capacity];
     let n = 0;
-    while (n < this.count && t[(this.head - 1 - n + 2 * CAPACITY) % CAPACITY] >= newest - WINDOW_S) ++n;
+    while (n < this.count && t[(this.head - 1 - n + 2 * this.capacity) % this.capacity] >= newest - WINDOW_S) ++n;
     const stride = Math.max(1, Math.ceil(n / MAX_POINTS));
     const out: number[] = [];
-    for (let i = n - 1; i >= 0; i -= stride) out.push((this.head - 1 - i + 2 * CAPACITY) % CAPACITY);
+    for (let i = n - 1; i >= 0; i -= stride) out.push((this.head - 1 - i + 2 * this.capacity) % this.capacity);
     return out;
   }
   series(name: string, at: number[]): number[] {
@@ -336,6 +341,219 @@ function legend(): void {
     items.map(([n, c]) => `<span><i style="background:${c}"></i>${n}</span>`).join("");
 }
 
+// ---------- 3D view ----------
+
+let view3d: Scene3D | null = null;
+const PUSH_HEIGHT_M = 0.3;  // live: above the hips (exo_push's and the page's pushes' default)
+
+/// The 3D view, once the models are here; without WebGL (a browser without a GPU or SwiftShader)
+/// it says so and the rest of the page goes on.
+async function build3d(h: Hello): Promise<void> {
+  const note = document.getElementById("scene3d-note")!;
+  // asked first: three.js says a context it cannot make as a console error
+  if (!document.createElement("canvas").getContext("webgl2")) {
+    note.textContent = "no 3D view: this browser has no WebGL 2 (no GPU, no SwiftShader)";
+    return;
+  }
+  try {
+    const get = async (path: string) => {
+      const r = await fetch(path);
+      if (!r.ok) throw new Error(`${path}: ${r.status}`);
+      return r.text();
+    };
+    const human = parseUrdf(await get("/models/human.urdf"));
+    const exo = h.links.exo.length > 0 ? parseUrdf(await get("/models/exo.urdf")) : null;
+    view3d = new Scene3D(document.getElementById("scene3d") as HTMLCanvasElement, human, exo,
+                         h.links.human, h.links.exo);
+    (state as unknown as { view3d: Scene3D }).view3d = view3d;
+    note.textContent = "";
+  } catch (e) {
+    note.textContent = `no 3D view: ${e instanceof Error ? e.message : String(e)}`;
+  }
+}
+
+/// A body's poses from the newest sim/poses sample.
+function livePoses(r: Ring, body: "human" | "exo", n: number): Pose[] {
+  const out: Pose[] = [];
+  for (let i = 0; i < n; ++i) {
+    const v = (k: string) => r.last(`sim/poses/${body}/${i}/${k}`);
+    out.push({ p: [v("x"), v("y"), v("z")], q: [v("qx"), v("qy"), v("qz"), v("qw")] });
+  }
+  return out;
+}
+
+function liveMoment(): Moment | null {
+  const h = state.hello!, poses = ring("sim/poses"), truth = ring("sim/truth"), status = ring("exo/status");
+  if (poses.count === 0 || truth.count === 0) return null;
+  const ox = truth.last("sim/truth/origin_m/x"), oy = truth.last("sim/truth/origin_m/y");
+  const human = livePoses(poses, "human", Math.min(h.links.human.length, poses.last("sim/poses/human_links")));
+  const exo = livePoses(poses, "exo", Math.min(h.links.exo.length, poses.last("sim/poses/exo_links")));
+  const m: Moment = {
+    human, exo,
+    contact: [truth.last("sim/truth/foot_contact/left") > 0.5, truth.last("sim/truth/foot_contact/right") > 0.5],
+    cop: [truth.last("sim/truth/cop_m/x"), truth.last("sim/truth/cop_m/y")],
+    dcm: [truth.last("sim/truth/dcm_m/x"), truth.last("sim/truth/dcm_m/y")],
+    landed: state.landed.slice(-8).map((s) => [s.x + ox, s.y + oy]),
+  };
+  const f: [number, number, number] = [truth.last("sim/truth/push_force_n/x"), truth.last("sim/truth/push_force_n/y"), truth.last("sim/truth/push_force_n/z")];
+  if (human.length > 0 && Math.hypot(...f) > 1) {
+    const q = human[0].q, p = human[0].p;
+    // the pelvis' z axis (R e_z) times the push's height above the hips
+    const zx = 2 * (q[0] * q[2] + q[3] * q[1]), zy = 2 * (q[1] * q[2] - q[3] * q[0]), zz = 1 - 2 * (q[0] * q[0] + q[1] * q[1]);
+    m.push = { at: [p[0] + PUSH_HEIGHT_M * zx, p[1] + PUSH_HEIGHT_M * zy, p[2] + PUSH_HEIGHT_M * zz], force: f };
+  }
+  if (status.count > 0) {
+    const sx = status.last("exo/status/support_centre_m/x") + status.last("exo/status/balance_mean_m/x") + ox;
+    const sy = status.last("exo/status/support_centre_m/y") + status.last("exo/status/balance_mean_m/y") + oy;
+    m.ellipse = ellipse(sx, sy, status.last("exo/status/balance_covariance_m2/xx"), status.last("exo/status/balance_covariance_m2/xy"),
+                        status.last("exo/status/balance_covariance_m2/yy"), status.last("exo/status/balance_threshold"));
+    if (status.last("exo/status/step_active") > 0.5 && status.last("exo/status/step_duration_s") > 0)
+      m.plan = [status.last("exo/status/cop_target_m/x") + ox, status.last("exo/status/cop_target_m/y") + oy];
+  }
+  return m;
+}
+
+// ---------- replay: a run folder (exo_monitor --replay DIR, or picked in the page) ----------
+
+interface Table { head: Map<string, number>; rows: Float64Array[] }
+function parseCsv(text: string): Table {
+  const lines = text.split("\n").filter((l) => l.length > 0);
+  const head = new Map(lines[0].split(",").map((n, i) => [n, i] as [string, number]));
+  const rows = lines.slice(1).map((l) => Float64Array.from(l.split(","), (v) => { const x = Number(v); return Number.isFinite(x) ? x : NaN; }));
+  return { head, rows };
+}
+
+interface Run3d {
+  poses: Table; truth: Table; ctl: Table | null;
+  // eslint-disable-next-line @typescript-eslint/no-explicit-any
+  summary: any;
+  nHuman: number; nExo: number;
+}
+const replay = { run: null as Run3d | null, t: 0, playing: false, speed: 1, last: 0 };
+(state as unknown as { replay: typeof replay }).replay = replay;
+
+/// The row at time t of a table sampled from its first time on (binary search on time_s).
+function rowAt(t: Table, time: number): Float64Array {
+  const c = t.head.get("time_s")!;
+  let lo = 0, hi = t.rows.length - 1;
+  while (lo < hi) { const mid = (lo + hi) >> 1; if (t.rows[mid][c] < time) lo = mid + 1; else hi = mid; }
+  return t.rows[lo];
+}
+
+function replayMoment(r: Run3d, time: number): Moment {
+  const pr = rowAt(r.poses, time), tr = rowAt(r.truth, time), th = r.truth.head;
+  const pose = (k: number): Pose => ({ p: [pr[1 + 7 * k], pr[2 + 7 * k], pr[3 + 7 * k]], q: [pr[4 + 7 * k], pr[5 + 7 * k], pr[6 + 7 * k], pr[7 + 7 * k]] });
+  const human = Array.from({ length: r.nHuman }, (_, k) => pose(k));
+  const exo = Array.from({ length: r.nExo }, (_, k) => pose(r.nHuman + k));
+  const [ox, oy] = r.summary.origin_m ?? [0, 0];
+  const v = (name: string) => tr[th.get(name) ?? -1] ?? NaN;
+  const m: Moment = {
+    human, exo,
+    contact: [v("left_foot_contact") > 0.5, v("right_foot_contact") > 0.5],
+    cop: [v("cop_x_m"), v("cop_y_m")], dcm: [v("dcm_x_m"), v("dcm_y_m")],
+    // eslint-disable-next-line @typescript-eslint/no-explicit-any
+    landed: (r.summary.steps ?? []).filter((s: any) => s.landed_position_m && s.touchdown_time_s <= time)
+      // eslint-disable-next-line @typescript-eslint/no-explicit-any
+      .map((s: any) => [s.landed_position_m[0] + ox, s.landed_position_m[1] + oy]),
+  };
+  const f: [number, number, number] = [v("push_force_x_n"), v("push_force_y_n"), v("push_force_z_n")];
+  if (Math.hypot(...f) > 1) {
+    const h = r.summary.pushes?.[0]?.height_m ?? PUSH_HEIGHT_M, q = human[0].q, p = human[0].p;
+    const zx = 2 * (q[0] * q[2] + q[3] * q[1]), zy = 2 * (q[1] * q[2] - q[3] * q[0]), zz = 1 - 2 * (q[0] * q[0] + q[1] * q[1]);
+    m.push = { at: [p[0] + h * zx, p[1] + h * zy, p[2] + h * zz], force: f };
+  }
+  if (r.ctl) {
+    const cr = rowAt(r.ctl, time), ch = r.ctl.head;
+    const c = (name: string) => cr[ch.get(name) ?? -1] ?? NaN;
+    if (c("step_active") > 0.5 && c("step_duration_s") > 0) m.plan = [c("cop_target_x_m") + ox, c("cop_target_y_m") + oy];
+  }
+  return m;
+}
+
+/// Loads a run folder's files (read: name -> text, or null when missing).
+async function loadRun(read: (name: string) => Promise<string | null>, links: { human: string[]; exo: string[] }): Promise<Run3d> {
+  const need = async (name: string) => {
+    const t = await read(name);
+    if (t === null) throw new Error(`no ${name} in the run folder (a run of exo_scenario run or exo_record)`);
+    return t;
+  };
+  const poses = parseCsv(await need("poses.csv"));
+  const summary = JSON.parse(await need("summary.json"));
+  const truth = parseCsv(await need("truth.csv"));
+  const ctlText = await read("controller.csv");
+  const nLinks = (poses.head.size - 1) / 7;
+  const nExo = Math.min(links.exo.length, Math.max(0, nLinks - links.human.length));
+  return { poses, truth, ctl: ctlText ? parseCsv(ctlText) : null, summary, nHuman: links.human.length, nExo };
+}
+
+function showReplay(): void {
+  const r = replay.run;
+  if (!r || !view3d) return;
+  const end = r.poses.rows[r.poses.rows.length - 1][0];
+  replay.t = Math.min(Math.max(replay.t, 0), end);
+  view3d.show(replayMoment(r, replay.t));
+  (document.getElementById("replay-time") as HTMLInputElement).value = String(replay.t);
+  document.getElementById("replay-clock")!.textContent = `${replay.t.toFixed(2)} / ${end.toFixed(2)} s`;
+}
+
+function startReplay(run: Run3d, name: string): void {
+  replay.run = run;
+  replay.t = 0;
+  const bar = document.getElementById("replay-bar")!;
+  bar.hidden = false;
+  document.getElementById("replay-name")!.textContent = `replay: ${name} (${run.summary.exo_mode ?? ""}${run.summary.fell ? ", fell" : ""})`;
+  const slider = document.getElementById("replay-time") as HTMLInputElement;
+  slider.max = String(run.poses.rows[run.poses.rows.length - 1][0]);
+  showReplay();
+}
+
+/// One frame of a replay that plays (animation frames only while it plays: a page that asks for
+/// them all the time costs a browser without a GPU its CPU).
+function tickReplay(now: number): void {
+  if (!replay.playing || !replay.run) return;
+  const dt = replay.last ? (now - replay.last) / 1000 : 0;
+  replay.last = now;
+  replay.t += dt * replay.speed;
+  const end = replay.run.poses.rows[replay.run.poses.rows.length - 1][0];
+  if (replay.t >= end) { replay.t = end; replay.playing = false; (document.getElementById("replay-play") as HTMLButtonElement).textContent = "play"; }
+  showReplay();
+  if (replay.playing) requestAnimationFrame(tickReplay);
+}
+
+function wireReplay(h: Hello): void {
+  const play = document.getElementById("replay-play") as HTMLButtonElement;
+  play.addEventListener("click", () => {
+    if (!replay.run) return;
+    const end = replay.run.poses.rows[replay.run.poses.rows.length - 1][0];
+    if (!replay.playing && replay.t >= end) replay.t = 0;
+    replay.playing = !replay.playing;
+    play.textContent = replay.playing ? "pause" : "play";
+    if (replay.playing) { replay.last = 0; requestAnimationFrame(tickReplay); }
+  });
+  document.getElementById("replay-time")!.addEventListener("input", (e) => {
+    replay.t = Number((e.target as HTMLInputElement).value); showReplay();
+  });
+  document.getElementById("replay-speed")!.addEventListener("change", (e) => {
+    replay.speed = Number((e.target as HTMLSelectElement).value);
+  });
+  // a run folder from this computer
+  document.getElementById("replay-open")!.addEventListener("change", async (e) => {
+    const files = Array.from((e.target as HTMLInputElement).files ?? []);
+    const byName = new Map(files.map((f) => [f.name, f]));
+    const folder = files[0]?.webkitRelativePath.split("/")[0] ?? "run";
+    try {
+      startReplay(await loadRun(async (n) => (byName.has(n) ? byName.get(n)!.text() : null), h.links), folder);
+    } catch (err) {
+      document.getElementById("scene3d-note")!.textContent = `replay: ${err instanceof Error ? err.message : String(err)}`;
+    }
+  });
+  if (h.replay) {
+    loadRun(async (n) => { const r = await fetch(`/replay/${n}`); return r.ok ? r.text() : null; }, h.links)
+      .then((run) => startReplay(run, h.replay!))
+      .catch((err) => { document.getElementById("scene3d-note")!.textContent = `replay: ${err}`; });
+  }
+}
+
 // ---------- events from the samples ----------
 
 function scanEvents(topic: string, values: Float64Array, n: number): void {
@@ -396,6 +614,10 @@ function draw(): void {
     p.u.setData(data as uPlot.AlignedData);
   }
   topView();
+  if (view3d && !replay.run) {
+    const m = liveMoment();
+    if (m) view3d.show(m);
+  }
   const log = document.getElementById("mode-log")!;
   log.innerHTML = state.modeLog.slice(-30).map((e) => `<li>${e.t.toFixed(3)} s: ${e.mode} (${e.reason})</li>`).join("");
   log.scrollTop = log.scrollHeight;
@@ -467,6 +689,7 @@ function onText(m: any): void {
       for (const r of state.rings) state.byName.set(r.info.name, r);
       buildPlots(state.hello);
       legend();
+      void build3d(state.hello).then(() => wireReplay(state.hello!));
     }
   } else if (m.op === "run") {
     if (m.run !== state.run) newRun(m.run);

@@ -25,6 +25,7 @@ class CdrSerializer {
   std::span<const std::uint8_t> operator()(msg::SimTruth& m) { return run(truth_, m); }
   std::span<const std::uint8_t> operator()(msg::LoopTiming& m) { return run(timing_, m); }
   std::span<const std::uint8_t> operator()(msg::PushRequest& m) { return run(push_, m); }
+  std::span<const std::uint8_t> operator()(msg::BodyPoses& m) { return run(poses_, m); }
 
  private:
   template <class Type, class T>
@@ -38,6 +39,7 @@ class CdrSerializer {
   msg::SimTruthPubSubType truth_;
   msg::LoopTimingPubSubType timing_;
   msg::PushRequestPubSubType push_;
+  msg::BodyPosesPubSubType poses_;
   eprosima::fastrtps::rtps::SerializedPayload_t payload_{1 << 16};
 };
 

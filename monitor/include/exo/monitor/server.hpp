@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,9 @@ struct ServerOptions {
   std::string token;
   /// web origins allowed to open a WebSocket besides the dashboard's own (access.hpp)
   std::vector<std::string> allowed_origins;
+  /// files served from memory at their path, before www_dir (e.g. "/models/human.urdf", the
+  /// models of the bodies whose poses sim/poses carries)
+  std::map<std::string, std::string> files;
 };
 
 /// A Foxglove channel: one DDS topic, CDR-encoded, with its omgidl schema.

@@ -3,7 +3,8 @@
 // (a saved dashboard layout stays valid): "<topic>/<field>" for a scalar and
 // "<topic>/<field>/<element>" for an array, the element named after the joint, cuff or axis of
 // idl/exo_msgs.idl (e.g. "sim/truth/cuff_force_n/right_shank/x",
-// "exo/status/tau_desired_nm/right_knee_flex_ext").
+// "exo/status/tau_desired_nm/right_knee_flex_ext"); sim/poses' links by their index in the
+// message ("sim/poses/human/0/x", ".../qw": the URDFs give the names, exo_monitor's hello too).
 #pragma once
 #include <array>
 #include <cstddef>
@@ -23,11 +24,12 @@ enum class Topic : std::uint8_t {
   kSimTiming,
   kControllerTiming,
   kPush,
+  kPoses,
 };
-inline constexpr std::size_t kTopics = 7;
+inline constexpr std::size_t kTopics = 8;
 inline constexpr std::array<Topic, kTopics> kAllTopics = {
     Topic::kSensors,   Topic::kCommand,          Topic::kStatus, Topic::kTruth,
-    Topic::kSimTiming, Topic::kControllerTiming, Topic::kPush};
+    Topic::kSimTiming, Topic::kControllerTiming, Topic::kPush,   Topic::kPoses};
 
 /// The DDS topic name (exo::dds::k*Topic).
 [[nodiscard]] const char* topic_name(Topic t) noexcept;
@@ -38,7 +40,7 @@ inline constexpr std::array<Topic, kTopics> kAllTopics = {
 [[nodiscard]] const std::vector<std::string>& signal_names(Topic t);
 
 /// A sample's values in the order of signal_names (out: at least signal_names(t).size()). M: one
-/// of the six message types (instantiated in topics.cpp).
+/// of the seven message types (instantiated in topics.cpp).
 template <class M>
 void flatten(const M& m, double* out) noexcept;
 
