@@ -506,7 +506,10 @@ void serve_models(Options& o, const std::optional<std::string>& replay) {
     human = o.server.files["/replay/human.urdf"];
     with_exo = o.server.files.count("/replay/exo.urdf") > 0;
     if (with_exo) exo_model = o.server.files["/replay/exo.urdf"];
-    o.replay = std::filesystem::weakly_canonical(dir).filename().string();
+    // the folder's name ("DIR/" too: a trailing separator leaves an empty filename)
+    const std::filesystem::path full = std::filesystem::weakly_canonical(dir);
+    o.replay = (full.has_filename() ? full : full.parent_path()).filename().string();
+    if (o.replay.empty()) o.replay = "run";
   }
   try {
     o.links.human = exo::sim::urdf_link_names(human, "human model");

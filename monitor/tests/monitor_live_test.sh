@@ -77,7 +77,7 @@ case "$mode" in
   # replay: a 5 s run of the 400 N push on the impaired user with assistance
   sed 's/^duration_s: .*/duration_s: 5.0/' "$models/scenarios/forward_push_400n_impaired_exo_assist_falls.yaml" > "$tmp/run.yaml"
   "$build/bin/exo_scenario" run "$tmp/run.yaml" --out "$tmp/run" > /dev/null || true  # its criteria are not the point
-  start_monitor --replay "$tmp/run"
+  start_monitor --replay "$tmp/run/"  # (a trailing separator, as a shell completes a folder)
   rc=0; timeout 120 node "$node_dir/scene3d.mjs" replay "http://127.0.0.1:$http/?token=$token" "$artifacts/replay.png" > "$tmp/replay.out" 2>&1 || rc=$?
   cat "$tmp/replay.out"
   stop_monitor

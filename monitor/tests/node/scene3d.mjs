@@ -76,6 +76,8 @@ try {
     if (n < 500) fail(`the 3D view hardly changed after a push: ${n} pixels`);
   } else {
     await page.waitForFunction(() => window.exohil.replay.run !== null, null, { timeout: 30000 });
+    const name = await page.textContent("#replay-name");
+    if (!name.startsWith("replay: run (")) fail(`the replay is named "${name}"`);
     const at = async (t) => {
       await page.evaluate((t) => {
         const s = document.getElementById("replay-time");
