@@ -5,7 +5,8 @@
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
 import "./style.css";
-import { Scene3D, parseUrdf, ellipse, type Moment, type Pose } from "./scene3d";
+import { Scene3D, parseUrdf, ellipse, pushPoint, PUSH_HEIGHT_M, type Moment, type Pose } from "./scene3d";
+import { replay, wireReplay } from "./replay";
 
 interface TopicInfo { id: number; name: string; type: string; signals: string[] }
 interface Hello {
@@ -302,17 +303,11 @@ function topView(): void {
     const cy = status.last("exo/status/support_centre_m/y") + status.last("exo/status/balance_mean_m/y");
     const a = status.last("exo/status/balance_covariance_m2/xx"), b = status.last("exo/status/balance_covariance_m2/xy");
     const d = status.last("exo/status/balance_covariance_m2/yy"), thr = status.last("exo/status/balance_threshold");
-    if (a > 0 && d > 0 && thr > 0) {
-      const tr = a + d, det = a * d - b * b, disc = Math.sqrt(Math.max(0, tr * tr / 4 - det));
-      const l1 = tr / 2 + disc, l2 = Math.max(0, tr / 2 - disc);
-      const ang = Math.atan2(l1 - a, b || 1e-12);  // eigenvector of l1: (b, l1 - a)
+    const outline = ellipse(cx, cy, a, b, d, thr);
+    if (outline) {
       g.beginPath();
-      for (let k = 0; k <= 64; ++k) {
-        const s = (2 * Math.PI * k) / 64;
-        const u = Math.sqrt(thr * l1) * Math.cos(s), v = Math.sqrt(thr * l2) * Math.sin(s);
-        const [px, py] = P(cx + u * Math.cos(ang) - v * Math.sin(ang), cy + u * Math.sin(ang) + v * Math.cos(ang));
-        if (k === 0) g.moveTo(px, py); else g.lineTo(px, py);
-      }
+      outline.forEach(([x, y], k) => { const [px, py] = P(x, y); if (k === 0) g.moveTo(px, py); else g.lineTo(px, py); });
+      g.closePath();
       g.strokeStyle = "#c92a2a"; g.lineWidth = 1.5; g.setLineDash([4, 3]); g.stroke(); g.setLineDash([]);
     }
     if (status.last("exo/status/step_active") > 0.5) {
@@ -344,7 +339,7 @@ function legend(): void {
 // ---------- 3D view ----------
 
 let view3d: Scene3D | null = null;
-const PUSH_HEIGHT_M = 0.3;  // live: above the hips (exo_push's and the page's pushes' default)
+(state as unknown as { replay: typeof replay }).replay = replay;  // for the browser test
 
 /// The 3D view, once the models are here; without WebGL (a browser without a GPU or SwiftShader)
 /// it says so and the rest of the page goes on.
@@ -397,10 +392,7 @@ function liveMoment(): Moment | null {
   };
   const f: [number, number, number] = [truth.last("sim/truth/push_force_n/x"), truth.last("sim/truth/push_force_n/y"), truth.last("sim/truth/push_force_n/z")];
   if (human.length > 0 && Math.hypot(...f) > 1) {
-    const q = human[0].q, p = human[0].p;
-    // the pelvis' z axis (R e_z) times the push's height above the hips
-    const zx = 2 * (q[0] * q[2] + q[3] * q[1]), zy = 2 * (q[1] * q[2] - q[3] * q[0]), zz = 1 - 2 * (q[0] * q[0] + q[1] * q[1]);
-    m.push = { at: [p[0] + PUSH_HEIGHT_M * zx, p[1] + PUSH_HEIGHT_M * zy, p[2] + PUSH_HEIGHT_M * zz], force: f };
+    m.push = { at: pushPoint(human[0], PUSH_HEIGHT_M), force: f };
   }
   if (status.count > 0) {
     const sx = status.last("exo/status/support_centre_m/x") + status.last("exo/status/balance_mean_m/x") + ox;
@@ -411,147 +403,6 @@ function liveMoment(): Moment | null {
       m.plan = [status.last("exo/status/cop_target_m/x") + ox, status.last("exo/status/cop_target_m/y") + oy];
   }
   return m;
-}
-
-// ---------- replay: a run folder (exo_monitor --replay DIR, or picked in the page) ----------
-
-interface Table { head: Map<string, number>; rows: Float64Array[] }
-function parseCsv(text: string): Table {
-  const lines = text.split("\n").filter((l) => l.length > 0);
-  const head = new Map(lines[0].split(",").map((n, i) => [n, i] as [string, number]));
-  const rows = lines.slice(1).map((l) => Float64Array.from(l.split(","), (v) => { const x = Number(v); return Number.isFinite(x) ? x : NaN; }));
-  return { head, rows };
-}
-
-interface Run3d {
-  poses: Table; truth: Table; ctl: Table | null;
-  // eslint-disable-next-line @typescript-eslint/no-explicit-any
-  summary: any;
-  nHuman: number; nExo: number;
-}
-const replay = { run: null as Run3d | null, t: 0, playing: false, speed: 1, last: 0 };
-(state as unknown as { replay: typeof replay }).replay = replay;
-
-/// The row at time t of a table sampled from its first time on (binary search on time_s).
-function rowAt(t: Table, time: number): Float64Array {
-  const c = t.head.get("time_s")!;
-  let lo = 0, hi = t.rows.length - 1;
-  while (lo < hi) { const mid = (lo + hi) >> 1; if (t.rows[mid][c] < time) lo = mid + 1; else hi = mid; }
-  return t.rows[lo];
-}
-
-function replayMoment(r: Run3d, time: number): Moment {
-  const pr = rowAt(r.poses, time), tr = rowAt(r.truth, time), th = r.truth.head;
-  const pose = (k: number): Pose => ({ p: [pr[1 + 7 * k], pr[2 + 7 * k], pr[3 + 7 * k]], q: [pr[4 + 7 * k], pr[5 + 7 * k], pr[6 + 7 * k], pr[7 + 7 * k]] });
-  const human = Array.from({ length: r.nHuman }, (_, k) => pose(k));
-  const exo = Array.from({ length: r.nExo }, (_, k) => pose(r.nHuman + k));
-  const [ox, oy] = r.summary.origin_m ?? [0, 0];
-  const v = (name: string) => tr[th.get(name) ?? -1] ?? NaN;
-  const m: Moment = {
-    human, exo,
-    contact: [v("left_foot_contact") > 0.5, v("right_foot_contact") > 0.5],
-    cop: [v("cop_x_m"), v("cop_y_m")], dcm: [v("dcm_x_m"), v("dcm_y_m")],
-    // eslint-disable-next-line @typescript-eslint/no-explicit-any
-    landed: (r.summary.steps ?? []).filter((s: any) => s.landed_position_m && s.touchdown_time_s <= time)
-      // eslint-disable-next-line @typescript-eslint/no-explicit-any
-      .map((s: any) => [s.landed_position_m[0] + ox, s.landed_position_m[1] + oy]),
-  };
-  const f: [number, number, number] = [v("push_force_x_n"), v("push_force_y_n"), v("push_force_z_n")];
-  if (Math.hypot(...f) > 1) {
-    const h = r.summary.pushes?.[0]?.height_m ?? PUSH_HEIGHT_M, q = human[0].q, p = human[0].p;
-    const zx = 2 * (q[0] * q[2] + q[3] * q[1]), zy = 2 * (q[1] * q[2] - q[3] * q[0]), zz = 1 - 2 * (q[0] * q[0] + q[1] * q[1]);
-    m.push = { at: [p[0] + h * zx, p[1] + h * zy, p[2] + h * zz], force: f };
-  }
-  if (r.ctl) {
-    const cr = rowAt(r.ctl, time), ch = r.ctl.head;
-    const c = (name: string) => cr[ch.get(name) ?? -1] ?? NaN;
-    if (c("step_active") > 0.5 && c("step_duration_s") > 0) m.plan = [c("cop_target_x_m") + ox, c("cop_target_y_m") + oy];
-  }
-  return m;
-}
-
-/// Loads a run folder's files (read: name -> text, or null when missing).
-async function loadRun(read: (name: string) => Promise<string | null>, links: { human: string[]; exo: string[] }): Promise<Run3d> {
-  const need = async (name: string) => {
-    const t = await read(name);
-    if (t === null) throw new Error(`no ${name} in the run folder (a run of exo_scenario run or exo_record)`);
-    return t;
-  };
-  const poses = parseCsv(await need("poses.csv"));
-  const summary = JSON.parse(await need("summary.json"));
-  const truth = parseCsv(await need("truth.csv"));
-  const ctlText = await read("controller.csv");
-  const nLinks = (poses.head.size - 1) / 7;
-  const nExo = Math.min(links.exo.length, Math.max(0, nLinks - links.human.length));
-  return { poses, truth, ctl: ctlText ? parseCsv(ctlText) : null, summary, nHuman: links.human.length, nExo };
-}
-
-function showReplay(): void {
-  const r = replay.run;
-  if (!r || !view3d) return;
-  const end = r.poses.rows[r.poses.rows.length - 1][0];
-  replay.t = Math.min(Math.max(replay.t, 0), end);
-  view3d.show(replayMoment(r, replay.t));
-  (document.getElementById("replay-time") as HTMLInputElement).value = String(replay.t);
-  document.getElementById("replay-clock")!.textContent = `${replay.t.toFixed(2)} / ${end.toFixed(2)} s`;
-}
-
-function startReplay(run: Run3d, name: string): void {
-  replay.run = run;
-  replay.t = 0;
-  const bar = document.getElementById("replay-bar")!;
-  bar.hidden = false;
-  document.getElementById("replay-name")!.textContent = `replay: ${name} (${run.summary.exo_mode ?? ""}${run.summary.fell ? ", fell" : ""})`;
-  const slider = document.getElementById("replay-time") as HTMLInputElement;
-  slider.max = String(run.poses.rows[run.poses.rows.length - 1][0]);
-  showReplay();
-}
-
-/// One frame of a replay that plays (animation frames only while it plays: a page that asks for
-/// them all the time costs a browser without a GPU its CPU).
-function tickReplay(now: number): void {
-  if (!replay.playing || !replay.run) return;
-  const dt = replay.last ? (now - replay.last) / 1000 : 0;
-  replay.last = now;
-  replay.t += dt * replay.speed;
-  const end = replay.run.poses.rows[replay.run.poses.rows.length - 1][0];
-  if (replay.t >= end) { replay.t = end; replay.playing = false; (document.getElementById("replay-play") as HTMLButtonElement).textContent = "play"; }
-  showReplay();
-  if (replay.playing) requestAnimationFrame(tickReplay);
-}
-
-function wireReplay(h: Hello): void {
-  const play = document.getElementById("replay-play") as HTMLButtonElement;
-  play.addEventListener("click", () => {
-    if (!replay.run) return;
-    const end = replay.run.poses.rows[replay.run.poses.rows.length - 1][0];
-    if (!replay.playing && replay.t >= end) replay.t = 0;
-    replay.playing = !replay.playing;
-    play.textContent = replay.playing ? "pause" : "play";
-    if (replay.playing) { replay.last = 0; requestAnimationFrame(tickReplay); }
-  });
-  document.getElementById("replay-time")!.addEventListener("input", (e) => {
-    replay.t = Number((e.target as HTMLInputElement).value); showReplay();
-  });
-  document.getElementById("replay-speed")!.addEventListener("change", (e) => {
-    replay.speed = Number((e.target as HTMLSelectElement).value);
-  });
-  // a run folder from this computer
-  document.getElementById("replay-open")!.addEventListener("change", async (e) => {
-    const files = Array.from((e.target as HTMLInputElement).files ?? []);
-    const byName = new Map(files.map((f) => [f.name, f]));
-    const folder = files[0]?.webkitRelativePath.split("/")[0] ?? "run";
-    try {
-      startReplay(await loadRun(async (n) => (byName.has(n) ? byName.get(n)!.text() : null), h.links), folder);
-    } catch (err) {
-      document.getElementById("scene3d-note")!.textContent = `replay: ${err instanceof Error ? err.message : String(err)}`;
-    }
-  });
-  if (h.replay) {
-    loadRun(async (n) => { const r = await fetch(`/replay/${n}`); return r.ok ? r.text() : null; }, h.links)
-      .then((run) => startReplay(run, h.replay!))
-      .catch((err) => { document.getElementById("scene3d-note")!.textContent = `replay: ${err}`; });
-  }
 }
 
 // ---------- events from the samples ----------
@@ -689,7 +540,7 @@ function onText(m: any): void {
       for (const r of state.rings) state.byName.set(r.info.name, r);
       buildPlots(state.hello);
       legend();
-      void build3d(state.hello).then(() => wireReplay(state.hello!));
+      void build3d(state.hello).then(() => wireReplay(state.hello!, () => view3d));
     }
   } else if (m.op === "run") {
     if (m.run !== state.run) newRun(m.run);

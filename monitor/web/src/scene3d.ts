@@ -68,6 +68,16 @@ export function parseUrdf(text: string): BodyModel {
 
 const HUMAN = 0x1f3b73, EXO = 0xe07b00;
 
+/// A push's height above the hips when the run does not say (exo_push's and the page's default).
+export const PUSH_HEIGHT_M = 0.3;
+
+/// The point a push acts on: on the pelvis' z axis (R e_z), height_m above the hips.
+export function pushPoint(pelvis: Pose, height_m: number): Vec3 {
+  const [x, y, z, w] = pelvis.q, p = pelvis.p;
+  const zx = 2 * (x * z + w * y), zy = 2 * (y * z - w * x), zz = 1 - 2 * (x * x + y * y);
+  return [p[0] + height_m * zx, p[1] + height_m * zy, p[2] + height_m * zz];
+}
+
 export class Scene3D {
   readonly renderer: THREE.WebGLRenderer;
   private readonly scene = new THREE.Scene();
