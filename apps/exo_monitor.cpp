@@ -35,6 +35,7 @@
 #include "exo/dds/participant.hpp"
 #include "exo/hil/master.hpp"
 #include "exo/monitor/access.hpp"
+#include "exo/monitor/foxglove_scene.hpp"
 #include "exo/monitor/recording.hpp"
 #include "exo/monitor/server.hpp"
 #include "exo/monitor/topics.hpp"
@@ -61,7 +62,11 @@ constexpr const char* kUsage =
     "usage: exo_monitor [--port P] [--foxglove-port P] [--bind ADDR] [--domain D] [options]\n"
     "  Watches the loop on DDS domain D: a live dashboard at http://ADDR:P (default\n"
     "  127.0.0.1:8080), a Foxglove WebSocket server (foxglove.websocket.v1) on port 8765, and\n"
-    "  recordings. Start it before or after the loop; it follows restarts.\n"
+    "  recordings. Start it before or after the loop; it follows restarts. Foxglove gets every\n"
+    "  topic, and for its 3D panel sim/frames (foxglove.FrameTransforms: every link of both\n"
+    "  bodies) and sim/scene (foxglove.SceneUpdate: support polygon, CoP, DCM, balance-loss\n"
+    "  ellipse, planned and landed steps, the push); add a URDF layer of\n"
+    "  http://ADDR:P/models/human.urdf and .../exo.urdf to see the bodies.\n"
     "  --port P            dashboard port (default 8080; 0: any free port, printed)\n"
     "  --foxglove-port P   Foxglove bridge port (default 8765; 0: any free port)\n"
     "  --no-foxglove       no Foxglove bridge\n"
@@ -75,13 +80,16 @@ constexpr const char* kUsage =
     "  --domain D          DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
     "  --secure KEYSTORE   DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
     "  --mcap FILE         record every sample it gets of every topic to an MCAP file (CDR,\n"
-    "                      the IDL as omgidl schema; a killed monitor leaves a readable file)\n"
+    "                      the IDL as omgidl schema; sim/frames and sim/scene as JSON; a killed\n"
+    "                      monitor leaves a readable file)\n"
     "  --csv DIR           each run's logs as exo_scenario writes them, in DIR/run_001, ...\n"
     "  --scenario FILE     the scenario of the runs, for --csv's summary criteria (default: none)\n"
     "  --www DIR           the dashboard files (default: the build's bundle)\n"
-    "  --replay DIR        the 3D view replays a run folder (exo_scenario run, exo_record:\n"
+    "  --replay DIR|FILE   the 3D view replays a run folder (exo_scenario run, exo_record:\n"
     "                      its poses.csv, truth.csv, controller.csv, summary.json and URDFs)\n"
-    "                      with a time slider, play / pause and speed; the live view goes on\n"
+    "                      or an MCAP recording (--mcap: each run in it, the bodies of\n"
+    "                      --scenario's subject) with a time slider, play / pause and speed;\n"
+    "                      the live view goes on\n"
     "  --client-queue-mb N unsent data per client before it is dropped as not reading (default 8)\n"
     "  --duration-s S      stop after S seconds (default: run until Ctrl-C)\n"
     "  --nice N            scheduling niceness (default 0)\n"
@@ -126,12 +134,21 @@ class Batch {
   std::vector<double> rows_;
 };
 
-/// The link names of the bodies' URDFs (served at /models/), in the order of sim/poses.
+/// The link names of the bodies' URDFs (served at /models/), in the order of sim/poses, and the
+/// links themselves (their parents and boxes, for Foxglove's frames and support polygon).
 struct Links {
   std::vector<std::string> human, exo;
+  std::vector<exo::sim::UrdfLink> human_tree, exo_tree;
 };
 
-std::string hello_json(const Links& links, const std::string& replay) {
+/// The Foxglove channel ids of the frames and the scene, after the DDS topics'.
+constexpr std::uint32_t kFramesChannel = mon::kTopics + 1, kSceneChannel = mon::kTopics + 2;
+/// Whether the build has @foxglove/schemas' JSON Schemas (else the two channels are not offered).
+bool have_scene_schemas() {
+  return !mon::frame_transforms_schema().empty() && !mon::scene_update_schema().empty();
+}
+
+std::string hello_json(const Links& links, const std::string& replay, bool replay_mcap) {
   json topics = json::array();
   for (const Topic t : mon::kAllTopics)
     topics.push_back({{"id", static_cast<int>(t)},
@@ -164,7 +181,8 @@ std::string hello_json(const Links& links, const std::string& replay) {
               {"human_joints", exo::sim::kHumanJointNames},
               {"cuffs", exo::sim::kCuffNames},
               {"links", {{"human", links.human}, {"exo", links.exo}}},
-              {"replay", replay.empty() ? json(nullptr) : json(replay)}}
+              {"replay", replay.empty() ? json(nullptr) : json(replay)},
+              {"replay_mcap", replay_mcap}}
       .dump();
 }
 
@@ -235,7 +253,8 @@ struct Options {
   mon::ServerOptions server;
   int domain = 0;
   std::string mcap, csv;
-  std::string replay;  ///< --replay DIR: the run folder's name (its files are in server.files)
+  std::string replay;        ///< --replay DIR or FILE: its name (its files are in server.files)
+  bool replay_mcap = false;  ///< --replay FILE.mcap
   Links links;
   std::optional<exo::apps::Scenario> scenario;
   double duration_s = 0.0;
@@ -263,7 +282,15 @@ class Watch {
         push_(p, xdds::kPushTopic, xdds::Timing::kEvent),
         poses_(p, xdds::kPosesTopic, xdds::Timing::kMonitor) {
     for (const Topic t : mon::kAllTopics) batches_.emplace_back(t);
-    if (!o.mcap.empty()) mcap_.emplace(o.mcap, exo::apps::kIdlText, mon::kAllTopics);
+    if (!o.mcap.empty()) {
+      mcap_.emplace(o.mcap, exo::apps::kIdlText, mon::kAllTopics);
+      if (have_scene_schemas()) {
+        mcap_frames_ = mcap_->add_json_channel(mon::kFramesTopic, mon::kFrameTransformsSchema,
+                                               mon::frame_transforms_schema());
+        mcap_scene_ = mcap_->add_json_channel(mon::kSceneTopic, mon::kSceneUpdateSchema,
+                                              mon::scene_update_schema());
+      }
+    }
     fox_ = std::make_shared<mon::FoxgloveBatch>();
   }
 
@@ -370,6 +397,12 @@ class Watch {
         }
       }
       on_sample(t, m);
+      if constexpr (std::is_same_v<M, msg::SimTruth>) scene_.truth(m);
+      if constexpr (std::is_same_v<M, msg::ControllerStatus>) scene_.status(m);
+      if constexpr (std::is_same_v<M, msg::PushRequest>) scene_.push(m);
+      if constexpr (std::is_same_v<M, msg::BodyPoses>) {
+        if ((mcap_ || foxglove) && have_scene_schemas()) send_scene(m, foxglove);
+      }
       if (dashboard) batches_[i].add(m);
       if (mcap_ || foxglove) {
         const std::span<const std::uint8_t> bytes = cdr_(m);
@@ -384,10 +417,27 @@ class Watch {
     }
   }
 
+  /// Foxglove's frames and scene of a poses sample, to the clients and the MCAP file.
+  void send_scene(const msg::BodyPoses& m, bool foxglove) {
+    const auto send = [&](std::uint32_t channel, std::uint16_t mcap_channel) {
+      if (mcap_) mcap_->write_json(mcap_channel, json_, now_ns_);
+      if (foxglove) {
+        fox_->messages.push_back({channel, now_ns_, static_cast<std::uint32_t>(fox_->data.size()),
+                                  static_cast<std::uint32_t>(json_.size())});
+        fox_->data += json_;
+      }
+    };
+    scene_.frame_transforms(m, now_ns_, json_);
+    send(kFramesChannel, mcap_frames_);
+    scene_.scene_update(m, now_ns_, json_);
+    send(kSceneChannel, mcap_scene_);
+  }
+
   void on_sample(Topic, const msg::SimTruth& m) {
     // a tick that goes back: the simulator started again
     if (m.header().tick() <= last_tick_ || run_ == 0) {
       new_run();
+      scene_.reset();
       for (auto& l : last_) l = 0;
     }
     last_tick_ = m.header().tick();
@@ -467,6 +517,9 @@ class Watch {
   msg::BodyPoses po_;
   std::vector<Batch> batches_;
   std::optional<mon::TopicMcap> mcap_;
+  std::uint16_t mcap_frames_ = 0, mcap_scene_ = 0;
+  mon::FoxgloveScene scene_{o_.links.human_tree, o_.links.exo_tree};
+  std::string json_;  ///< the frames or the scene being sent
   mon::CdrSerializer cdr_;
   std::shared_ptr<mon::FoxgloveBatch> fox_;
   std::uint64_t now_ns_ = 0;
@@ -493,7 +546,25 @@ void serve_models(Options& o, const std::optional<std::string>& replay) {
   const exo::sim::Subject subject = o.scenario ? o.scenario->sim.subject : exo::sim::Subject{};
   std::string human = exo::sim::human_urdf(subject), exo_model = exo::sim::exo_urdf(subject);
   bool with_exo = !o.scenario || o.scenario->sim.with_exo;
-  if (replay) {
+  if (replay && std::filesystem::is_regular_file(*replay)) {
+    // an MCAP recording: the page reads it (its runs, decoded from their CDR with the schemas it
+    // holds); the bodies are the scenario's, as the recording has no URDFs
+    // the page gets the whole file (the panel's own file picker reads a larger one in parts)
+    constexpr std::uintmax_t kMaxServed = std::uintmax_t{1} << 30;
+    if (const std::uintmax_t size = std::filesystem::file_size(*replay); size > kMaxServed)
+      throw exo::apps::UsageError("--replay " + *replay + ": " + std::to_string(size >> 20) +
+                                  " MiB, more than the 1024 MiB the monitor serves to a page; "
+                                  "open it with the 3D panel's \"or an MCAP recording\" instead");
+    const auto bytes = slurp(*replay);
+    if (!bytes || bytes->compare(0, 8, std::string("\x89MCAP0\r\n", 8)) != 0)
+      throw exo::apps::UsageError(
+          "--replay " + *replay +
+          ": not an MCAP file (exo_monitor --mcap, exo_record --mcap) nor a "
+          "run folder");
+    o.server.files["/replay/recording.mcap"] = *bytes;
+    o.replay = std::filesystem::path(*replay).filename().string();
+    o.replay_mcap = true;
+  } else if (replay) {
     const std::filesystem::path dir(*replay);
     for (const char* f : {"poses.csv", "truth.csv", "summary.json", "human.urdf"})
       if (!std::filesystem::exists(dir / f))
@@ -512,8 +583,10 @@ void serve_models(Options& o, const std::optional<std::string>& replay) {
     if (o.replay.empty()) o.replay = "run";
   }
   try {
-    o.links.human = exo::sim::urdf_link_names(human, "human model");
-    if (with_exo) o.links.exo = exo::sim::urdf_link_names(exo_model, "exo model");
+    o.links.human_tree = exo::sim::urdf_links(human, "human model");
+    if (with_exo) o.links.exo_tree = exo::sim::urdf_links(exo_model, "exo model");
+    for (const auto& l : o.links.human_tree) o.links.human.push_back(l.name);
+    for (const auto& l : o.links.exo_tree) o.links.exo.push_back(l.name);
   } catch (const exo::sim::ModelError& e) {
     throw exo::apps::UsageError(e.what());
   }
@@ -535,10 +608,17 @@ int run(const Options& o) {
   for (const Topic t : mon::kAllTopics)
     channels.push_back(
         {mon::channel_id(t), mon::topic_name(t), mon::type_name(t), exo::apps::kIdlText});
+  // the bodies' frames and the scene for Foxglove's 3D panel (with the URDFs at /models/)
+  if (have_scene_schemas()) {
+    channels.push_back({kFramesChannel, mon::kFramesTopic, mon::kFrameTransformsSchema,
+                        std::string(mon::frame_transforms_schema()), "json", "jsonschema"});
+    channels.push_back({kSceneChannel, mon::kSceneTopic, mon::kSceneUpdateSchema,
+                        std::string(mon::scene_update_schema()), "json", "jsonschema"});
+  }
   std::optional<mon::Server> server;
   std::atomic<const class Watch*> watch_ptr{nullptr};
   try {
-    server.emplace(o.server, hello_json(o.links, o.replay), channels,
+    server.emplace(o.server, hello_json(o.links, o.replay, o.replay_mcap), channels,
                    [&](const std::string& text, bool authorized) {
                      const Watch* w = watch_ptr.load();
                      return push_command(text, authorized, push_writer,

@@ -45,9 +45,10 @@ constexpr const char* kUsage =
     "               the controller is matched too, so no status of the first ticks is lost\n"
     "  --domain D   DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
     "  --secure KEYSTORE  DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
-    "  --mcap FILE  also record every sample of sim/truth, exo/status, sim/timing and exo/timing\n"
-    "               to an MCAP file (CDR bytes, the IDL text as omgidl schema; chunked, so a\n"
-    "               killed recorder leaves a file readable up to its last chunk)\n"
+    "  --mcap FILE  also record every sample of sim/truth, exo/status, sim/timing, exo/timing\n"
+    "               and sim/poses to an MCAP file (CDR bytes, the IDL text as omgidl schema;\n"
+    "               chunked, so a killed recorder leaves a file readable up to its last chunk;\n"
+    "               exo_monitor --replay FILE replays it in 3D)\n"
     "Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no\n"
     "simulator came.\n";
 
@@ -58,7 +59,7 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
   exo::monitor::CdrSerializer cdr;
   if (!mcap_path.empty()) {
     const Topic topics[] = {Topic::kTruth, Topic::kStatus, Topic::kSimTiming,
-                            Topic::kControllerTiming};
+                            Topic::kControllerTiming, Topic::kPoses};
     mcap.emplace(mcap_path, exo::apps::kIdlText, topics);
   }
   exo::apps::RunLog log("exo_record", sc, out, realtime);
@@ -108,7 +109,10 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
       if (mcap) mcap->write(Topic::kSimTiming, cdr(timing_msg), exo::monitor::wall_ns());
       log.sim_timing(timing_msg);
     }
-    while (poses_reader.take(poses_msg)) log.poses(poses_msg);
+    while (poses_reader.take(poses_msg)) {
+      log.poses(poses_msg);
+      if (mcap) mcap->write(Topic::kPoses, cdr(poses_msg), exo::monitor::wall_ns());
+    }
     while (ctl_timing_reader.take(timing_msg)) {
       log.controller_timing(timing_msg);
       if (mcap) mcap->write(Topic::kControllerTiming, cdr(timing_msg), exo::monitor::wall_ns());

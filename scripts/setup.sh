@@ -41,9 +41,11 @@ if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: done"
 fi
 
-# npm packages, pinned by each folder's package-lock.json: the dashboard's uPlot and its bundler
-# esbuild (monitor/web), and the monitor's test clients (monitor/tests/node: the official MCAP
-# reader @mcap/core, @foxglove/ws-protocol, playwright-core for Debian's chromium)
+# npm packages, pinned by each folder's package-lock.json: the dashboard's uPlot, three.js, the
+# MCAP reader and CDR decoder of its replay (@mcap/core, @foxglove/omgidl-*), the Foxglove JSON
+# Schemas the build copies (@foxglove/schemas) and its bundler esbuild (monitor/web), and the
+# monitor's test clients (monitor/tests/node: @mcap/core, @foxglove/ws-protocol, @foxglove/schemas,
+# playwright-core for Debian's chromium)
 root="$(cd "$(dirname "$0")/.." && pwd)"
 if ! command -v npm > /dev/null; then
   echo "setup: npm not found: install Node.js (20 or later) with npm; the dashboard is bundled" \

@@ -62,10 +62,12 @@ n=$(($(wc -l < "$d/dds/truth.csv") - 1))
 grep -q "$n ticks, .* $n applied, 0 missed" "$d/sim.err" || fail "lockstep: not every command applied"
 echo "ok 1: lockstep over DDS = in-process, byte for byte ($(wc -l < "$d/dds/truth.csv") lines of truth)"
 # the same run in MCAP, read back by the official reader (@mcap/core; skipped without it): every
-# truth sample the simulator published and every status the controller answered with
+# truth sample the simulator published, every status the controller answered with and every pose
+# sample (as many as poses.csv has: the 3D replay reads them)
 node_dir=$models/../monitor/tests/node
+np=$(($(wc -l < "$d/dds/poses.csv") - 1))
 if command -v node > /dev/null && [ -d "$node_dir/node_modules/@mcap/core" ]; then
-  node "$node_dir/read_mcap.mjs" "$d/run.mcap" "sim/truth $n" "exo/status $n" > "$d/mcap.out" \
+  node "$node_dir/read_mcap.mjs" "$d/run.mcap" "sim/truth $n" "exo/status $n" "sim/poses $np" > "$d/mcap.out" \
     || { cat "$d/mcap.out"; fail "lockstep: the MCAP file"; }
   echo "ok 1b: the run's MCAP file, read by @mcap/core: $(head -1 "$d/mcap.out")"
 else

@@ -25,6 +25,17 @@ void TopicMcap::write(Topic topic, std::span<const std::uint8_t> cdr, std::uint6
            cdr.size());
 }
 
+std::uint16_t TopicMcap::add_json_channel(const std::string& topic, const std::string& schema_name,
+                                          std::string_view json_schema) {
+  return w_.add_channel(w_.add_schema(schema_name, "jsonschema", std::string(json_schema)), topic,
+                        "json");
+}
+
+void TopicMcap::write_json(std::uint16_t channel, std::string_view text, std::uint64_t time_ns) {
+  w_.write(channel, sequence_++, time_ns, time_ns,
+           reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+}
+
 std::uint64_t wall_ns() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);

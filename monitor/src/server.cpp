@@ -441,6 +441,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return;
     }
     if (const auto f = server_.opt.files.find(path); f != server_.opt.files.end()) {
+      // the bodies' models are for any viewer to read, e.g. a URDF layer of Foxglove's web app
+      // (https://app.foxglove.dev) fetching them across origins; they hold no secret
+      any_origin_ = path.starts_with("/models/");
       reply(http::status::ok, f->second, keep, content_type(path),
             req.method() == http::verb::head);
       return;
@@ -462,6 +465,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res->set(http::field::content_type, type);
     res->set(http::field::cache_control, "no-store");
     if (!cookie_.empty()) res->set(http::field::set_cookie, std::exchange(cookie_, std::string()));
+    if (std::exchange(any_origin_, false)) res->set(http::field::access_control_allow_origin, "*");
     res->keep_alive(keep_alive);
     if (head) {
       res->content_length(body.size());
@@ -490,7 +494,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   bool foxglove_;
-  std::string cookie_;  ///< a Set-Cookie for the next reply
+  std::string cookie_;       ///< a Set-Cookie for the next reply
+  bool any_origin_ = false;  ///< the next reply may be read by pages of any origin
 };
 
 void Server::Impl::listen(tcp::acceptor& a, std::uint16_t port, const char* what) {
@@ -547,10 +552,10 @@ Server::Server(ServerOptions options, std::string dashboard_hello,
   for (const FoxgloveChannel& c : s.channels)
     list.push_back({{"id", c.id},
                     {"topic", c.topic},
-                    {"encoding", "cdr"},
+                    {"encoding", c.encoding},
                     {"schemaName", c.schema_name},
                     {"schema", c.schema},
-                    {"schemaEncoding", "omgidl"}});
+                    {"schemaEncoding", c.schema_encoding}});
   s.advertise = json{{"op", "advertise"}, {"channels", list}}.dump();
   s.listen(s.http_acceptor, s.opt.http_port, "dashboard");
   if (s.opt.foxglove) s.listen(s.foxglove_acceptor, s.opt.foxglove_port, "Foxglove bridge");

@@ -6,11 +6,14 @@
 #             a restarted simulator; the monitor started first, its --csv and --mcap hold both
 #             runs; a screenshot is kept in ARTIFACTS/dashboard.png
 #   foxglove  the Foxglove bridge with @foxglove/ws-protocol, started after the loop: channels,
-#             subscribe, CDR messages decoded with the advertised schema, statuses for bad requests
+#             subscribe, CDR messages decoded with the advertised schema, the 3D panel's frames
+#             and scene against @foxglove/schemas and the served URDFs, statuses for bad requests
 #   3d        the dashboard's 3D view (three.js, WebGL through SwiftShader): it draws, and changes
 #             between two moments of a push, live (a push from the page) and in replay
 #             (exo_monitor --replay of an exo_scenario run: the slider, play at 2x); a folder
-#             without poses is refused naming the file; screenshots in ARTIFACTS/
+#             without poses is refused naming the file; the live run's MCAP recording replayed
+#             (exo_monitor --replay FILE.mcap), a file that is not MCAP refused; screenshots in
+#             ARTIFACTS/
 #   bad_input malformed WebSocket frames and HTTP, oversized messages, unknown subscription ids,
 #             bad pushes and a client that never reads: the monitor keeps serving and the loop
 #             keeps its timing
@@ -67,13 +70,33 @@ stop_monitor() {
 
 case "$mode" in
 3d)
-  start_monitor
+  start_monitor --mcap "$tmp/live.mcap"
   start_loop 1 0 --wait-recorder
   rc=0; timeout 120 node "$node_dir/scene3d.mjs" live "http://127.0.0.1:$http/?token=$token" "$artifacts/live.png" > "$tmp/live.out" 2>&1 || rc=$?
   cat "$tmp/live.out"
   kill -INT "$sim"; wait "$sim" || true
   stop_monitor
   [ "$rc" -eq 0 ] || fail "the live 3D view"
+  # the live run's MCAP recording, replayed
+  start_monitor --replay "$tmp/live.mcap"
+  rc=0; timeout 120 node "$node_dir/scene3d.mjs" mcap "http://127.0.0.1:$http/?token=$token" "$artifacts/replay_mcap.png" > "$tmp/mcap.out" 2>&1 || rc=$?
+  cat "$tmp/mcap.out"
+  stop_monitor
+  [ "$rc" -eq 0 ] || fail "the replayed MCAP recording"
+  # a recording cut short (a monitor killed before it wrote the summary): read from its start,
+  # up to its last whole chunk
+  head -c $(($(stat -c %s "$tmp/live.mcap") * 85 / 100)) "$tmp/live.mcap" > "$tmp/cut.mcap"
+  start_monitor --replay "$tmp/cut.mcap"
+  rc=0; MCAP_NAME=cut.mcap timeout 120 node "$node_dir/scene3d.mjs" mcap "http://127.0.0.1:$http/?token=$token" "$artifacts/replay_cut.png" > "$tmp/cut.out" 2>&1 || rc=$?
+  cat "$tmp/cut.out"
+  stop_monitor
+  [ "$rc" -eq 0 ] || fail "the replayed MCAP recording cut short"
+  full=$(sed -n 's/.*": \([0-9]*\) poses,.*/\1/p' "$tmp/mcap.out") cut=$(sed -n 's/.*": \([0-9]*\) poses,.*/\1/p' "$tmp/cut.out")
+  [ -n "$full" ] && [ -n "$cut" ] && [ "$cut" -gt 0 ] && [ "$cut" -lt "$full" ] || fail "the cut recording: $cut poses of the full one's $full"
+  echo "ok: the recording cut at 85 % replays its first $cut of $full pose samples"
+  echo "not mcap" > "$tmp/bad.mcap"
+  rc=0; "$build/bin/exo_monitor" --port 0 --foxglove-port 0 --replay "$tmp/bad.mcap" 2> "$tmp/bad.err" || rc=$?
+  [ "$rc" -eq 2 ] && grep -q "bad.mcap: not an MCAP file" "$tmp/bad.err" || fail "--replay of a file that is not MCAP: exit $rc, $(cat "$tmp/bad.err")"
   # replay: a 5 s run of the 400 N push on the impaired user with assistance
   sed 's/^duration_s: .*/duration_s: 5.0/' "$models/scenarios/forward_push_400n_impaired_exo_assist_falls.yaml" > "$tmp/run.yaml"
   "$build/bin/exo_scenario" run "$tmp/run.yaml" --out "$tmp/run" > /dev/null || true  # its criteria are not the point
@@ -136,9 +159,11 @@ text = open(sys.argv[1]).read()
 counts = json.loads(re.search(r"topics (\{.*?\}), schemas", text).group(1))
 runs = json.loads(re.search(r"ticks of sim/truth: (\[.*\])", text).group(1))
 published = [int(n) for n in sys.argv[2:]]
-for t in ["exo/sensors", "exo/command", "exo/status", "sim/truth", "sim/timing", "exo/timing", "sim/perturbation"]:
+for t in ["exo/sensors", "exo/command", "exo/status", "sim/truth", "sim/timing", "exo/timing", "sim/perturbation", "sim/poses", "sim/frames", "sim/scene"]:
     assert counts.get(t, 0) > 0, f"{t} missing from the MCAP file"
 assert counts["sim/perturbation"] == 1, counts
+# Foxglove's frames and scene: one of each per sim/poses sample
+assert counts["sim/frames"] == counts["sim/scene"] == counts["sim/poses"], counts
 assert len(runs) == 2, f"truth ticks {runs}: expected two runs"
 for (first, last, n), pub in zip(runs, published):
     assert pub - 20 <= last <= pub and n >= 0.98 * (last - first + 1) and first <= 500, f"run ticks {first}..{last} ({n} messages), {pub} published"
@@ -149,7 +174,7 @@ foxglove)
   start_loop 1 10
   sleep 3   # the monitor joins a loop that is already running
   start_monitor
-  node "$node_dir/foxglove.mjs" "ws://127.0.0.1:$fox" || fail "the Foxglove client test failed"
+  node "$node_dir/foxglove.mjs" "ws://127.0.0.1:$fox" "http://127.0.0.1:$http" || fail "the Foxglove client test failed"
   wait "$sim" || fail "exo_sim exit $?"
   stop_monitor
   ;;

@@ -191,6 +191,25 @@ TEST(MonitorServer, ServesTheDashboardFilesAndRefusesPathsOutsideIt) {
   const auto status = json::parse(get(server.http_port(), "/api/status").body());
   EXPECT_EQ(status["dashboard_clients"], 0);
   EXPECT_GE(status["http_requests"].get<int>(), 4);
+  // only the models may be read by pages of other origins (a Foxglove URDF layer)
+  EXPECT_EQ(index.count(http::field::access_control_allow_origin), 0u);
+}
+
+TEST(MonitorServer, TheModelsAreServedFromMemoryForViewersOfAnyOrigin) {
+  const Www www;
+  ServerOptions o = options(www);
+  o.files["/models/human.urdf"] = "<robot name='h'/>";
+  o.files["/replay/truth.csv"] = "time_s\n0\n";
+  Server server(o, R"({"op":"hello"})", channels(),
+                [](const std::string&, bool) { return std::string("{}"); });
+  const auto urdf = get(server.http_port(), "/models/human.urdf");
+  EXPECT_EQ(urdf.result(), http::status::ok);
+  EXPECT_EQ(urdf.body(), "<robot name='h'/>");
+  EXPECT_EQ(urdf[http::field::content_type], "application/xml");
+  EXPECT_EQ(urdf[http::field::access_control_allow_origin], "*");
+  const auto csv = get(server.http_port(), "/replay/truth.csv");
+  EXPECT_EQ(csv.body(), "time_s\n0\n");
+  EXPECT_EQ(csv.count(http::field::access_control_allow_origin), 0u);
 }
 
 TEST(MonitorServer, DashboardClientsGetTheHelloStickyFramesBroadcastsAndReplies) {

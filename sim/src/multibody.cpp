@@ -58,12 +58,33 @@ std::vector<urdf::LinkConstSharedPtr> depth_first(const urdf::LinkConstSharedPtr
 }  // namespace
 
 std::vector<std::string> urdf_link_names(const std::string& urdf_text, const std::string& source) {
+  std::vector<std::string> names;
+  for (UrdfLink& l : urdf_links(urdf_text, source)) names.push_back(std::move(l.name));
+  return names;
+}
+
+std::vector<UrdfLink> urdf_links(const std::string& urdf_text, const std::string& source) {
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_text);
   if (!model) throw ModelError(source + ": not a valid URDF (urdfdom could not parse it)");
   if (!model->getRoot()) throw ModelError(source + ": URDF has no root link");
-  std::vector<std::string> names;
-  for (const auto& l : depth_first(model->getRoot())) names.push_back(l->name);
-  return names;
+  const std::vector<urdf::LinkConstSharedPtr> order = depth_first(model->getRoot());
+  std::map<std::string, int> index;
+  std::vector<UrdfLink> links;
+  for (const urdf::LinkConstSharedPtr& l : order) {
+    UrdfLink out;
+    out.name = l->name;
+    if (const auto p = l->getParent()) out.parent = index.at(p->name);
+    for (const auto& c : l->collision_array) {
+      if (!c || !c->geometry || c->geometry->type != urdf::Geometry::BOX) continue;
+      const auto& b = static_cast<const urdf::Box&>(*c->geometry);
+      const urdf::Vector3& o = c->origin.position;
+      out.boxes.push_back(
+          {Eigen::Vector3d(o.x, o.y, o.z), Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z)});
+    }
+    index[l->name] = static_cast<int>(links.size());
+    links.push_back(std::move(out));
+  }
+  return links;
 }
 
 MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::string& source,

@@ -20,11 +20,21 @@ const readable = {
 };
 const reader = await McapIndexedReader.Initialize({ readable });
 const topics = {};
+// the DDS topics: CDR with their omgidl schema; exo_monitor's Foxglove 3D channels: JSON with the
+// JSON Schema its name says (@foxglove/schemas), every message parsed
+const jsonChannels = new Set();
 for (const ch of reader.channelsById.values()) {
   const schema = reader.schemasById.get(ch.schemaId);
-  if (!schema || schema.encoding !== "omgidl" || schema.data.length === 0)
-    fail(`channel ${ch.topic}: no omgidl schema`);
-  if (ch.messageEncoding !== "cdr") fail(`channel ${ch.topic}: encoding ${ch.messageEncoding}`);
+  if (schema?.encoding === "jsonschema") {
+    const title = JSON.parse(new TextDecoder().decode(schema.data)).title;
+    if (ch.messageEncoding !== "json" || title !== schema.name || !title.startsWith("foxglove."))
+      fail(`channel ${ch.topic}: encoding ${ch.messageEncoding}, schema ${schema.name} titled ${title}`);
+    jsonChannels.add(ch.id);
+  } else {
+    if (!schema || schema.encoding !== "omgidl" || schema.data.length === 0)
+      fail(`channel ${ch.topic}: no omgidl schema`);
+    if (ch.messageEncoding !== "cdr") fail(`channel ${ch.topic}: encoding ${ch.messageEncoding}`);
+  }
   topics[ch.id] = ch.topic;
 }
 const counts = {};
@@ -34,6 +44,9 @@ for await (const m of reader.readMessages()) {
   if (m.logTime < last) fail(`log time went back at ${m.logTime}`);
   last = m.logTime;
   times.push(m.logTime);
+  if (jsonChannels.has(m.channelId)) {
+    try { JSON.parse(new TextDecoder().decode(m.data)); } catch (e) { fail(`${topics[m.channelId]}: a message that is not JSON (${e})`); }
+  }
   counts[topics[m.channelId]] = (counts[topics[m.channelId]] ?? 0) + 1;
 }
 for (const [t, n] of Object.entries(want))
@@ -45,7 +58,7 @@ if (!stats || Number(stats.messageCount) !== read)
 for (const [id, n] of stats.channelMessageCounts)
   if (Number(n) !== (counts[topics[id]] ?? 0)) fail(`statistics of ${topics[id]}: ${n}`);
 console.log(`ok: ${reader.chunkIndexes.length} chunks, ${stats.messageCount} messages, ` +
-            `topics ${JSON.stringify(counts)}, schemas omgidl`);
+            `topics ${JSON.stringify(counts)}, schemas omgidl` + (jsonChannels.size ? ` and jsonschema (${jsonChannels.size} channels)` : ""));
 
 // TICKS_OF=topic: that topic's runs as the ticks in its messages (the first field of every exohil
 // message, a u64 after the 4-byte CDR header) show them: [first, last, messages] per run

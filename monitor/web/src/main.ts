@@ -14,7 +14,8 @@ interface Hello {
   enums: { mode: string[]; reason: string[]; qp_status: string[]; drive_state: string[]; drive_fault: string[] };
   joints: string[]; human_joints: string[]; cuffs: string[];
   links: { human: string[]; exo: string[] };
-  replay?: string;  // exo_monitor --replay DIR: the run folder's name
+  replay?: string;  // exo_monitor --replay DIR or FILE.mcap: the run folder's or the file's name
+  replay_mcap?: boolean;  // the replay is an MCAP recording (at /replay/recording.mcap)
 }
 
 const CAPACITY = 20000;      // samples kept per topic (20 s at 1 kHz)

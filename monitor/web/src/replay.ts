@@ -1,9 +1,10 @@
 // The dashboard's replay of a recorded run in its 3D view: a run folder's poses.csv, truth.csv,
 // controller.csv and summary.json (served by exo_monitor --replay DIR at /replay/, or picked in
-// the page), with a time slider, play / pause and speed.
-import { type Moment, type Pose, PUSH_HEIGHT_M, Scene3D, pushPoint } from "./scene3d";
+// the page), or an MCAP recording (exo_monitor --replay FILE.mcap, or picked: mcap_replay.ts),
+// with a time slider, play / pause and speed.
+import { type Moment, type Pose, PUSH_HEIGHT_M, Scene3D, ellipse, pushPoint } from "./scene3d";
+import { type Table, loadMcap } from "./mcap_replay";
 
-interface Table { head: Map<string, number>; rows: Float64Array[] }
 function parseCsv(text: string): Table {
   const lines = text.split("\n").filter((l) => l.length > 0);
   const head = new Map(lines[0].split(",").map((n, i) => [n, i] as [string, number]));
@@ -52,6 +53,10 @@ function replayMoment(r: Run3d, time: number): Moment {
     const cr = rowAt(r.ctl, time), ch = r.ctl.head;
     const c = (name: string) => cr[ch.get(name) ?? -1] ?? NaN;
     if (c("step_active") > 0.5 && c("step_duration_s") > 0) m.plan = [c("cop_target_x_m") + ox, c("cop_target_y_m") + oy];
+    // the balance-loss ellipse: in an MCAP recording's exo/status, not in controller.csv
+    if (ch.has("balance_threshold"))
+      m.ellipse = ellipse(c("support_centre_x_m") + c("balance_mean_x_m") + ox, c("support_centre_y_m") + c("balance_mean_y_m") + oy,
+                          c("balance_covariance_xx_m2"), c("balance_covariance_xy_m2"), c("balance_covariance_yy_m2"), c("balance_threshold"));
   }
   return m;
 }
@@ -88,7 +93,8 @@ function startReplay(run: Run3d, name: string): void {
   replay.t = 0;
   const bar = document.getElementById("replay-bar")!;
   bar.hidden = false;
-  document.getElementById("replay-name")!.textContent = `replay: ${name} (${run.summary.exo_mode ?? ""}${run.summary.fell ? ", fell" : ""})`;
+  const about = [run.summary.exo_mode, run.summary.fell ? "fell" : ""].filter((x) => x).join(", ");
+  document.getElementById("replay-name")!.textContent = `replay: ${name}${about ? ` (${about})` : ""}`;
   const slider = document.getElementById("replay-time") as HTMLInputElement;
   slider.max = String(run.poses.rows[run.poses.rows.length - 1][0]);
   showReplay();
@@ -107,7 +113,21 @@ function tickReplay(now: number): void {
   if (replay.playing) requestAnimationFrame(tickReplay);
 }
 
-export function wireReplay(h: { links: { human: string[]; exo: string[] }; replay?: string }, view3d: () => Scene3D | null): void {
+/// The runs of an MCAP file: the first started, the others offered in a list.
+function startMcap(runs: Run3d[], name: string): void {
+  const pick = document.getElementById("replay-run") as HTMLSelectElement;
+  pick.replaceChildren(...runs.map((_, i) => new Option(`run ${i + 1} of ${runs.length}`, String(i))));
+  pick.hidden = runs.length < 2;
+  pick.onchange = () => { replay.playing = false; startReplay(runs[Number(pick.value)], name); };
+  startReplay(runs[0], name);
+}
+
+const note = (err: unknown) => {
+  document.getElementById("scene3d-note")!.textContent = `replay: ${err instanceof Error ? err.message : String(err)}`;
+};
+
+export function wireReplay(h: { links: { human: string[]; exo: string[] }; replay?: string; replay_mcap?: boolean },
+                           view3d: () => Scene3D | null): void {
   view = view3d;
   const play = document.getElementById("replay-play") as HTMLButtonElement;
   play.addEventListener("click", () => {
@@ -132,10 +152,26 @@ export function wireReplay(h: { links: { human: string[]; exo: string[] }; repla
     try {
       startReplay(await loadRun(async (n) => (byName.has(n) ? byName.get(n)!.text() : null), h.links), folder);
     } catch (err) {
-      document.getElementById("scene3d-note")!.textContent = `replay: ${err instanceof Error ? err.message : String(err)}`;
+      note(err);
     }
   });
-  if (h.replay) {
+  // an MCAP recording from this computer
+  document.getElementById("replay-mcap")!.addEventListener("change", async (e) => {
+    const file = (e.target as HTMLInputElement).files?.[0];
+    if (!file) return;
+    try {
+      startMcap(await loadMcap(file.size, async (o, n) => new Uint8Array(await file.slice(o, o + n).arrayBuffer()), h.links), file.name);
+    } catch (err) {
+      note(`${file.name}: ${err instanceof Error ? err.message : String(err)}`);
+    }
+  });
+  if (h.replay && h.replay_mcap) {
+    fetch("/replay/recording.mcap")
+      .then(async (r) => { if (!r.ok) throw new Error(`/replay/recording.mcap: HTTP ${r.status}`); return new Uint8Array(await r.arrayBuffer()); })
+      .then((bytes) => loadMcap(bytes.length, async (o, n) => bytes.subarray(o, o + n), h.links))
+      .then((runs) => startMcap(runs, h.replay!))
+      .catch((err) => note(`${h.replay}: ${err instanceof Error ? err.message : String(err)}`));
+  } else if (h.replay) {
     loadRun(async (n) => { const r = await fetch(`/replay/${n}`); return r.ok ? r.text() : null; }, h.links)
       .then((run) => startReplay(run, h.replay!))
       .catch((err) => { document.getElementById("scene3d-note")!.textContent = `replay: ${err}`; });

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -50,6 +51,11 @@ class TopicMcap {
   /// One sample's CDR bytes; time: when it was received (ns since the epoch). A topic not given
   /// to the constructor is ignored.
   void write(Topic topic, std::span<const std::uint8_t> cdr, std::uint64_t time_ns);
+  /// A channel of JSON messages with a JSON Schema (e.g. foxglove.SceneUpdate); its id.
+  std::uint16_t add_json_channel(const std::string& topic, const std::string& schema_name,
+                                 std::string_view json_schema);
+  /// One JSON message on a channel of add_json_channel.
+  void write_json(std::uint16_t channel, std::string_view text, std::uint64_t time_ns);
   void close() { w_.close(); }
   [[nodiscard]] std::uint64_t messages() const noexcept { return w_.messages(); }
   [[nodiscard]] std::uint32_t chunks() const noexcept { return w_.chunks(); }

@@ -42,12 +42,15 @@ struct ServerOptions {
   std::map<std::string, std::string> files;
 };
 
-/// A Foxglove channel: one DDS topic, CDR-encoded, with its omgidl schema.
+/// A Foxglove channel: a DDS topic, CDR-encoded, with its omgidl schema; or a JSON channel of a
+/// JSON Schema (foxglove_scene.hpp's frames and scene).
 struct FoxgloveChannel {
   std::uint32_t id = 0;
   std::string topic;
   std::string schema_name;
-  std::string schema;  ///< the IDL text
+  std::string schema;  ///< the IDL text, or the JSON Schema
+  std::string encoding = "cdr";
+  std::string schema_encoding = "omgidl";
 };
 
 /// Samples for the Foxglove clients: each message's channel, receive time and its bytes within

@@ -7,15 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "exo/sim/urdf_links.hpp"
 #include "exo/sim/world.hpp"
 
 namespace exo::sim {
-
-/// Thrown on a URDF that cannot be built; names the file, link or joint.
-class ModelError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct BuildOptions {
   bool fixed_base = false;
@@ -27,11 +22,6 @@ struct BuildOptions {
   /// touch the ground; false keeps the colliders in the world with an empty collision mask
   bool collides = true;
 };
-
-/// The link names of a URDF in MultiBody's order (the root first, then depth-first: the order of
-/// MultiBody::link_names and of Simulator::poses). Throws ModelError naming source.
-[[nodiscard]] std::vector<std::string> urdf_link_names(const std::string& urdf_text,
-                                                       const std::string& source);
 
 /// A URDF model built as one btMultiBody (Featherstone, revolute and fixed joints). Links are
 /// numbered depth-first from the root (the base, index -1); every link frame is the URDF link frame
