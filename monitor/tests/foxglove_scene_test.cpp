@@ -328,7 +328,8 @@ TEST_F(SceneTest, NotANumberIsNeverWrittenAsJsonHasNone) {
   EXPECT_EQ(text.find("nan"), std::string::npos);
   // an orientation that is not a number is sent as none (the identity), not as a zero quaternion
   // Foxglove cannot use
-  for (const json& t : json::parse(text)["transforms"]) {
+  const json frames = json::parse(text);
+  for (const json& t : frames["transforms"]) {
     const json& r = t["rotation"];
     EXPECT_NEAR(Eigen::Vector4d(r["x"], r["y"], r["z"], r["w"]).norm(), 1.0, 1e-6)
         << t["child_frame_id"];
