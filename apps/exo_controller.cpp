@@ -60,8 +60,12 @@ constexpr const char* kUsage =
     "                         as published); with --config\n"
     "  --mode assist|zero_torque  (default assist; with --config)\n"
     "  --lockstep             answer every sensor frame in order (default)\n"
-    "  --realtime             1 kHz on the wall clock; joints off after 3 ticks without a\n"
-    "                         fresh sensor frame; publishes exo/timing each tick\n"
+    "  --realtime             1 kHz in real time: each tick on the arrival of a sensor frame\n"
+    "                         (at most 1.5 ms after the last: a frame that does not come is a\n"
+    "                         tick without one); joints off after 3 ticks without a fresh\n"
+    "                         sensor frame; publishes exo/timing each tick\n"
+    "  --free-running         real time: tick on this process's own 1 kHz clock instead (out\n"
+    "                         of phase with the simulator's: some ticks see no fresh frame)\n"
     "  --domain D             DDS domain (default: EXO_DDS_DOMAIN, else 0)\n"
     "  --secure KEYSTORE      DDS-Security (default: EXO_DDS_KEYSTORE; docs/security.md)\n"
     "  --wait-s S             lockstep: how long to wait for the simulator (default 60)\n"
@@ -91,6 +95,7 @@ struct Options {
   double delay_share = 0.0;
   std::uint64_t seed = 1;
   bool dds_deadline = false;
+  bool free_running = false;  // real time on its own clock, not on the sensor frames' arrival
   std::string hardware = "dds";
   std::optional<exo::hil::JointMap> joints;
   std::string can_log;
@@ -98,7 +103,8 @@ struct Options {
 
 Options parse(int argc, char** argv) {
   const exo::apps::Args a(
-      argc, argv, {"--lockstep", "--realtime", "--exit-with-sim", "--dds-deadline"},
+      argc, argv,
+      {"--lockstep", "--realtime", "--exit-with-sim", "--dds-deadline", "--free-running"},
       {"--hardware", "--scenario", "--config", "--preset", "--controller", "--mode", "--domain",
        "--secure", "--wait-s", "--rt-priority", "--test-drop-share", "--test-delay-share",
        "--test-seed", "--joints", "--can-log"});
@@ -119,6 +125,9 @@ Options parse(int argc, char** argv) {
   o.wait_s = a.number("--wait-s", 60.0, 0.0, 3600.0);
   o.exit_with_sim = a.flag("--exit-with-sim") || !o.realtime;
   o.dds_deadline = a.flag("--dds-deadline");
+  o.free_running = a.flag("--free-running");
+  if (o.free_running && !o.realtime)
+    throw exo::apps::UsageError("--free-running is for --realtime");
   if (o.dds_deadline && !o.realtime)
     throw exo::apps::UsageError("--dds-deadline is for --realtime");
   o.drop_share = a.number("--test-drop-share", 0.0, 0.0, 1.0);
@@ -333,7 +342,13 @@ class ControllerProcess {
     eprosima::fastdds::dds::SampleInfo info;
     if (can_) can_->start();
     while (!g_stop) {
-      pacer.wait_next();
+      // the tick on the sensor frame's arrival, in phase with the simulator (its answer reaches
+      // the simulator's next tick); on this clock before the first frame and while none come
+      // (the drives' SYNC keeps its 1 kHz), or with --free-running
+      if (o_.free_running || !sim_seen || watchdog_)
+        pacer.wait_next();
+      else
+        (void)pacer.wait_input([this](std::chrono::nanoseconds t) { return sensors_.wait(t); });
       if (can_) can_->begin();
       bool fresh = false;
       while (sensors_.take(frame_msg_, info)) {

@@ -13,6 +13,8 @@ packages=(
   liburdfdom-dev                             # URDF models
   libgtest-dev libgmock-dev                  # unit tests
   libbenchmark-dev                           # benchmarks
+  libmujoco-dev                              # exo_sim_bench's reference: MuJoCo stepping the same human (benchmark only)
+  linux-perf                                 # the profiles of docs/benchmarks.md (perf record)
   libfastrtps-dev libfastcdr-dev fastddsgen  # DDS between the processes (Fast DDS 2.9, fastddsgen 2.3)
   clang-format clang-tidy                    # style and static checks (scripts/lint.sh)
   clang-14 libfuzzer-14-dev                  # the fuzzers (scripts/fuzz.sh)

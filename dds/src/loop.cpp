@@ -118,6 +118,22 @@ void Pacer::wait_next() noexcept {
   ++ticks_;
 }
 
+std::int64_t Pacer::input_wait_ns() const noexcept {
+  if (ticks_ == 0) return period_ns_;
+  return std::max<std::int64_t>(0, last_wake_ns_ + period_ns_ + period_ns_ / 2 - monotonic_ns());
+}
+
+void Pacer::start_tick() noexcept {
+  wake_ns_ = monotonic_ns();
+  if (ticks_ > 0) {
+    period_us_ = static_cast<double>(wake_ns_ - last_wake_ns_) * 1e-3;
+    jitter_us_ = std::abs(period_us_ - nominal_period_us());
+  }
+  last_wake_ns_ = wake_ns_;
+  next_ns_ = wake_ns_ + period_ns_;
+  ++ticks_;
+}
+
 void Pacer::work_done() noexcept {
   const std::int64_t now = monotonic_ns();
   compute_us_ = static_cast<double>(now - wake_ns_) * 1e-3;

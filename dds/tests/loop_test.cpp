@@ -77,6 +77,41 @@ TEST(Pacer, AWorkLongerThanAPeriodIsAnOverrun) {
   EXPECT_GE(p.compute_us(), 3000.0);
 }
 
+// On its input: a tick as soon as the input is there, else at one period and a half after the
+// last tick (the bounds asserted are those a loaded machine cannot break: waits only get longer)
+TEST(Pacer, OnItsInputATickStartsWhenTheInputComesOrAtItsDeadline) {
+  Pacer p(1000.0);
+  std::chrono::nanoseconds asked{};
+  const auto absent = [&](std::chrono::nanoseconds t) {
+    asked = t;
+    std::this_thread::sleep_for(t);
+    return false;
+  };
+  const auto present = [&](std::chrono::nanoseconds t) {
+    asked = t;
+    return true;
+  };
+  EXPECT_TRUE(p.wait_input(present));  // the first tick: no period yet
+  EXPECT_EQ(p.ticks(), 1u);
+  EXPECT_FALSE(p.wait_input(absent));
+  EXPECT_LE(asked.count(), 1'500'000);
+  EXPECT_GE(p.period_us(), 1500.0);  // it waited the whole deadline
+  EXPECT_GE(p.jitter_us(), 500.0);
+  // the input there at once: the tick starts without waiting for the clock
+  const auto before = std::chrono::steady_clock::now();
+  EXPECT_TRUE(p.wait_input(present));
+  EXPECT_LT(std::chrono::steady_clock::now() - before, std::chrono::milliseconds(1000))
+      << "a tick on an input waits for nothing";
+  EXPECT_EQ(p.ticks(), 3u);
+  // the tick's work past one period is an overrun, as on the clock
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  p.work_done();
+  EXPECT_EQ(p.overruns(), 1u);
+  // a deadline already past: no wait at all
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_EQ(p.input_wait_ns(), 0);
+}
+
 TEST(PublishTimer, SumsWhatItTimedInATickAndNothingElse) {
   PublishTimer t;
   int writes = 0;

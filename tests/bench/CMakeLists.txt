@@ -14,6 +14,27 @@ endif()
 add_executable(exo_sim_bench sim_bench.cpp)
 target_link_libraries(exo_sim_bench PRIVATE exo_sim exo_controller benchmark::benchmark exo_warnings)
 target_compile_definitions(exo_sim_bench PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
+# MuJoCo stepping the same human, the reference of issue 26's goals (libmujoco-dev from Debian,
+# installed by scripts/setup.sh; a benchmark dependency only: without it the reference is left out)
+# (the library and header, not Debian's mujoco::mujoco target: it names /usr/include/libqhull_r,
+# which libmujoco-dev does not install)
+find_library(EXO_MUJOCO_LIBRARY mujoco)
+find_path(EXO_MUJOCO_INCLUDE mujoco/mujoco.h)
+if(EXO_MUJOCO_LIBRARY AND EXO_MUJOCO_INCLUDE)
+  target_link_libraries(exo_sim_bench PRIVATE ${EXO_MUJOCO_LIBRARY})
+  target_include_directories(exo_sim_bench SYSTEM PRIVATE ${EXO_MUJOCO_INCLUDE})
+  target_compile_definitions(exo_sim_bench PRIVATE EXO_HAVE_MUJOCO=1)
+  if(EXO_BUILD_TESTS)
+    # the reference converts, stands on its feet, stays stable and prints its figure (read, never
+    # asserted)
+    add_test(NAME exo_sim_bench_mujoco_smoke
+             COMMAND exo_sim_bench --benchmark_filter=MuJoCo --benchmark_min_time=0.01)
+    set_tests_properties(exo_sim_bench_mujoco_smoke PROPERTIES
+                         PASS_REGULAR_EXPRESSION "MuJoCo human alone: [0-9.]+x real time")
+  endif()
+else()
+  message(STATUS "libmujoco-dev not found: exo_sim_bench without its MuJoCo reference")
+endif()
 if(EXO_BUILD_TESTS)
   add_test(NAME exo_sim_bench_smoke COMMAND exo_sim_bench --benchmark_min_time=0.01
                                                           --benchmark_filter=BM_ClosedLoopHumanAndExo$)

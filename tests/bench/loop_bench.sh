@@ -3,7 +3,9 @@
 #   lockstep real-time factor of exo_sim + exo_controller (two processes), of the same with
 #   exo_record (three), and of exo_scenario (one); medians of N repetitions and their ratios;
 #   real time at 1 kHz: the simulator's and the controller's period jitter p50 / p99 / max and
-#   overruns, under SCHED_FIFO where allowed and under the normal scheduler.
+#   overruns and ticks without a fresh input, under SCHED_FIFO where allowed and under the normal
+#   scheduler, with the controller ticking on the sensor frames' arrival (its default) and on its
+#   own clock (--free-running).
 # Usage: loop_bench.sh BIN_DIR MODELS_DIR [REPETITIONS (default 5)] [REALTIME_S (default 5)]
 # Build with the release preset for figures worth quoting (build/release/bin).
 set -euo pipefail
@@ -33,11 +35,12 @@ for i in $(seq "$reps"); do
   echo "repetition $i: in-process ${one[-1]}x, sim + controller ${two[-1]}x, + recorder ${three[-1]}x" >&2
 done
 
-realtime() {  # realtime LABEL [--rt-priority P]
-  local label=$1; shift
+realtime() {  # realtime LABEL CONTROLLER_ARGS [--rt-priority P]
+  local label=$1 ctl_args=$2; shift 2
   local d=$tmp/rt_$label
   "$bin/exo_record" --scenario "$scenario" --out "$d" --realtime > /dev/null 2>&1 & rec=$!
-  "$bin/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim "$@" 2> /dev/null & ctl=$!
+  # shellcheck disable=SC2086  # (the controller's own options, one word each)
+  "$bin/exo_controller" --hardware dds --scenario "$scenario" --realtime --exit-with-sim $ctl_args "$@" 2> /dev/null & ctl=$!
   "$bin/exo_sim" --scenario "$scenario" --realtime --wait-recorder --wait-controller --duration-s "$rt_s" "$@" 2> /dev/null
   wait "$ctl" || true; wait "$rec" || true
   python3 - "$d" "$label" <<'PY'
@@ -63,5 +66,10 @@ print("  in-process (exo_scenario)              %5.2fx" % m1)
 print("  exo_sim + exo_controller               %5.2fx   ratio to in-process %.2f" % (m2, m2 / m1))
 print("  exo_sim + exo_controller + exo_record  %5.2fx   ratio to in-process %.2f" % (m3, m3 / m1))
 PY
-if chrt -f 1 true 2> /dev/null; then realtime fifo --rt-priority 20; fi
-realtime normal
+# the controller on the sensor frames' arrival (the default) and on its own clock (--free-running)
+if chrt -f 1 true 2> /dev/null; then
+  realtime fifo "" --rt-priority 20
+  realtime fifo_free_running --free-running --rt-priority 20
+fi
+realtime normal ""
+realtime normal_free_running --free-running

@@ -4,6 +4,7 @@
 #pragma once
 #include <time.h>
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -36,6 +37,24 @@ class Pacer {
   /// Marks the end of this tick's work: its compute time, and an overrun if it ran past the
   /// start of the next tick.
   void work_done() noexcept;
+
+  /// A loop that runs on the arrival of its input instead of its own clock (the controller on
+  /// the simulator's sensor frames): waits with wait_for(std::chrono::nanoseconds), which returns
+  /// true when the input is there, at most until one period and a half after the last tick
+  /// started, then starts the tick. Its ticks follow the input's clock, one per input; an input
+  /// that does not come still gives a tick at that deadline, without it (for the watchdog). The
+  /// period, jitter, compute time and overruns are measured as with wait_next. Returns whether the
+  /// input came.
+  template <class WaitFor>
+  bool wait_input(WaitFor&& wait_for) {
+    const bool came = wait_for(std::chrono::nanoseconds(input_wait_ns()));
+    start_tick();
+    return came;
+  }
+  /// How long wait_input waits now (ns, >= 0).
+  [[nodiscard]] std::int64_t input_wait_ns() const noexcept;
+  /// Starts a tick now (wait_input's second half).
+  void start_tick() noexcept;
 
   [[nodiscard]] std::uint64_t ticks() const noexcept { return ticks_; }
   [[nodiscard]] double period_us() const noexcept { return period_us_; }

@@ -159,6 +159,7 @@ class Reader {
     reader_->get_statuscondition().set_enabled_statuses(
         eprosima::fastdds::dds::StatusMask::data_available());
     (void)waitset_.attach_condition(reader_->get_statuscondition());
+    active_.reserve(4);  // wait() fills it: nothing allocated per call
   }
 
   /// The next valid sample, if one is waiting (never blocks).
@@ -183,8 +184,7 @@ class Reader {
     if (reader_->get_unread_count() > 0) return true;
     const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
     const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout - s);
-    eprosima::fastdds::dds::ConditionSeq active;
-    (void)waitset_.wait(active,
+    (void)waitset_.wait(active_,
                         eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(s.count()),
                                                        static_cast<std::uint32_t>(ns.count())));
     return reader_->get_unread_count() > 0;
@@ -205,6 +205,7 @@ class Reader {
  private:
   eprosima::fastdds::dds::DataReader* reader_;
   eprosima::fastdds::dds::WaitSet waitset_;
+  eprosima::fastdds::dds::ConditionSeq active_;
 };
 
 /// Polls until every given reader and writer has matched at least `peers` peers (discovery done),
