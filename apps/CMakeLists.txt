@@ -79,7 +79,7 @@ add_executable(exo_drive_check exo_drive_check.cpp)
 exo_program(exo_drive_check)
 target_link_libraries(exo_drive_check PRIVATE exo_hil exo_dds)
 
-add_executable(exo_monitor_app exo_monitor.cpp)
+add_executable(exo_monitor_app exo_monitor.cpp monitor_setup.cpp)
 set_target_properties(exo_monitor_app PROPERTIES OUTPUT_NAME exo_monitor)
 exo_program(exo_monitor_app)
 target_include_directories(exo_monitor_app PRIVATE ${CMAKE_BINARY_DIR}/generated/idl_text)
