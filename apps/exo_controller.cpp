@@ -1,10 +1,11 @@
 // exo_controller: the ExoRecovery controller as a process, behind a hardware back-end.
 //   --hardware dds: the exoskeleton is exo_sim on DDS (exo/sensors in, exo/command and exo/status
-//   out). Lockstep (default): each sensor frame is answered, in order; the process ends when the
-//   simulator leaves. Real time: 1 kHz on the wall clock with the newest frame; after 3 ticks
-//   without a fresh one every joint is switched off and the status says so, and when frames come
-//   back the controller starts over from the measured state (calibration) with its torque ramped
-//   in, so a restarted controller or simulator causes no torque jump.
+//   out, exo/status also in batches of 25 ticks on exo/status_log for exo_record). Lockstep
+//   (default): each sensor frame is answered, in order; the process ends when the simulator leaves.
+//   Real time: 1 kHz on the wall clock with the newest frame; after 3 ticks without a fresh one
+//   every joint is switched off and the status says so, and when frames come back the controller
+//   starts over from the measured state (calibration) with its torque ramped in, so a restarted
+//   controller or simulator causes no torque jump.
 //   --hardware can | mixed (real time): the joints of a joint map are CiA 402 drives over CAN
 //   (can_backend.hpp); the rest of the exoskeleton, the IMU and the foot loads stay on DDS.
 // Exit 0 when the run ended, 2 on bad input, 3 when the simulator never came or a bus failed.
@@ -24,6 +25,7 @@
 #include "cli.hpp"
 #include "exo/controller/controller.hpp"
 #include "exo/dds/convert.hpp"
+#include "exo/dds/log_batch.hpp"
 #include "exo/dds/loop.hpp"
 #include "exo/dds/participant.hpp"
 #include "exo_msgsPubSubTypes.h"
@@ -231,6 +233,8 @@ class ControllerProcess {
         commands_(participant_, xdds::kCommandTopic, cyclic(o)),
         status_(participant_, xdds::kStatusTopic,
                 o.realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
+        status_log_(participant_, xdds::kStatusLogTopic,
+                    o.realtime ? xdds::Timing::kLogBatchRealtime : xdds::Timing::kLogBatchLockstep),
         timing_(participant_, xdds::kControllerTimingTopic,
                 o.realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
         faults_(o.drop_share, o.delay_share, o.seed) {
@@ -247,7 +251,13 @@ class ControllerProcess {
       can_->summary();  // the drives' state as the run left them, then zero torque at once
       can_->stop();
     }
-    (void)status_.wait_acknowledged(std::chrono::seconds(10));
+    if (!status_log_.drain(std::chrono::seconds(10)) && status_log_.matched() > 0)
+      std::fprintf(stderr,
+                   "exo_controller: the recorder did not acknowledge the last of exo/status_log\n");
+    if (status_log_.refused() > 0)
+      std::fprintf(stderr, "exo_controller: DDS refused %llu batches of exo/status_log\n",
+                   static_cast<unsigned long long>(status_log_.refused()));
+    (void)status_.wait_acknowledged(std::chrono::seconds(2));
     (void)commands_.wait_acknowledged(std::chrono::seconds(1));
     std::fprintf(
         stderr,
@@ -270,7 +280,7 @@ class ControllerProcess {
   }
 
  private:
-  // one control cycle on a fresh frame: status, then the command (the simulator waits for it)
+  // one control cycle on a fresh frame: the command (the simulator waits for it), then the status
   void answer(double scale) {
     xdds::from_msg(frame_msg_, frame_);
     if (can_) can_->merge(frame_);
@@ -289,10 +299,10 @@ class ControllerProcess {
     xdds::to_msg(status_ctl_, command_, header_, us, status_msg_);
     status_msg_.sensor_timeout(false);
     if (can_) can_->fill(status_msg_);
-    publish_.timed([&] { (void)status_.write(status_msg_); });
     xdds::to_msg(command_, header_, command_msg_);
     if (can_) can_->command(command_, 1.0, command_msg_);
     publish_.timed([&] { send(command_msg_); });
+    publish_status();
   }
 
   void send(const msg::MotorCommand& m) {
@@ -407,6 +417,7 @@ class ControllerProcess {
   }
 
   void start_over() {
+    status_log_.flush();  // the statuses of the run before, whole
     controller_.reset();
     ramp_ = 0.0;
   }
@@ -422,7 +433,15 @@ class ControllerProcess {
     status_msg_.sensor_timeout(true);
     status_msg_.tau_desired_nm().fill(0.0);
     if (can_) can_->fill(status_msg_);
-    publish_.timed([&] { (void)status_.write(status_msg_); });
+    publish_status();
+  }
+
+  // exo/status each tick (for watchers) and in batches on exo/status_log (for exo_record)
+  void publish_status() {
+    publish_.timed([&] {
+      (void)status_.write(status_msg_);
+      status_log_.add(status_msg_);
+    });
   }
 
   void publish_timing(const xdds::Pacer& pacer) {
@@ -441,6 +460,9 @@ class ControllerProcess {
   xdds::Reader<msg::SensorFrame, msg::SensorFramePubSubType> sensors_;
   xdds::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> commands_;
   xdds::Writer<msg::ControllerStatus, msg::ControllerStatusPubSubType> status_;
+  xdds::BatchWriter<msg::ControllerStatusBatch, msg::ControllerStatus,
+                    msg::ControllerStatusBatchPubSubType>
+      status_log_;
   xdds::Writer<msg::LoopTiming, msg::LoopTimingPubSubType> timing_;
   CommandFaults faults_;
   std::unique_ptr<exo::apps::CanBackend> can_;

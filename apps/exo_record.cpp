@@ -1,5 +1,7 @@
 // exo_record: the logs and the summary of a run on DDS, the same files exo_scenario writes (one
-// report script reads both). Takes sim/truth and exo/status, pairs them by tick and records them
+// report script reads both). Takes sim/truth and exo/status in their batches of 25 ticks
+// (sim/truth_log, exo/status_log: one DDS sample per 25 ticks costs the loop far less than 25),
+// pairs them by tick and records them
 // with exo::apps::Recorder, and the bodies' poses of sim/poses into poses.csv; the loop timing of
 // both processes (sim/timing, exo/timing) goes to timing_sim.csv and timing_controller.csv. Ends
 // when the simulator leaves (or on Ctrl-C), and still writes the summary when the run failed. Exit
@@ -7,14 +9,18 @@
 // came.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
+#include <type_traits>
 
 #include "cli.hpp"
 #include "exo/dds/participant.hpp"
@@ -38,7 +44,7 @@ constexpr const char* kUsage =
     "  bodies' poses of sim/poses in poses.csv), and the loop timing of both processes\n"
     "  (timing_sim.csv, timing_controller.csv). Ends when the simulator leaves, or on Ctrl-C.\n"
     "  --realtime   the run is in real time: a truth sample whose status has not come within\n"
-    "               20 ticks is logged with the newest status before it (also chosen by itself\n"
+    "               70 ticks is logged with the newest status before it (also chosen by itself\n"
     "               once the simulator's timing shows it pacing on the wall clock)\n"
     "  --wait-s S   how long to wait for the controller (a scenario with one) and the\n"
     "               simulator (default 60); the simulator's --wait-recorder is let go only once\n"
@@ -51,6 +57,13 @@ constexpr const char* kUsage =
     "               exo_monitor --replay FILE replays it in 3D)\n"
     "Exit 0 when the scenario's criteria hold, 1 when they do not, 2 on bad input, 3 when no\n"
     "simulator came.\n";
+
+// the IDL sizes the batches' arrays by hand (fastddsgen cannot by its constant)
+static_assert(
+    std::tuple_size_v<std::remove_reference_t<decltype(msg::SimTruthBatch{}.samples())>> ==
+        msg::LOG_BATCH_TICKS &&
+    std::tuple_size_v<std::remove_reference_t<decltype(msg::ControllerStatusBatch{}.samples())>> ==
+        msg::LOG_BATCH_TICKS);
 
 int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int domain, bool realtime,
         double wait_s, const std::string& mcap_path) {
@@ -66,8 +79,8 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
 
   const bool controlled = sc.mode != ExoMode::kNone;
   xdds::Participant participant(domain, xdds::default_qos_path(), xdds::Transport::kRecorder);
-  xdds::Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> status_reader(
-      participant, xdds::kStatusTopic, xdds::Timing::kRecordLockstep);
+  xdds::Reader<msg::ControllerStatusBatch, msg::ControllerStatusBatchPubSubType> status_reader(
+      participant, xdds::kStatusLogTopic, xdds::Timing::kLogBatchLockstep);
   xdds::Reader<msg::LoopTiming, msg::LoopTimingPubSubType> ctl_timing_reader(
       participant, xdds::kControllerTimingTopic, xdds::Timing::kRecordLockstep);
   std::fprintf(stderr, "exo_record: %s on DDS domain %d into %s\n", sc.name.c_str(), domain,
@@ -86,24 +99,33 @@ int run(const exo::apps::Scenario& sc, const std::filesystem::path& out, int dom
       participant, xdds::kSimTimingTopic, xdds::Timing::kRecordLockstep);
   xdds::Reader<msg::BodyPoses, msg::BodyPosesPubSubType> poses_reader(
       participant, xdds::kPosesTopic, xdds::Timing::kRecordLockstep);
-  xdds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(participant, xdds::kTruthTopic,
-                                                                    xdds::Timing::kRecordLockstep);
+  xdds::Reader<msg::SimTruthBatch, msg::SimTruthBatchPubSubType> truth_reader(
+      participant, xdds::kTruthLogTopic, xdds::Timing::kLogBatchLockstep);
 
-  msg::SimTruth t_msg;
-  msg::ControllerStatus s_msg;
+  // the batches are large (25 samples): on the heap, once
+  const auto t_batch = std::make_unique<msg::SimTruthBatch>();
+  const auto s_batch = std::make_unique<msg::ControllerStatusBatch>();
   msg::LoopTiming timing_msg;
   msg::BodyPoses poses_msg;
 
   // every sample the readers hold: to the run's logs and the MCAP file (its CDR bytes as on the
   // wire, log time the wall clock at take)
   auto take_all = [&] {
-    while (truth_reader.take(t_msg)) {
-      log.truth(t_msg);
-      if (mcap) mcap->write(Topic::kTruth, cdr(t_msg), exo::monitor::wall_ns());
+    while (truth_reader.take(*t_batch)) {
+      for (std::size_t i = 0; i < std::min<std::size_t>(t_batch->count(), msg::LOG_BATCH_TICKS);
+           ++i) {
+        msg::SimTruth& t = t_batch->samples()[i];
+        log.truth(t);
+        if (mcap) mcap->write(Topic::kTruth, cdr(t), exo::monitor::wall_ns());
+      }
     }
-    while (status_reader.take(s_msg)) {
-      log.status(s_msg);
-      if (mcap) mcap->write(Topic::kStatus, cdr(s_msg), exo::monitor::wall_ns());
+    while (status_reader.take(*s_batch)) {
+      for (std::size_t i = 0; i < std::min<std::size_t>(s_batch->count(), msg::LOG_BATCH_TICKS);
+           ++i) {
+        msg::ControllerStatus& st = s_batch->samples()[i];
+        log.status(st);
+        if (mcap) mcap->write(Topic::kStatus, cdr(st), exo::monitor::wall_ns());
+      }
     }
     while (sim_timing_reader.take(timing_msg)) {
       if (mcap) mcap->write(Topic::kSimTiming, cdr(timing_msg), exo::monitor::wall_ns());

@@ -1,7 +1,7 @@
 // exo_sim: the physics and the virtual human of a scenario as a process on DDS. Publishes the
-// exoskeleton's sensors (exo/sensors) and the ground truth (sim/truth) of every tick and the
-// bodies' poses (sim/poses) at 100 Hz; applies the commands of exo/command and the pushes of
-// sim/perturbation.
+// exoskeleton's sensors (exo/sensors) and the ground truth (sim/truth) of every tick (and in
+// batches of 25 ticks on sim/truth_log, for exo_record) and the bodies' poses (sim/poses) at 100
+// Hz; applies the commands of exo/command and the pushes of sim/perturbation.
 //   lockstep (default): tick k is published and the command of tick k awaited; the same run as
 //     exo_scenario's in-process loop, bit for bit, at whatever speed the two processes reach.
 //   real time: 1 kHz on the wall clock; the newest command is applied, a command older than one
@@ -20,6 +20,7 @@
 
 #include "cli.hpp"
 #include "exo/dds/convert.hpp"
+#include "exo/dds/log_batch.hpp"
 #include "exo/dds/loop.hpp"
 #include "exo/dds/participant.hpp"
 #include "exo/sim/simulator.hpp"
@@ -40,8 +41,8 @@ using exo::apps::g_stop;
 constexpr const char* kUsage =
     "usage: exo_sim --scenario FILE [--lockstep | --realtime] [options]\n"
     "  The simulator of a scenario (exo and virtual human) on DDS: publishes exo/sensors and\n"
-    "  sim/truth each tick and sim/poses at 100 Hz, applies exo/command and the pushes of\n"
-    "  sim/perturbation.\n"
+    "  sim/truth each tick (for exo_record also in batches of 25 ticks on sim/truth_log) and\n"
+    "  sim/poses at 100 Hz, applies exo/command and the pushes of sim/perturbation.\n"
     "  --lockstep             tick k waits for the command of tick k (default): the run of\n"
     "                         exo_scenario, bit for bit\n"
     "  --realtime             1 kHz on the wall clock; zero torque after 3 ticks without a\n"
@@ -116,6 +117,8 @@ struct Link {
         sensors(participant, xdds::kSensorsTopic, cyclic),
         truth(participant, xdds::kTruthTopic,
               realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
+        truth_log(participant, xdds::kTruthLogTopic,
+                  realtime ? xdds::Timing::kLogBatchRealtime : xdds::Timing::kLogBatchLockstep),
         timing(participant, xdds::kSimTimingTopic,
                realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
         poses(participant, xdds::kPosesTopic,
@@ -125,7 +128,9 @@ struct Link {
 
   xdds::Participant participant;
   xdds::Writer<msg::SensorFrame, msg::SensorFramePubSubType> sensors;
-  xdds::Writer<msg::SimTruth, msg::SimTruthPubSubType> truth;
+  xdds::Writer<msg::SimTruth, msg::SimTruthPubSubType> truth;  ///< each tick, for watchers
+  /// the same in batches, for exo_record
+  xdds::BatchWriter<msg::SimTruthBatch, msg::SimTruth, msg::SimTruthBatchPubSubType> truth_log;
   xdds::Writer<msg::LoopTiming, msg::LoopTimingPubSubType> timing;
   xdds::Writer<msg::BodyPoses, msg::BodyPosesPubSubType> poses;
   xdds::Reader<msg::MotorCommand, msg::MotorCommandPubSubType> commands;
@@ -174,7 +179,10 @@ class SimProcess {
                    o_.domain, o_.wait_s);
       return 3;
     }
-    if (o_.wait_recorder && !wait_for(o_.wait_s, [&] { return link_.truth.matched() > 0; })) {
+    if (o_.wait_recorder && !wait_for(o_.wait_s, [&] {
+          // exo_record (the batches) or a watcher standing in for one (exo_monitor --csv)
+          return link_.truth_log.matched() > 0 || link_.truth.matched() > 0;
+        })) {
       if (g_stop) return 0;
       std::fprintf(stderr,
                    "exo_sim: no recorder on DDS domain %d after %.0f s (start exo_record)\n",
@@ -193,7 +201,12 @@ class SimProcess {
     end.overruns = pacer_overruns_;
     publish_timing(end);
     // nothing in flight is lost: the recorder acknowledges every sample before we leave
-    (void)link_.truth.wait_acknowledged(std::chrono::seconds(10));
+    if (!link_.truth_log.drain(std::chrono::seconds(10)) && link_.truth_log.matched() > 0)
+      std::fprintf(stderr, "exo_sim: the recorder did not acknowledge the last of sim/truth_log\n");
+    if (link_.truth_log.refused() > 0)
+      std::fprintf(stderr, "exo_sim: DDS refused %llu batches of sim/truth_log\n",
+                   static_cast<unsigned long long>(link_.truth_log.refused()));
+    (void)link_.truth.wait_acknowledged(std::chrono::seconds(2));
     (void)link_.timing.wait_acknowledged(std::chrono::seconds(2));
     (void)link_.poses.wait_acknowledged(std::chrono::seconds(2));
     if (o_.progress) std::fprintf(stderr, "\n");
@@ -225,7 +238,10 @@ class SimProcess {
     header_.sim_time_s(sensors_.time_s);
     header_.publish_time_ns(xdds::steady_now_ns());
     exo::apps::to_msg(truth_, command_, header_, truth_msg_);
-    publish_.timed([&] { (void)link_.truth.write(truth_msg_); });
+    publish_.timed([&] {
+      (void)link_.truth.write(truth_msg_);
+      link_.truth_log.add(truth_msg_);
+    });
     if (sensors_.tick % pose_every_ == 0) {
       simulator_.poses(poses_);
       exo::apps::to_msg(poses_, header_, poses_msg_);

@@ -3,10 +3,10 @@
 #include "step_metrics.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -18,32 +18,53 @@ namespace {
 using json = nlohmann::json;
 namespace ctl = exo::controller;
 
+/// A CSV log: numbers as std::ostream with setprecision(9) writes them (%.9g: std::to_chars with
+/// precision 9 is specified to give printf's digits, several times faster), lines gathered and
+/// written 64 kB at a time.
 class Csv {
  public:
   Csv(const std::filesystem::path& path, const std::vector<std::string>& columns) : out_(path) {
     if (!out_) throw std::runtime_error("cannot write " + path.string());
-    out_ << std::setprecision(9);
     for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
     out_ << '\n';
+    lines_.reserve(kBuffer + 4096);
   }
+  ~Csv() { flush(); }
+  Csv(const Csv&) = delete;
+  Csv& operator=(const Csv&) = delete;
   Csv& operator<<(double v) {
-    out_ << (first_ ? "" : ",") << v;
+    if (!first_) lines_ += ',';
+    char digits[32];
+    const std::to_chars_result r =
+        std::to_chars(digits, digits + sizeof digits, v, std::chars_format::general, 9);
+    lines_.append(digits, r.ptr);
     first_ = false;
     return *this;
   }
   Csv& text(const std::string& v) {
-    out_ << (first_ ? "" : ",") << v;
+    if (!first_) lines_ += ',';
+    lines_ += v;
     first_ = false;
     return *this;
   }
   void end() {
-    out_ << '\n';
+    lines_ += '\n';
     first_ = true;
+    if (lines_.size() >= kBuffer) write();
   }
-  void flush() { out_.flush(); }
+  void flush() {
+    write();
+    out_.flush();
+  }
 
  private:
+  static constexpr std::size_t kBuffer = std::size_t{64} << 10;
+  void write() {
+    out_.write(lines_.data(), static_cast<std::streamsize>(lines_.size()));
+    lines_.clear();
+  }
   std::ofstream out_;
+  std::string lines_;
   bool first_ = true;
 };
 
@@ -198,16 +219,23 @@ struct Recorder::Impl {
                                std::to_string(p.exo.size()) + " exo links; the models have " +
                                std::to_string(human_links) + " and " + std::to_string(exo_links));
     // 0.1 mm and 1e-5 of a unit quaternion: plenty to look at, a fifth of the full precision's size
-    char line[96];
+    // (std::to_chars in fixed notation: printf's %.4f and %.5f digits)
+    // room for 7 values of up to 316 characters (a diverged body's 1e308 m in fixed notation)
+    char line[7 * 320];
     std::ofstream& f = *poses_csv;
-    std::snprintf(line, sizeof line, "%.3f", p.time_s);
-    f << line;
+    char* at = std::to_chars(line, line + sizeof line, p.time_s, std::chars_format::fixed, 3).ptr;
+    f.write(line, at - line);
+    const auto put = [&](double v, int precision) {
+      *at++ = ',';
+      at = std::to_chars(at, line + sizeof line, v, std::chars_format::fixed, precision).ptr;
+    };
     for (const auto* body : {&p.human, &p.exo}) {
       for (const sim::LinkPose& l : *body) {
         const Eigen::Quaterniond& q = l.orientation;
-        std::snprintf(line, sizeof line, ",%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f", l.position_m.x(),
-                      l.position_m.y(), l.position_m.z(), q.x(), q.y(), q.z(), q.w());
-        f << line;
+        at = line;
+        for (int i = 0; i < 3; ++i) put(l.position_m[i], 4);
+        for (const double c : {q.x(), q.y(), q.z(), q.w()}) put(c, 5);
+        f.write(line, at - line);
       }
     }
     f << '\n';

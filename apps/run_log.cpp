@@ -92,7 +92,9 @@ void RunLog::poses(const msg::BodyPoses& m) {
 }
 
 void RunLog::pair(bool flush) {
-  constexpr std::uint64_t kRealtimeLagTicks = 20;
+  // the statuses come in batches of 25 ticks like the truth (exo/status_log), each up to a batch
+  // behind: a status is overdue after two batches and the controller's 20 ticks of lag
+  constexpr std::uint64_t kRealtimeLagTicks = 2 * msg::LOG_BATCH_TICKS + 20;
   while (!truths_.empty()) {
     const msg::SimTruth& tm = truths_.front();
     const std::uint64_t k = tm.header().tick();

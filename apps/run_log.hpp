@@ -61,7 +61,8 @@ class RunLog {
   [[nodiscard]] std::uint64_t poses_invalid() const noexcept { return poses_invalid_; }
 
   /// Records the truth samples whose status is here; in real time, or with flush, also those
-  /// whose status is overdue (more than 20 ticks behind), with the newest status before them.
+  /// whose status is overdue (more than 70 ticks behind: two batches and 20 ticks), with the newest
+  /// status before them.
   void pair(bool flush);
   /// pair(true), then summary.json and the criteria (Recorder::finish).
   RunOutcome finish(double wall_s);

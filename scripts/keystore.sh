@@ -18,9 +18,9 @@ usage: scripts/keystore.sh [-k DIR] init [--payload encrypt|none] [--days N]
          per program: sim, controller, record, monitor, push. The CA keys are in DIR/private:
          move them offline once the identities you need exist.
   add    another identity NAME with the permissions of ROLE (default: NAME), one of
-           sim         writes exo/sensors, sim/truth, sim/timing, sim/poses; reads exo/command,
+           sim         writes exo/sensors, sim/truth(_log), sim/timing, sim/poses; reads exo/command,
                        sim/perturbation
-           controller  writes exo/command, exo/status, exo/timing; reads exo/sensors
+           controller  writes exo/command, exo/status(_log), exo/timing; reads exo/sensors
            record      reads every exo/ and sim/ topic
            monitor     reads every exo/ and sim/ topic; writes sim/perturbation
            push        writes sim/perturbation
@@ -51,8 +51,8 @@ roles="sim controller record monitor push"
 # the topics of a role: "publish|subscribe" lists
 publishes() {
   case $1 in
-    sim) echo "exo/sensors sim/truth sim/timing sim/poses" ;;
-    controller) echo "exo/command exo/status exo/timing" ;;
+    sim) echo "exo/sensors sim/truth sim/truth_log sim/timing sim/poses" ;;
+    controller) echo "exo/command exo/status exo/status_log exo/timing" ;;
     monitor | push) echo "sim/perturbation" ;;
     record) echo "" ;;
   esac

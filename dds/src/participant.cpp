@@ -44,6 +44,10 @@ const char* profile(Timing timing, bool writer) {
       return writer ? "record_lockstep_writer" : "record_reader";
     case Timing::kRecordRealtime:
       return writer ? "record_realtime_writer" : "record_reader";
+    case Timing::kLogBatchLockstep:
+      return writer ? "log_batch_lockstep_writer" : "log_batch_reader";
+    case Timing::kLogBatchRealtime:
+      return writer ? "log_batch_realtime_writer" : "log_batch_reader";
     case Timing::kMonitor:
       return writer ? "realtime_writer" : "monitor_reader";
   }

@@ -22,6 +22,7 @@
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
+#include "exo/dds/log_batch.hpp"
 #include "exo/dds/participant.hpp"
 #include "exo_msgsPubSubTypes.h"
 
@@ -40,10 +41,15 @@ void* operator new[](std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
+// the replacement new and delete are malloc and free: GCC, inlining both into a caller, takes the
+// pair for a mismatch
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace exo::dds {
 namespace {
@@ -146,6 +152,50 @@ TEST(DdsAllocations, SecureRealTimeLoopsWriteAndTake) {
   std::filesystem::remove_all(ks);
   EXPECT_EQ(c.writes, 0);
   EXPECT_EQ(c.takes, 0);
+}
+
+// The logged topics' batches (sim/truth_log, exo/status_log) as the loop's processes add to them
+// each tick: nothing allocated on the loop's thread, also when a full batch goes out (its DDS
+// write, which allocates, is on the batch writer's own thread)
+TEST(DdsAllocations, NoneInAddingToTheLogBatches) {
+  eprosima::fastrtps::LibrarySettingsAttributes lib;
+  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  Participant sim(test_domain(), default_qos_path(), Transport::kUdp);
+  Participant rec(test_domain(), default_qos_path(), Transport::kUdp);
+  BatchWriter<msg::SimTruthBatch, msg::SimTruth, msg::SimTruthBatchPubSubType> writer(
+      sim, kTruthLogTopic, Timing::kLogBatchLockstep);
+  Reader<msg::SimTruthBatch, msg::SimTruthBatchPubSubType> reader(rec, kTruthLogTopic,
+                                                                  Timing::kLogBatchLockstep);
+  for (int i = 0; i < 1000 && (writer.matched() == 0 || reader.matched() == 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(writer.matched(), 1);
+  static msg::SimTruth t;
+  static msg::SimTruthBatch batch;  // 30 kB: not on the stack
+  long allocations = 0, batches = 0, samples = 0;
+  for (std::uint64_t k = 1; k <= 2000; ++k) {
+    t.header().tick(k);
+    t_allocations = 0;
+    t_counting = true;
+    writer.add(t);
+    if (k % 300 == 0) writer.flush();
+    t_counting = false;
+    allocations += t_allocations;
+    while (reader.take(batch)) {
+      ++batches;
+      samples += batch.count();
+    }
+    if (k % 25 == 0) std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  ASSERT_TRUE(writer.drain(std::chrono::seconds(5)));
+  while (reader.take(batch)) {
+    ++batches;
+    samples += batch.count();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(samples, 2000);
+  EXPECT_GE(batches, 2000 / 25);
+  EXPECT_EQ(writer.refused(), 0U);
 }
 
 }  // namespace

@@ -10,8 +10,12 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
+#include <thread>
+#include <vector>
 
 #include "exo/dds/convert.hpp"
+#include "exo/dds/log_batch.hpp"
 #include "exo/dds/participant.hpp"
 #include "exo_msgsPubSubTypes.h"
 
@@ -313,6 +317,58 @@ TEST(DdsParticipant, LockstepSamplesArriveInOrderAndDomainsDoNotCross) {
   msg::SensorFrame none;
   EXPECT_EQ(stranger.matched(), 0);
   EXPECT_FALSE(stranger.take(none));
+}
+
+// sim/truth_log's batches: 25 ticks a sample, nothing written before a batch is full, the rest at
+// flush(), every tick once and in order (what exo_record pairs with the statuses)
+TEST(DdsLogBatches, ComeFullInOrderAndTheRestAtFlush) {
+  const int domain = test_domain();
+  Participant a(domain);
+  Participant b(domain);
+  const std::string topic = std::string(kTruthLogTopic) + "_" + std::to_string(getpid());
+  BatchWriter<msg::SimTruthBatch, msg::SimTruth, msg::SimTruthBatchPubSubType> writer(
+      a, topic, Timing::kLogBatchLockstep);
+  Reader<msg::SimTruthBatch, msg::SimTruthBatchPubSubType> reader(b, topic,
+                                                                  Timing::kLogBatchLockstep);
+  for (int i = 0; i < 500 && (writer.matched() == 0 || reader.matched() == 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(writer.matched(), 1);
+  static_assert(decltype(writer)::capacity() == msg::LOG_BATCH_TICKS);
+  msg::SimTruth t;
+  const auto batch = std::make_unique<msg::SimTruthBatch>();
+  for (std::uint64_t k = 1; k < msg::LOG_BATCH_TICKS; ++k) {
+    t.header().tick(k);
+    t.com_m()[0] = 0.001 * static_cast<double>(k);
+    writer.add(t);
+  }
+  EXPECT_FALSE(reader.wait(std::chrono::milliseconds(200))) << "a batch written before it was full";
+  std::vector<std::uint16_t> counts;
+  std::vector<std::uint64_t> ticks;
+  const auto take_all = [&] {
+    while (reader.take(*batch)) {
+      counts.push_back(batch->count());
+      for (std::size_t i = 0; i < batch->count(); ++i) {
+        ticks.push_back(batch->samples()[i].header().tick());
+        EXPECT_DOUBLE_EQ(batch->samples()[i].com_m()[0], 0.001 * static_cast<double>(ticks.back()));
+      }
+    }
+  };
+  for (std::uint64_t k = msg::LOG_BATCH_TICKS; k <= 60; ++k) {
+    t.header().tick(k);
+    t.com_m()[0] = 0.001 * static_cast<double>(k);
+    writer.add(t);
+  }
+  ASSERT_TRUE(reader.wait(std::chrono::seconds(2)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // both batches, from the thread
+  take_all();
+  EXPECT_EQ(counts, (std::vector<std::uint16_t>{25, 25}));
+  writer.flush();
+  writer.flush();  // nothing open: nothing more written
+  ASSERT_TRUE(writer.drain(std::chrono::seconds(2)));
+  take_all();
+  EXPECT_EQ(counts, (std::vector<std::uint16_t>{25, 25, 10}));
+  ASSERT_EQ(ticks.size(), 60U);
+  for (std::size_t i = 0; i < ticks.size(); ++i) EXPECT_EQ(ticks[i], i + 1);
 }
 
 }  // namespace

@@ -37,6 +37,9 @@ inline constexpr const char* kPushTopic = "sim/perturbation";
 inline constexpr const char* kSimTimingTopic = "sim/timing";
 inline constexpr const char* kControllerTimingTopic = "exo/timing";
 inline constexpr const char* kPosesTopic = "sim/poses";
+/// sim/truth and exo/status in batches of up to msg::LOG_BATCH_TICKS ticks, for exo_record
+inline constexpr const char* kTruthLogTopic = "sim/truth_log";
+inline constexpr const char* kStatusLogTopic = "exo/status_log";
 
 /// The highest domain id whose RTPS ports fit the UDP port range with the default port mapping.
 inline constexpr int kMaxDomain = 232;
@@ -60,6 +63,10 @@ enum class Timing {
   /// lags; readers (both record kinds) keep every sample
   kRecordLockstep,
   kRecordRealtime,  ///< logged topics in real time: the writer keeps the last 512, never blocks
+  /// the batches of sim/truth_log and exo/status_log (kRecordLockstep's, sized for samples of
+  /// 25 ticks: the writer keeps 64 of them, 1.6 s; the reader every one)
+  kLogBatchLockstep,
+  kLogBatchRealtime,  ///< the batches in real time: the writer keeps the last 32, never blocks
   /// a watcher (exo_monitor, on every topic): best-effort, keep-last 1024 (it takes every 20 ms);
   /// the writer side is kRealtime's. A watcher that lags never makes the loop's processes send
   /// anything again (see exo_monitor.cpp)
