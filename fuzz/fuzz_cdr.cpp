@@ -1,5 +1,5 @@
 // CDR decoding of every IDL type (what a DDS reader does with bytes from the network): never a
-// crash; what decodes encodes again. The first byte chooses the type.
+// crash; what decodes encodes again. The first byte chooses the type (240-255: the log batches).
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <cstring>
@@ -34,7 +34,9 @@ extern "C" int LLVMFuzzerTestOneInput(  // NOLINT(readability-identifier-naming)
   if (size == 0) return 0;
   const std::uint8_t* d = data + 1;
   const std::size_t n = size - 1;
-  switch (data[0] % 8) {  // NOLINT(bugprone-branch-clone): each case decodes another type
+  // 0-239 as before the batches came (the seeds keep their types), 240-255 the two batches
+  const int kind = data[0] < 240 ? data[0] % 8 : 8 + data[0] % 2;
+  switch (kind) {  // NOLINT(bugprone-branch-clone): each case decodes another type
     case 0:
       decode<exo::msg::SensorFrame, exo::msg::SensorFramePubSubType>(d, n);
       break;
@@ -55,6 +57,12 @@ extern "C" int LLVMFuzzerTestOneInput(  // NOLINT(readability-identifier-naming)
       break;
     case 7:
       decode<exo::msg::BodyPoses, exo::msg::BodyPosesPubSubType>(d, n);
+      break;
+    case 8:
+      decode<exo::msg::SimTruthBatch, exo::msg::SimTruthBatchPubSubType>(d, n);
+      break;
+    case 9:
+      decode<exo::msg::ControllerStatusBatch, exo::msg::ControllerStatusBatchPubSubType>(d, n);
       break;
     default:
       decode<exo::msg::TickHeader, exo::msg::TickHeaderPubSubType>(d, n);
