@@ -5,7 +5,8 @@
 #   real time at 1 kHz: the simulator's and the controller's period jitter p50 / p99 / max and
 #   overruns and ticks without a fresh input, under SCHED_FIFO where allowed and under the normal
 #   scheduler, with the controller ticking on the sensor frames' arrival (its default) and on its
-#   own clock (--free-running).
+#   own clock (--free-running); and the age of the command the simulator applies each tick (its
+#   sensor-to-command latency in ticks: 1 is the loop's own one-tick delay).
 # Usage: loop_bench.sh BIN_DIR MODELS_DIR [REPETITIONS (default 5)] [REALTIME_S (default 5)]
 # Build with the release preset for figures worth quoting (build/release/bin).
 set -euo pipefail
@@ -54,6 +55,17 @@ for who in ("sim", "controller"):
           "inputs missed %s, lost %s; watchdog trips %s" % (
               label, who, len(rows), j[len(j) // 2], j[int(0.99 * (len(j) - 1))], j[-1], last["overruns"],
               last["inputs_missed"], last["inputs_lost"], last["watchdog_trips"]))
+# the sensor-to-command latency the simulator sees: the age in ticks of the command each tick used
+# (1: the answer to the frame of the tick before, the loop's own one-tick delay)
+ages = {}
+for r in csv.DictReader(open("%s/timing_sim.csv" % d)):
+    if r["period_us"] != "0.00" and int(r["input_tick"]) > 0:
+        a = int(r["tick"]) - int(r["input_tick"])
+        ages[min(a, 3)] = ages.get(min(a, 3), 0) + 1
+n = sum(ages.values()) or 1
+print("real time (%s) sim command age: %s" % (label, ", ".join(
+    "%s %d (%.1f %%)" % ("%d tick%s" % (a, "" if a == 1 else "s") if a < 3 else ">= 3 ticks", c, 100.0 * c / n)
+    for a, c in sorted(ages.items()))))
 PY
 }
 
