@@ -92,8 +92,9 @@ void RunLog::poses(const msg::BodyPoses& m) {
 }
 
 void RunLog::pair(bool flush) {
-  // the statuses come in batches of 25 ticks like the truth (exo/status_log), each up to a batch
-  // behind: a status is overdue after two batches and the controller's 20 ticks of lag
+  // exo_record gets the statuses in batches of 25 ticks like the truth (exo/status_log), each up
+  // to a batch behind: a status is overdue after two batches and the controller's 20 ticks of lag
+  // (exo_monitor --csv gets them per tick: for it the wider window only delays the pairing)
   constexpr std::uint64_t kRealtimeLagTicks = 2 * msg::LOG_BATCH_TICKS + 20;
   while (!truths_.empty()) {
     const msg::SimTruth& tm = truths_.front();

@@ -26,7 +26,8 @@ namespace exo::dds {
 /// allocates on every write (its StatefulWriter's std::function callbacks, ~10 per write) and
 /// serialising 30 kB is not the loop's work: the loop's thread neither allocates nor blocks here,
 /// unless all kRing batches wait to be written (a reader holding the lockstep writer back: then it
-/// waits, as lockstep must lose nothing).
+/// sleeps on a futex until one is written, as lockstep must lose nothing). A batch DDS refuses
+/// (its reliable history full past the 5 s block) is counted in refused().
 template <class Batch, class Sample, class PubSubType>
 class BatchWriter {
  public:
@@ -81,9 +82,13 @@ class BatchWriter {
   void hand_over() {
     ring_[handed_ % kRing].count(static_cast<std::uint16_t>(count_));
     count_ = 0;
-    // the batch after it must be free: written by the thread (waited for only when all are held)
-    while (handed_ + 1 - written_.load(std::memory_order_acquire) >= kRing)
-      std::this_thread::yield();
+    // the batch after it must be free: written by the thread (waited for only when all are held;
+    // asleep, not spinning: a SCHED_FIFO loop spinning could starve the writing thread)
+    for (;;) {
+      const std::uint64_t written = written_.load(std::memory_order_acquire);
+      if (handed_ + 1 - written < kRing) break;
+      written_.wait(written, std::memory_order_acquire);
+    }
     ++handed_;
     handed_shared_.store(handed_, std::memory_order_release);
     ready_.release();
@@ -97,8 +102,13 @@ class BatchWriter {
         if (!writer_.write(ring_[written % kRing]))
           refused_.fetch_add(1, std::memory_order_relaxed);
         written_.store(written + 1, std::memory_order_release);
+        written_.notify_one();
       }
-      if (stop_.load(std::memory_order_acquire)) return;
+      // leaves once stopped and every batch handed over is written (the destructor's flush()
+      // may hand over the last while this thread was still writing an earlier one)
+      if (stop_.load(std::memory_order_acquire) &&
+          written == handed_shared_.load(std::memory_order_acquire))
+        return;
     }
   }
 
