@@ -167,16 +167,6 @@ void Progress::say(const std::string& message) {
   std::fflush(stderr);
 }
 
-json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path.string());
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw std::runtime_error(path.string() + ": not valid JSON: " + e.what());
-  }
-}
-
 std::optional<json> read_json_if(const fs::path& path) {
   std::ifstream in(path);
   if (!in) {
@@ -188,6 +178,12 @@ std::optional<json> read_json_if(const fs::path& path) {
   } catch (const json::exception& e) {
     throw std::runtime_error(path.string() + ": not valid JSON: " + e.what());
   }
+}
+
+json read_json(const fs::path& path) {
+  std::optional<json> j = read_json_if(path);
+  if (!j) throw std::runtime_error("cannot open " + path.string() + ": " + std::strerror(ENOENT));
+  return std::move(*j);
 }
 
 fs::path temp_name(const fs::path& path) {

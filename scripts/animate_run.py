@@ -168,11 +168,11 @@ def read_columns(path, names):
     return cols
 
 
-def segments(run, body, row, prefix_ok):
+def segments(run, body, row):
     """The world segments of one body: parent joint -> child joint, and (exo) joint -> bar."""
     out = []
     for child, parent in body.parent.items():
-        if child not in run.index or parent not in run.index or not prefix_ok(child):
+        if child not in run.index or parent not in run.index:
             continue
         a, b = run.pose(row, parent)[0], run.pose(row, child)[0]
         if math.dist(a, b) > 1e-3:
@@ -233,7 +233,7 @@ class Frame:
         run = self.run
         self.fig.canvas.restore_region(self.background)
         row = run.row_at(t)
-        human_segs = segments(run, run.human, row, lambda n: True)
+        human_segs = segments(run, run.human, row)
         pelvis = run.pose(row, run.links[0])
         shoulder = in_world(pelvis, (0, 0, run.trunk_len))
         head = in_world(pelvis, (0, 0, run.trunk_len + 0.05 * run.summary["subject"]["height_m"] + run.head_r))
@@ -245,7 +245,7 @@ class Frame:
                     boxes += box_lines(run.pose(row, name), centre, size)
         exo_segs = []
         if run.exo is not None:
-            exo_segs = segments(run, run.exo, row, lambda n: True)
+            exo_segs = segments(run, run.exo, row)
             back = run.links[len(run.human.com)] if len(run.links) > len(run.human.com) else None
             if back is not None:  # the back module: from its frame through its centre of mass
                 p, com = run.pose(row, back), run.exo.com.get(back, [0, 0, 0])
