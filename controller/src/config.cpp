@@ -123,6 +123,8 @@ ControllerConfig parse(Section root) {
                    ? StepConfig::Start::kLiftOff
                    : StepConfig::Start::kDetection;
     st.lift_off_wait_s = s.number("lift_off_wait_s", 0.0, 5.0, true);
+    st.unloading_force_n = s.number("unloading_force_n", st.liftoff_force_n, kInf);
+    st.lead_after_s = s.number("lead_after_s", 0.0, 5.0);
     st.crossover = s.boolean("crossover");
     st.crossover_ahead_m = s.number("crossover_ahead_m", 0.0, 1.0);
     s.done();

@@ -296,19 +296,29 @@ void Controller::start_step(const SensorFrame& s, ControllerStatus& status) noex
 // other carries the body), its clock and plan from that moment; the exo stays transparent until
 // then, and lets the step go (no_lift_off) when no foot lifts within lift_off_wait_s.
 void Controller::wait_for_lift_off(const SensorFrame& s, ControllerStatus& status) noexcept {
-  for (int l = 0; l < kLegs; ++l) {
-    if (s.foot_force_n[l] < config_.step.liftoff_force_n &&
-        s.foot_force_n[1 - l] >= config_.step.touchdown_force_n) {
-      plan_.waiting = false;
-      plan_.swing_leg = static_cast<Leg>(l);
-      plan_.lifted = true;
-      plan_.elapsed_s = 0.0;
-      rebase_com();
-      update_step();
-      return;
-    }
+  // the less loaded foot, once it is being unloaded while the other carries the body
+  const int l = s.foot_force_n[0] <= s.foot_force_n[1] ? 0 : 1;
+  if (s.foot_force_n[l] < config_.step.unloading_force_n &&
+      s.foot_force_n[1 - l] >= config_.step.touchdown_force_n) {
+    plan_.waiting = false;
+    plan_.swing_leg = static_cast<Leg>(l);
+    plan_.lifted = s.foot_force_n[l] < config_.step.liftoff_force_n;
+    plan_.elapsed_s = 0.0;
+    rebase_com();
+    update_step();
+    return;
   }
   plan_.waited_s += dt_;
+  if (plan_.waited_s >= config_.step.lead_after_s &&
+      config_.step.lead_after_s < config_.step.lift_off_wait_s) {
+    // the person is late: the exo leads, as at a detection start, from the DCM of now
+    plan_.waiting = false;
+    plan_.swing_leg = choose_swing_leg(config_.step, dcm_m_ - support_centre_m_, s.foot_force_n);
+    plan_.elapsed_s = 0.0;
+    rebase_com();
+    update_step();
+    return;
+  }
   if (plan_.waited_s > config_.step.lift_off_wait_s) end_step(Reason::kNoLiftOff, status);
 }
 

@@ -39,6 +39,13 @@ class ControllerTest : public ::testing::Test {
     }
     return -1;
   }
+  // calibrates a controller of another configuration, then 0.5 s of standing
+  void calibrate_on(Controller& c, SyntheticBody& b) {
+    for (int k = 0; k < 3000 && status.mode != Mode::kZeroTorque; ++k)
+      ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
+    ASSERT_EQ(status.mode, Mode::kZeroTorque);
+    for (int k = 0; k < 500; ++k) ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
+  }
   void calibrate() {
     const int k = run_until_mode_changes(3000);
     ASSERT_EQ(k + ticks_before_calibrated, config.balance.calibration_samples);
@@ -410,6 +417,99 @@ TEST_F(ControllerLiftOffTest, NoLiftOffWithinTheWaitLetsTheStepGoWithoutATorque)
   EXPECT_EQ(status.reason, Reason::kNoLiftOff);
   EXPECT_NEAR(k * 0.001, config.step.lift_off_wait_s, 0.003) << "after the wait";
   EXPECT_EQ(most, 0.0) << "nothing drags a leg the person does not lift";
+}
+
+// step.lead_after_s below the wait: a person who has not lifted a foot that long after the
+// balance loss gets the paper's step, led by the exo with the leg on the DCM's side, its clock
+// from then; a foot still down at touchdown_min_fraction of T ends it (no_lift_off)
+TEST_F(ControllerLiftOffTest, ALateLiftOffIsLedWithTheLegOnTheDcmsSideAfterLeadAfter) {
+  ControllerConfig c = config;
+  c.step.lead_after_s = 0.2;
+  ASSERT_LT(c.step.lead_after_s, c.step.lift_off_wait_s);
+  Controller led{c};
+  SyntheticBody b{c};
+  auto tick = [&] { ASSERT_EQ(led.tick(b.step(), command, status), TickResult::kOk); };
+  calibrate_on(led, b);
+  // forward and to the side of the leg the foot loads would not pick
+  const Leg side = c.step.preferred_leg == Leg::kRight ? Leg::kLeft : Leg::kRight;
+  b.push({0.5, side == Leg::kLeft ? 0.3 : -0.3});
+  int k = 0;
+  for (; k < 200 && status.mode != Mode::kRecoveryStep; ++k) tick();
+  ASSERT_EQ(status.mode, Mode::kRecoveryStep) << "no balance loss detected";
+  int waited = 0;
+  while (status.plan.waiting && waited < 1000) {
+    for (double t : command.tau_desired_nm) ASSERT_EQ(t, 0.0) << "transparent while armed";
+    tick();
+    ++waited;
+  }
+  EXPECT_NEAR(waited * 0.001, c.step.lead_after_s, 0.002) << "led after lead_after_s";
+  EXPECT_EQ(status.plan.swing_leg, side) << "the leg on the DCM's side";
+  EXPECT_FALSE(status.plan.lifted);
+  EXPECT_NEAR(status.plan.elapsed_s, 0.0, 1e-9) << "its clock starts when it is led";
+  const int sw = static_cast<int>(side);
+  double most = 0.0;
+  while (status.mode == Mode::kRecoveryStep && status.plan.elapsed_s < 1.0) {
+    tick();
+    for (int j = 0; j < kJointsPerLeg; ++j)
+      most = std::max(most, std::abs(command.tau_desired_nm[sw * 3 + j]));
+  }
+  EXPECT_GT(most, 1.0) << "the exo drives the leg it leads";
+  EXPECT_EQ(status.reason, Reason::kNoLiftOff) << "a foot that stays down is let go";
+}
+
+// step.unloading_force_n above liftoff_force_n: the armed step begins while the person unloads the
+// less loaded foot, before it lifts; the foot counts as lifted only below liftoff_force_n
+TEST_F(ControllerLiftOffTest, TheArmedStepBeginsAtTheUnloadingOfTheLessLoadedFoot) {
+  ControllerConfig c = config;
+  c.step.unloading_force_n = 150.0;
+  ASSERT_GT(c.step.unloading_force_n, c.step.liftoff_force_n);
+  Controller early{c};
+  SyntheticBody b{c};
+  auto tick = [&] { ASSERT_EQ(early.tick(b.step(), command, status), TickResult::kOk); };
+  calibrate_on(early, b);
+  b.push({0.5, 0.0});
+  for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k) tick();
+  ASSERT_EQ(status.mode, Mode::kRecoveryStep) << "no balance loss detected";
+  ASSERT_TRUE(status.plan.waiting);
+  const int sw = 1 - static_cast<int>(c.step.preferred_leg);
+  // both feet above the unloading threshold: still armed
+  b.frame().foot_force_n[sw] = 200.0;
+  b.frame().foot_force_n[1 - sw] = 460.0;
+  tick();
+  EXPECT_TRUE(status.plan.waiting) << "200 N is no unloading at 150 N";
+  // the other foot less loaded but not carrying the body: still armed
+  b.frame().foot_force_n[sw] = 95.0;
+  b.frame().foot_force_n[1 - sw] = 80.0;
+  ASSERT_LT(95.0, c.step.touchdown_force_n);
+  tick();
+  EXPECT_TRUE(status.plan.waiting) << "neither foot carries touchdown_force_n";
+  b.frame().foot_force_n[sw] = 120.0;
+  b.frame().foot_force_n[1 - sw] = 540.0;
+  tick();
+  EXPECT_FALSE(status.plan.waiting) << "the unloading begins the step";
+  EXPECT_EQ(static_cast<int>(status.plan.swing_leg), sw) << "the foot being unloaded";
+  EXPECT_FALSE(status.plan.lifted) << "120 N is not a lift-off at 50 N";
+  b.frame().foot_force_n[sw] = 0.0;
+  b.frame().foot_force_n[1 - sw] = 660.0;
+  tick();
+  EXPECT_TRUE(status.plan.lifted);
+  EXPECT_EQ(status.mode, Mode::kRecoveryStep);
+
+  // the same frames with the threshold at liftoff_force_n do not begin it until the foot lifts
+  ControllerConfig d = config;
+  d.step.unloading_force_n = d.step.liftoff_force_n;
+  ASSERT_LT(d.step.unloading_force_n, 120.0);
+  Controller late{d};
+  SyntheticBody b2{d};
+  calibrate_on(late, b2);
+  b2.push({0.5, 0.0});
+  for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k)
+    ASSERT_EQ(late.tick(b2.step(), command, status), TickResult::kOk);
+  ASSERT_EQ(status.mode, Mode::kRecoveryStep);
+  b2.frame().foot_force_n[sw] = 120.0;
+  b2.frame().foot_force_n[1 - sw] = 540.0;
+  ASSERT_EQ(late.tick(b2.step(), command, status), TickResult::kOk);
+  EXPECT_TRUE(status.plan.waiting) << "at liftoff_force_n 120 N still waits";
 }
 
 }  // namespace

@@ -50,6 +50,14 @@ struct StepConfig {
   /// lift_off_wait_s.
   enum class Start : std::uint8_t { kDetection, kLiftOff } start = Start::kDetection;
   double lift_off_wait_s = 0.45;
+  /// start: lift_off. The step begins when a foot's load falls below this (the person unloading
+  /// it) while the other carries touchdown_force_n or more; at liftoff_force_n, when it lifts.
+  double unloading_force_n = 50.0;
+  /// start: lift_off. No lift-off this long after the balance loss: the exo leads the step as the
+  /// paper's controller does at the detection (the leg the DCM's side picks, its clock from then,
+  /// no_lift_off if the foot has not lifted by touchdown_min_fraction of T). At or above
+  /// lift_off_wait_s it never leads.
+  double lead_after_s = 0.45;
   /// A swing leg whose DCM lies beyond the stance foot (the fall goes to the stance side) crosses
   /// over in front of it: its target's width bounds mirror to the fall's side, at least
   /// crossover_ahead_m ahead of the stance foot. false (the paper): it stays on its own side, at
