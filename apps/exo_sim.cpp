@@ -115,8 +115,7 @@ struct Link {
   Link(int domain, bool realtime, xdds::Timing cyclic)
       : participant(domain),
         sensors(participant, xdds::kSensorsTopic, cyclic),
-        truth(participant, xdds::kTruthTopic,
-              realtime ? xdds::Timing::kRecordRealtime : xdds::Timing::kRecordLockstep),
+        truth(participant, xdds::kTruthTopic, xdds::kWatchedTiming),
         truth_log(participant, xdds::kTruthLogTopic,
                   realtime ? xdds::Timing::kLogBatchRealtime : xdds::Timing::kLogBatchLockstep),
         timing(participant, xdds::kSimTimingTopic,

@@ -210,7 +210,7 @@
       </qos>
     </data_reader>
 
-    <!-- what the recorder logs (sim/truth, exo/status, */timing; exo_monitor reads them too, but
+    <!-- what the recorder logs per sample (sim/poses, */timing; exo_monitor reads them too, but
          best-effort: monitor_reader below). In lockstep nothing may be lost: keep-all, and a
          writer whose reliable readers lag blocks (up to 5 s) rather than drop. In real time the
          loop never waits for a logger: keep the last 512 (0.5 s), still reliable, so a reader
@@ -330,7 +330,7 @@
     </data_reader>
 
     <!-- exo_monitor on every topic: every sample that arrives, kept until the monitor takes them
-         (every 20 ms); best-effort also on the reliable writers of truth, status and timing, so
+         (every 20 ms); best-effort also on the reliable writers of poses and timing, so
          that a monitor short of CPU loses samples (it counts them) rather than have the loop's
          processes send them again (see exohil_udp_monitor above) -->
     <data_reader profile_name="monitor_reader">

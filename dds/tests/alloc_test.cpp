@@ -157,6 +157,36 @@ TEST(DdsAllocations, SecureRealTimeLoopsWriteAndTake) {
 // The logged topics' batches (sim/truth_log, exo/status_log) as the loop's processes add to them
 // each tick: nothing allocated on the loop's thread, also when a full batch goes out (its DDS
 // write, which allocates, is on the batch writer's own thread)
+// The per-tick sim/truth and exo/status are written on the loop's thread; their readers are
+// watchers (exo_monitor, best-effort), as exo_record reads the batches. Their writers' profile
+// (kWatchedTiming) allocates nothing per write with a watcher matched, and the watcher gets them.
+// (The reliable record profiles allocate 10 times a write here, the watcher best-effort too.)
+TEST(DdsAllocations, NoneInThePerTickWritesToAWatcher) {
+  eprosima::fastrtps::LibrarySettingsAttributes lib;
+  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  Participant sim(test_domain(), default_qos_path(), Transport::kUdp);
+  Participant mon(test_domain(), default_qos_path(), Transport::kMonitor);
+  Writer<msg::SimTruth, msg::SimTruthPubSubType> out(sim, kTruthTopic, kWatchedTiming);
+  Reader<msg::SimTruth, msg::SimTruthPubSubType> in(mon, kTruthTopic, Timing::kMonitor);
+  ASSERT_TRUE(wait_matched(std::chrono::seconds(10), out, in));
+  msg::SimTruth t, t_in;
+  long allocations = 0;
+  int taken = 0;
+  for (int k = 1; k <= 1200; ++k) {
+    t.header().tick(static_cast<std::uint64_t>(k));
+    t_allocations = 0;
+    t_counting = k > 200;
+    (void)out.write(t);
+    t_counting = false;
+    allocations += t_allocations;
+    while (in.take(t_in)) ++taken;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  EXPECT_EQ(allocations, 0) << "in 1000 writes";
+  EXPECT_GT(taken, 1000) << "the watcher gets them (of 1200)";
+}
+
 TEST(DdsAllocations, NoneInAddingToTheLogBatches) {
   eprosima::fastrtps::LibrarySettingsAttributes lib;
   lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;

@@ -59,7 +59,7 @@ enum class Timing {
   kRealtime,  ///< best-effort, keep-last 1: the newest sample (the watchdogs are in the processes)
   kRealtimeDeadline,  ///< kRealtime with a 3 ms DDS deadline on writer and reader
   kEvent,             ///< reliable, transient-local: every push, also to a late reader
-  /// logged topics (truth, status, timing): a writer keeps every sample and blocks when a reader
+  /// logged topics (poses, timing): a writer keeps every sample and blocks when a reader
   /// lags; readers (both record kinds) keep every sample
   kRecordLockstep,
   kRecordRealtime,  ///< logged topics in real time: the writer keeps the last 512, never blocks
@@ -72,6 +72,11 @@ enum class Timing {
   /// anything again (see exo_monitor.cpp)
   kMonitor,
 };
+
+/// The writers of the per-tick sim/truth and exo/status, which only watchers read (exo_record
+/// reads the batches): best-effort, as their readers are. A reliable Fast DDS 2.9 writer allocates
+/// about 10 times per write on the loop's thread, with a best-effort reader too (alloc_test.cpp).
+inline constexpr Timing kWatchedTiming = Timing::kRealtime;
 
 /// The transports a participant uses.
 enum class Transport {
