@@ -256,7 +256,6 @@ class ControllerProcess {
     if (status_log_.refused() > 0)
       std::fprintf(stderr, "exo_controller: DDS refused %llu batches of exo/status_log\n",
                    static_cast<unsigned long long>(status_log_.refused()));
-    (void)status_.wait_acknowledged(std::chrono::seconds(2));
     (void)commands_.wait_acknowledged(std::chrono::seconds(1));
     std::fprintf(
         stderr,

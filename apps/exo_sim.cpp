@@ -205,7 +205,6 @@ class SimProcess {
     if (link_.truth_log.refused() > 0)
       std::fprintf(stderr, "exo_sim: DDS refused %llu batches of sim/truth_log\n",
                    static_cast<unsigned long long>(link_.truth_log.refused()));
-    (void)link_.truth.wait_acknowledged(std::chrono::seconds(2));
     (void)link_.timing.wait_acknowledged(std::chrono::seconds(2));
     (void)link_.poses.wait_acknowledged(std::chrono::seconds(2));
     if (o_.progress) std::fprintf(stderr, "\n");

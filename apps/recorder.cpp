@@ -329,10 +329,10 @@ struct Recorder::Impl {
       if (in_step) {
         // when the swing foot left the ground (the step began at the balance loss); with the
         // step begun at the person's lift-off (step.start: lift_off) its leg is known from then,
-        // or from when the exo led it (step.lead_after_s)
+        // or from when the exo led it (step.lead_after_s): the leg only changes then
         if (status.plan.lifted && !current_step.contains("foot_off_time_s"))
           current_step["foot_off_time_s"] = truth.time_s;
-        if (!status.plan.waiting && current_step["leg"] != ctl::leg_name(status.plan.swing_leg)) {
+        if (current_step["leg"] != ctl::leg_name(status.plan.swing_leg)) {
           const int sw = status.plan.swing_leg == ctl::Leg::kLeft ? 0 : 1;
           current_step["leg"] = ctl::leg_name(status.plan.swing_leg);
           current_step["swing_from_m"] = {truth.foot_centre_m[sw].x(), truth.foot_centre_m[sw].y()};

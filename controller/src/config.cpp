@@ -123,8 +123,17 @@ ControllerConfig parse(Section root) {
                    ? StepConfig::Start::kLiftOff
                    : StepConfig::Start::kDetection;
     st.lift_off_wait_s = s.number("lift_off_wait_s", 0.0, 5.0, true);
-    st.unloading_force_n = s.number("unloading_force_n", st.liftoff_force_n, kInf);
+    st.unloading_force_n = s.number("unloading_force_n", 0.0, kInf);
+    if (st.unloading_force_n < st.liftoff_force_n) {
+      s.fail("unloading_force_n", YAML::Node(st.unloading_force_n),
+             "a number >= step.liftoff_force_n (" + std::to_string(st.liftoff_force_n) + ")");
+    }
     st.lead_after_s = s.number("lead_after_s", 0.0, 5.0);
+    if (st.lead_after_s > st.lift_off_wait_s) {
+      s.fail("lead_after_s", YAML::Node(st.lead_after_s),
+             "a number <= step.lift_off_wait_s (" + std::to_string(st.lift_off_wait_s) +
+                 "; equal to it: never lead)");
+    }
     st.crossover = s.boolean("crossover");
     st.crossover_ahead_m = s.number("crossover_ahead_m", 0.0, 1.0);
     s.done();

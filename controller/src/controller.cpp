@@ -292,12 +292,16 @@ void Controller::start_step(const SensorFrame& s, ControllerStatus& status) noex
   update_step();
 }
 
-// start: lift_off. The step begins with the leg the person lifts (its foot unloaded while the
-// other carries the body), its clock and plan from that moment; the exo stays transparent until
-// then, and lets the step go (no_lift_off) when no foot lifts within lift_off_wait_s.
+// start: lift_off. The step begins with the leg the person unloads (its foot below
+// unloading_force_n, by default liftoff_force_n: it lifts, while the other carries the body), its
+// clock and plan from that moment; the exo stays transparent until then. A person who has not
+// begun lead_after_s after the detection gets the exo's lead (if below lift_off_wait_s); none by
+// lift_off_wait_s lets the step go (no_lift_off).
 void Controller::wait_for_lift_off(const SensorFrame& s, ControllerStatus& status) noexcept {
-  // the less loaded foot, once it is being unloaded while the other carries the body
-  const int l = s.foot_force_n[0] <= s.foot_force_n[1] ? 0 : 1;
+  // the less loaded foot (the preferred one on a tie), once it is being unloaded while the other
+  // carries the body
+  const std::array<double, kLegs>& f = s.foot_force_n;
+  const int l = f[0] == f[1] ? static_cast<int>(config_.step.preferred_leg) : (f[0] < f[1] ? 0 : 1);
   if (s.foot_force_n[l] < config_.step.unloading_force_n &&
       s.foot_force_n[1 - l] >= config_.step.touchdown_force_n) {
     plan_.waiting = false;

@@ -116,6 +116,12 @@ TEST(Config, CrossKeyChecks) {
   EXPECT_NE(rom.find("max_position_deg[1]"), std::string::npos) << rom;
   const std::string chi = error_of(edit("chi_square_95: 5.991", "chi_square_95: 9.21"));
   EXPECT_NE(chi.find("5.991"), std::string::npos) << chi;
+  const std::string lead = error_of(edit("lead_after_s: 1.0", "lead_after_s: 1.5"));
+  EXPECT_NE(lead.find("'step.lead_after_s'"), std::string::npos) << lead;
+  EXPECT_NE(lead.find("step.lift_off_wait_s"), std::string::npos) << lead;
+  const std::string unl = error_of(edit("unloading_force_n: 50.0", "unloading_force_n: 20.0"));
+  EXPECT_NE(unl.find("'step.unloading_force_n'"), std::string::npos) << unl;
+  EXPECT_NE(unl.find("step.liftoff_force_n"), std::string::npos) << unl;
 }
 
 TEST(Config, PresetsAreNamedAndChecked) {

@@ -41,6 +41,8 @@ class ControllerTest : public ::testing::Test {
   }
   // calibrates a controller of another configuration, then 0.5 s of standing
   void calibrate_on(Controller& c, SyntheticBody& b) {
+    status = ControllerStatus{};
+    ASSERT_EQ(status.mode, Mode::kCalibrating);
     for (int k = 0; k < 3000 && status.mode != Mode::kZeroTorque; ++k)
       ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
     ASSERT_EQ(status.mode, Mode::kZeroTorque);
@@ -420,9 +422,10 @@ TEST_F(ControllerLiftOffTest, NoLiftOffWithinTheWaitLetsTheStepGoWithoutATorque)
 }
 
 // step.lead_after_s below the wait: a person who has not lifted a foot that long after the
-// balance loss gets the paper's step, led by the exo with the leg on the DCM's side, its clock
-// from then; a foot still down at touchdown_min_fraction of T ends it (no_lift_off)
-TEST_F(ControllerLiftOffTest, ALateLiftOffIsLedWithTheLegOnTheDcmsSideAfterLeadAfter) {
+// balance loss gets the paper's step, led by the exo with the leg its rule picks from the DCM and
+// the loads of then (here, a forward push: the less loaded foot), its clock from then; a foot
+// still down at touchdown_min_fraction of T ends it (no_lift_off)
+TEST_F(ControllerLiftOffTest, ALateLiftOffIsLedWithTheLegTheRulePicksThen) {
   ControllerConfig c = config;
   c.step.lead_after_s = 0.2;
   ASSERT_LT(c.step.lead_after_s, c.step.lift_off_wait_s);
@@ -430,12 +433,16 @@ TEST_F(ControllerLiftOffTest, ALateLiftOffIsLedWithTheLegOnTheDcmsSideAfterLeadA
   SyntheticBody b{c};
   auto tick = [&] { ASSERT_EQ(led.tick(b.step(), command, status), TickResult::kOk); };
   calibrate_on(led, b);
-  // forward and to the side of the leg the foot loads would not pick
-  const Leg side = c.step.preferred_leg == Leg::kRight ? Leg::kLeft : Leg::kRight;
-  b.push({0.5, side == Leg::kLeft ? 0.3 : -0.3});
-  int k = 0;
-  for (; k < 200 && status.mode != Mode::kRecoveryStep; ++k) tick();
+  b.push({0.5, 0.0});
+  for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k) tick();
   ASSERT_EQ(status.mode, Mode::kRecoveryStep) << "no balance loss detected";
+  ASSERT_EQ(status.plan.swing_leg, c.step.preferred_leg) << "equal loads at the detection";
+  // while armed the other foot becomes the less loaded, but neither is unloaded
+  const Leg side = c.step.preferred_leg == Leg::kRight ? Leg::kLeft : Leg::kRight;
+  const int sw = static_cast<int>(side);
+  b.frame().foot_force_n[sw] = 200.0;
+  b.frame().foot_force_n[1 - sw] = 460.0;
+  ASSERT_GT(200.0, c.step.unloading_force_n);
   int waited = 0;
   while (status.plan.waiting && waited < 1000) {
     for (double t : command.tau_desired_nm) ASSERT_EQ(t, 0.0) << "transparent while armed";
@@ -443,10 +450,10 @@ TEST_F(ControllerLiftOffTest, ALateLiftOffIsLedWithTheLegOnTheDcmsSideAfterLeadA
     ++waited;
   }
   EXPECT_NEAR(waited * 0.001, c.step.lead_after_s, 0.002) << "led after lead_after_s";
-  EXPECT_EQ(status.plan.swing_leg, side) << "the leg on the DCM's side";
+  EXPECT_EQ(status.plan.swing_leg, side)
+      << "the leg the rule picks at the lead, not at the detection";
   EXPECT_FALSE(status.plan.lifted);
   EXPECT_NEAR(status.plan.elapsed_s, 0.0, 1e-9) << "its clock starts when it is led";
-  const int sw = static_cast<int>(side);
   double most = 0.0;
   while (status.mode == Mode::kRecoveryStep && status.plan.elapsed_s < 1.0) {
     tick();
@@ -471,7 +478,7 @@ TEST_F(ControllerLiftOffTest, TheArmedStepBeginsAtTheUnloadingOfTheLessLoadedFoo
   for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k) tick();
   ASSERT_EQ(status.mode, Mode::kRecoveryStep) << "no balance loss detected";
   ASSERT_TRUE(status.plan.waiting);
-  const int sw = 1 - static_cast<int>(c.step.preferred_leg);
+  const int sw = static_cast<int>(Leg::kRight);  // the second foot a loop over the legs finds
   // both feet above the unloading threshold: still armed
   b.frame().foot_force_n[sw] = 200.0;
   b.frame().foot_force_n[1 - sw] = 460.0;
@@ -483,12 +490,13 @@ TEST_F(ControllerLiftOffTest, TheArmedStepBeginsAtTheUnloadingOfTheLessLoadedFoo
   ASSERT_LT(95.0, c.step.touchdown_force_n);
   tick();
   EXPECT_TRUE(status.plan.waiting) << "neither foot carries touchdown_force_n";
-  b.frame().foot_force_n[sw] = 120.0;
-  b.frame().foot_force_n[1 - sw] = 540.0;
+  // both below it and both carrying touchdown_force_n: the less loaded one
+  b.frame().foot_force_n[sw] = 110.0;
+  b.frame().foot_force_n[1 - sw] = 120.0;
   tick();
   EXPECT_FALSE(status.plan.waiting) << "the unloading begins the step";
   EXPECT_EQ(static_cast<int>(status.plan.swing_leg), sw) << "the foot being unloaded";
-  EXPECT_FALSE(status.plan.lifted) << "120 N is not a lift-off at 50 N";
+  EXPECT_FALSE(status.plan.lifted) << "110 N is not a lift-off at 50 N";
   b.frame().foot_force_n[sw] = 0.0;
   b.frame().foot_force_n[1 - sw] = 660.0;
   tick();

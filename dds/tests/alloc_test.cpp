@@ -154,9 +154,6 @@ TEST(DdsAllocations, SecureRealTimeLoopsWriteAndTake) {
   EXPECT_EQ(c.takes, 0);
 }
 
-// The logged topics' batches (sim/truth_log, exo/status_log) as the loop's processes add to them
-// each tick: nothing allocated on the loop's thread, also when a full batch goes out (its DDS
-// write, which allocates, is on the batch writer's own thread)
 // The per-tick sim/truth and exo/status are written on the loop's thread; their readers are
 // watchers (exo_monitor, best-effort), as exo_record reads the batches. Their writers' profile
 // (kWatchedTiming) allocates nothing per write with a watcher matched, and the watcher gets them.
@@ -183,10 +180,18 @@ TEST(DdsAllocations, NoneInThePerTickWritesToAWatcher) {
     while (in.take(t_in)) ++taken;
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
+  // what is still on its way
+  for (int k = 0; k < 100 && taken < 1200; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    while (in.take(t_in)) ++taken;
+  }
   EXPECT_EQ(allocations, 0) << "in 1000 writes";
   EXPECT_GT(taken, 1000) << "the watcher gets them (of 1200)";
 }
 
+// The logged topics' batches (sim/truth_log, exo/status_log) as the loop's processes add to them
+// each tick: nothing allocated on the loop's thread, also when a full batch goes out (its DDS
+// write, which allocates, is on the batch writer's own thread)
 TEST(DdsAllocations, NoneInAddingToTheLogBatches) {
   eprosima::fastrtps::LibrarySettingsAttributes lib;
   lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;

@@ -46,7 +46,8 @@ struct StepConfig {
   /// When a recovery step begins. kDetection (the paper): at the balance loss, with the leg the
   /// DCM's side picks, and it ends (no_lift_off) if the foot has not lifted by
   /// touchdown_min_fraction of T. kLiftOff: the balance loss arms it and it begins when the
-  /// person lifts a foot (that leg, its clock from then), or ends no_lift_off after
+  /// person unloads a foot (below unloading_force_n; by default when it lifts: that leg, its clock
+  /// from then), or when the exo leads it (lead_after_s), or ends no_lift_off after
   /// lift_off_wait_s.
   enum class Start : std::uint8_t { kDetection, kLiftOff } start = Start::kDetection;
   double lift_off_wait_s = 0.45;
@@ -55,8 +56,8 @@ struct StepConfig {
   double unloading_force_n = 50.0;
   /// start: lift_off. No lift-off this long after the balance loss: the exo leads the step as the
   /// paper's controller does at the detection (the leg the DCM's side picks, its clock from then,
-  /// no_lift_off if the foot has not lifted by touchdown_min_fraction of T). At or above
-  /// lift_off_wait_s it never leads.
+  /// no_lift_off if the foot has not lifted by touchdown_min_fraction of T). At most
+  /// lift_off_wait_s; equal to it, it never leads.
   double lead_after_s = 0.45;
   /// A swing leg whose DCM lies beyond the stance foot (the fall goes to the stance side) crosses
   /// over in front of it: its target's width bounds mirror to the fall's side, at least
