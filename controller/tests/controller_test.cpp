@@ -48,6 +48,14 @@ class ControllerTest : public ::testing::Test {
     ASSERT_EQ(status.mode, Mode::kZeroTorque);
     for (int k = 0; k < 500; ++k) ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
   }
+  // calibrate_on, then a forward push: ticks until the controller is in its recovery step
+  void arm_on(Controller& c, SyntheticBody& b) {
+    calibrate_on(c, b);
+    b.push({0.5, 0.0});
+    for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k)
+      ASSERT_EQ(c.tick(b.step(), command, status), TickResult::kOk);
+    ASSERT_EQ(status.mode, Mode::kRecoveryStep) << "no balance loss detected";
+  }
   void calibrate() {
     const int k = run_until_mode_changes(3000);
     ASSERT_EQ(k + ticks_before_calibrated, config.balance.calibration_samples);
@@ -432,10 +440,7 @@ TEST_F(ControllerLiftOffTest, ALateLiftOffIsLedWithTheLegTheRulePicksThen) {
   Controller led{c};
   SyntheticBody b{c};
   auto tick = [&] { ASSERT_EQ(led.tick(b.step(), command, status), TickResult::kOk); };
-  calibrate_on(led, b);
-  b.push({0.5, 0.0});
-  for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k) tick();
-  ASSERT_EQ(status.mode, Mode::kRecoveryStep) << "no balance loss detected";
+  arm_on(led, b);
   ASSERT_EQ(status.plan.swing_leg, c.step.preferred_leg) << "equal loads at the detection";
   // while armed the other foot becomes the less loaded, but neither is unloaded
   const Leg side = c.step.preferred_leg == Leg::kRight ? Leg::kLeft : Leg::kRight;
@@ -473,10 +478,7 @@ TEST_F(ControllerLiftOffTest, TheArmedStepBeginsAtTheUnloadingOfTheLessLoadedFoo
   Controller early{c};
   SyntheticBody b{c};
   auto tick = [&] { ASSERT_EQ(early.tick(b.step(), command, status), TickResult::kOk); };
-  calibrate_on(early, b);
-  b.push({0.5, 0.0});
-  for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k) tick();
-  ASSERT_EQ(status.mode, Mode::kRecoveryStep) << "no balance loss detected";
+  arm_on(early, b);
   ASSERT_TRUE(status.plan.waiting);
   const int sw = static_cast<int>(Leg::kRight);  // the second foot a loop over the legs finds
   // both feet above the unloading threshold: still armed
@@ -509,11 +511,7 @@ TEST_F(ControllerLiftOffTest, TheArmedStepBeginsAtTheUnloadingOfTheLessLoadedFoo
   ASSERT_LT(d.step.unloading_force_n, 120.0);
   Controller late{d};
   SyntheticBody b2{d};
-  calibrate_on(late, b2);
-  b2.push({0.5, 0.0});
-  for (int k = 0; k < 200 && status.mode != Mode::kRecoveryStep; ++k)
-    ASSERT_EQ(late.tick(b2.step(), command, status), TickResult::kOk);
-  ASSERT_EQ(status.mode, Mode::kRecoveryStep);
+  arm_on(late, b2);
   b2.frame().foot_force_n[sw] = 120.0;
   b2.frame().foot_force_n[1 - sw] = 540.0;
   ASSERT_EQ(late.tick(b2.step(), command, status), TickResult::kOk);

@@ -59,6 +59,13 @@ using SensorReader = Reader<msg::SensorFrame, msg::SensorFramePubSubType>;
 using CommandWriter = Writer<msg::MotorCommand, msg::MotorCommandPubSubType>;
 using CommandReader = Reader<msg::MotorCommand, msg::MotorCommandPubSubType>;
 
+// as between the loop's processes (see the top of this file)
+void intraprocess_off() {
+  eprosima::fastrtps::LibrarySettingsAttributes lib;
+  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+}
+
 int test_domain() { return 100 + static_cast<int>(getpid() % 100); }
 
 struct Counted {
@@ -69,9 +76,7 @@ struct Counted {
 // thread inside write() and take() only.
 Counted run_loop(Timing timing, int warmup, int cycles,
                  const std::optional<std::string>& keystore = std::nullopt) {
-  eprosima::fastrtps::LibrarySettingsAttributes lib;
-  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  intraprocess_off();
   const auto identity = [&](const char* enclave) -> std::optional<Security> {
     if (!keystore) return std::nullopt;
     return Security{*keystore, enclave};
@@ -159,9 +164,7 @@ TEST(DdsAllocations, SecureRealTimeLoopsWriteAndTake) {
 // (kWatchedTiming) allocates nothing per write with a watcher matched, and the watcher gets them.
 // (The reliable record profiles allocate 10 times a write here, the watcher best-effort too.)
 TEST(DdsAllocations, NoneInThePerTickWritesToAWatcher) {
-  eprosima::fastrtps::LibrarySettingsAttributes lib;
-  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  intraprocess_off();
   Participant sim(test_domain(), default_qos_path(), Transport::kUdp);
   Participant mon(test_domain(), default_qos_path(), Transport::kMonitor);
   Writer<msg::SimTruth, msg::SimTruthPubSubType> out(sim, kTruthTopic, kWatchedTiming);
@@ -193,9 +196,7 @@ TEST(DdsAllocations, NoneInThePerTickWritesToAWatcher) {
 // each tick: nothing allocated on the loop's thread, also when a full batch goes out (its DDS
 // write, which allocates, is on the batch writer's own thread)
 TEST(DdsAllocations, NoneInAddingToTheLogBatches) {
-  eprosima::fastrtps::LibrarySettingsAttributes lib;
-  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  intraprocess_off();
   Participant sim(test_domain(), default_qos_path(), Transport::kUdp);
   Participant rec(test_domain(), default_qos_path(), Transport::kUdp);
   BatchWriter<msg::SimTruthBatch, msg::SimTruth, msg::SimTruthBatchPubSubType> writer(
