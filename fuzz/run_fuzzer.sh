@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# One fuzzer for a fixed time from its seed corpus (a copy: the repository's stays as it is), then
+# One fuzzer for a fixed time from its seed corpus (a copy: the repository's stays as it is) and the
+# seeds fuzz/seeds/NAME makes from the repository's files, then
 # on its regression inputs. A crash leaves its input in ARTIFACTS (default: build's fuzz-artifacts)
 # and fails: copy it into fuzz/regressions/NAME to keep it as a test once fixed.
 # Usage: run_fuzzer.sh FUZZER_EXE FUZZ_DIR SECONDS
@@ -11,6 +12,18 @@ trap 'rm -rf "$work"' EXIT
 artifacts=${EXO_FUZZ_ARTIFACTS:-$(dirname "$exe")/../fuzz-artifacts}/$name
 mkdir -p "$artifacts" "$work/corpus"
 [ -d "$dir/corpus/$name" ] && cp "$dir/corpus/$name"/* "$work/corpus/" 2> /dev/null || true
+# seeds made from the repository's files as they are now (fuzz/seeds/NAME: a selector byte in hex
+# and a path per line), so that a new required key never leaves a stale copy behind
+if [ -f "$dir/seeds/$name" ]; then
+  n=0
+  while read -r selector path; do
+    case "$selector" in '' | '#'*) continue ;; esac
+    [[ $selector =~ ^[0-9a-f]{2}$ ]] || { echo "FAIL: $dir/seeds/$name: '$selector' is not a byte in hex" >&2; exit 1; }
+    [ -f "$dir/../$path" ] || { echo "FAIL: $dir/seeds/$name names $path, which is not there" >&2; exit 1; }
+    { printf "\\x$selector"; cat "$dir/../$path"; } > "$work/corpus/model_$n"
+    n=$((n + 1))
+  done < "$dir/seeds/$name"
+fi
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 rc=0

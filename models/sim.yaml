@@ -8,6 +8,10 @@ physics:
   control_rate_hz: 1000
   solver_iterations: 10
   ground_friction: 0.9          # shoe on floor (combined with the foot's 1.0 by product)
+  # Static friction: a contact stays where it was made while its friction is inside the cone
+  # (Bullet's friction anchors). Off, the iterative solver lets planted feet creep 2-5 mm a minute
+  # at 2 kHz (docs/human_model.md, "Static friction").
+  friction_anchors: true
   settle_s: 3.0                 # the start pose is simulated this long before t = 0
   fall_height_fraction: 0.7     # fell: pelvis below 70 % of its standing height
 

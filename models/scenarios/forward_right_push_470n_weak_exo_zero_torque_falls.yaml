@@ -1,9 +1,9 @@
 # A 470 N push forward and to the right on a user with 0.8 of the reference strength wearing the exo in
 # zero_torque (scripts/run.sh's default pair with its twin; docs/human_model.md "Assistance").
 name: forward_right_push_470n_weak_exo_zero_torque_falls
-description: "A 470 N, 0.1 s push forward and to the right (315 degrees, 30 N s) on a user with 0.8 of the reference strength, wearing the exo in zero torque: the virtual human steps and falls (seed 1). Over seeds 1-40 this push is recovered from in 21 of 40 runs in zero torque, 26 of 40 in assist (32 with the paper's controller) and 0 of 40 without the exo (models/sweeps/assist_pair_seeds.yaml). With the assist twin it is scripts/run.sh's default pair: the torques the person and the exo exchange in a recovery, with and without assistance."
+description: "A 470 N, 0.1 s push forward and to the right (315 degrees, 30 N s) on a user with 0.8 of the reference strength, wearing the exo in zero torque: the virtual human steps and falls (seed 2). Over seeds 1-40 this push is recovered from in 18 of 40 runs in zero torque, 22 of 40 in assist (33 with the paper's controller) and 0 of 40 without the exo (models/sweeps/assist_pair_seeds.yaml, 2026-12-25). Seed 2 is one where assistance makes the difference; seed 1 was until the feet got static friction (docs/human_model.md, \"Static friction\"), and now recovers in both modes. With the assist twin it is scripts/run.sh's default pair: the torques the person and the exo exchange in a recovery, with and without assistance."
 duration_s: 10.0
-seed: 1
+seed: 2
 human: {height_m: 1.68, mass_kg: 67.7, strength_scale: 0.8, reflex_delay_s: 0.04, cns_delay_s: 0.10, stepping: true}
 exo: {mode: zero_torque, preset: w3}
 pushes:

@@ -77,7 +77,8 @@ struct Simulator::Impl {
   }
 
   explicit Impl(const SimParams& p)
-      : world(WorldParams{9.81, p.ground_friction, p.solver_iterations, true}), rng(p.seed) {}
+      : world(WorldParams{9.81, p.ground_friction, p.solver_iterations, true, p.friction_anchors}),
+        rng(p.seed) {}
 
   // one physics substep of dt (of `substeps` per control tick), in this order:
   /// the pushes active at time t on the trunk, each at its own height above the hips

@@ -23,6 +23,13 @@ World::World(const WorldParams& params)
     // row per point on top: the 1.0 shipped before 2026-12-18 made 1.027 m x the normal force per
     // point, a foot that could not turn (docs/human_model.md, "Torsional friction")
     ground_->setRestitution(0.0);
+    // anchors on the ground's side mark every contact with it (Bullet flags a contact when either
+    // object asks); measured without them (docs/human_model.md, "Static friction"): quiet
+    // standing feet crept 2-5 mm a minute at 2 kHz and 7-36 mm at 1 kHz, where a box sole creeping
+    // off a corner point also lost its whole load for a step
+    if (params.friction_anchors)
+      ground_->setCollisionFlags(ground_->getCollisionFlags() |
+                                 btCollisionObject::CF_HAS_FRICTION_ANCHOR);
     world_->addCollisionObject(ground_.get(), kGroupGround, kGroupHuman | kGroupExo);
   }
 }

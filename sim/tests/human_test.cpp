@@ -321,6 +321,7 @@ TEST(HumanT1, FailsWhenTheDelayedGainIsTooHigh) {
 struct QuietStance {
   double drift_m_per_min = 0.0;
   double least_share = 1.0;
+  double feet_moved_m = 0.0;  ///< the farther a sole centre moved from where it stood at t = 0
   bool fell = false;
 };
 
@@ -342,6 +343,8 @@ QuietStance quiet(SimParams p, const Stance& st, double duration_s = 61.0) {
       q.least_share = std::min({q.least_share, s.load[0] / total, s.load[1] / total});
   }
   q.drift_m_per_min = (last / nl - first / nf).norm() / ((duration_s - 5.0) / 60.0);
+  for (int f = 0; f < 2; ++f)
+    q.feet_moved_m = std::max(q.feet_moved_m, (r.back().foot[f] - r.front().foot[f]).norm());
   return q;
 }
 
@@ -351,7 +354,19 @@ TEST(HumanT2, StandsAMinuteInEveryStanceWithoutDriftOnBothFeet) {
     EXPECT_FALSE(q.fell) << s.name;
     EXPECT_LT(q.drift_m_per_min, 0.01) << s.name;
     EXPECT_GT(q.least_share, 0.15) << s.name;
+    EXPECT_LT(q.feet_moved_m, 0.5e-3) << s.name << ": planted feet stay where they stand";
   }
+}
+
+// Static friction: without Bullet's friction anchors the iterative solver leaves a little slip in
+// every step and the planted feet creep (measured 2026-12-25 at 2 kHz: 2-5 mm a minute, 5.1 mm in
+// this stance; 7-36 mm at 1 kHz), a person standing on ice.
+TEST(HumanT2, FeetCreepWithoutStaticFriction) {
+  SimParams p = shipped();
+  p.friction_anchors = false;
+  const QuietStance q = quiet(p, stance(0.60, 0.25));
+  ASSERT_FALSE(q.fell);
+  EXPECT_GT(q.feet_moved_m, 2e-3);
 }
 
 TEST(HumanT2, DriftsWithoutTheCnsGainAcrossTheFootLine) {
@@ -373,6 +388,7 @@ TEST(HumanT2, StandsAMinuteWearingTheExoskeleton) {
     EXPECT_FALSE(q.fell);
     EXPECT_LT(q.drift_m_per_min, 0.01);
     EXPECT_GT(q.least_share, 0.15);
+    EXPECT_LT(q.feet_moved_m, 0.5e-3);
   }
 }
 

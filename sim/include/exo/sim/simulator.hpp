@@ -96,6 +96,7 @@ struct SimParams {
   double control_rate_hz = 1000.0;
   double ground_friction = 0.9;
   int solver_iterations = 10;
+  bool friction_anchors = true;  ///< static friction holds planted feet (WorldParams)
   HumanParams human;
   Stance stance;  ///< where the feet stand at t = 0
   std::array<CuffParams, kCuffs> cuffs = default_cuffs();

@@ -26,6 +26,10 @@ struct WorldParams {
   double ground_friction = 1.0;
   int solver_iterations = 10;
   bool ground = true;
+  /// Static friction holds a contact where it was made: Bullet's friction anchors keep the point
+  /// while its friction stays inside the Coulomb cone and pull back the slip of each step. Without
+  /// them the iterative solver leaves a little slip every step and planted feet creep.
+  bool friction_anchors = true;
 };
 
 /// One Bullet multibody world (double precision) with a ground plane at z = 0.
