@@ -6,7 +6,7 @@
 #   default: the same 470 N push forward and to the right on a user of the paper's mean height and
 #   mass with 0.8 of the reference strength, once with the exoskeleton in zero-torque mode (the
 #   person steps and falls) and once with assistance (the person steps and recovers); over 40 seeds
-#   21 and 26 of 40 runs recover (docs/controller.md "Capture maps"). The report shows the torques person and exo
+#   18 and 22 of 40 runs recover (docs/human_model.md "Static friction"). The report shows the torques person and exo
 #   exchange.
 #   --hil: bench HIL in real time: the joints of the joint map on CAN drives (exo_controller
 #   --hardware mixed), emulated by exo_drive_emu unless --real-drive (then the drives on the map's

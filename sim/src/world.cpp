@@ -25,7 +25,7 @@ World::World(const WorldParams& params)
     ground_->setRestitution(0.0);
     // anchors on the ground's side mark every contact with it (Bullet flags a contact when either
     // object asks); measured without them (docs/human_model.md, "Static friction"): quiet
-    // standing feet crept 2-5 mm a minute at 2 kHz and 7-36 mm at 1 kHz, where a box sole creeping
+    // standing feet crept 2-5 mm a minute at 2 kHz and 4-9 mm at 1 kHz, where a box sole creeping
     // off a corner point also lost its whole load for a step
     if (params.friction_anchors)
       ground_->setCollisionFlags(ground_->getCollisionFlags() |

@@ -360,7 +360,7 @@ TEST(HumanT2, StandsAMinuteInEveryStanceWithoutDriftOnBothFeet) {
 
 // Static friction: without Bullet's friction anchors the iterative solver leaves a little slip in
 // every step and the planted feet creep (measured 2026-12-25 at 2 kHz: 2-5 mm a minute, 5.1 mm in
-// this stance; 7-36 mm at 1 kHz), a person standing on ice.
+// this stance; 4-9 mm at 1 kHz), a person standing on ice.
 TEST(HumanT2, FeetCreepWithoutStaticFriction) {
   SimParams p = shipped();
   p.friction_anchors = false;
