@@ -1,7 +1,8 @@
 # libFuzzer harnesses (issue 22): every parser and protocol handler that takes input from files,
 # the network or the CAN bus. Built only in the preset "fuzz" (clang-14, EXO_FUZZ=ON: every exohil
 # library instrumented with address, undefined and fuzzer-no-link); ctest runs each for a fixed
-# time (EXO_FUZZ_SECONDS) from its seed corpus in fuzz/corpus/NAME, then on every input in
+# time (EXO_FUZZ_SECONDS) from its seed corpus in fuzz/corpus/NAME and the seeds fuzz/seeds/NAME
+# makes from the repository's files, then on every input in
 # fuzz/regressions/NAME (the crashes found, kept as tests). scripts/fuzz.sh does all of it.
 set(EXO_FUZZ_SECONDS 20 CACHE STRING "How long ctest runs each fuzzer")
 add_custom_target(exo_fuzzers)

@@ -16,7 +16,7 @@ mkdir -p "$artifacts" "$work/corpus"
 # and a path per line), so that a new required key never leaves a stale copy behind
 if [ -f "$dir/seeds/$name" ]; then
   n=0
-  while read -r selector path; do
+  while read -r selector path || [ -n "$selector" ]; do
     case "$selector" in '' | '#'*) continue ;; esac
     [[ $selector =~ ^[0-9a-f]{2}$ ]] || { echo "FAIL: $dir/seeds/$name: '$selector' is not a byte in hex" >&2; exit 1; }
     [ -f "$dir/../$path" ] || { echo "FAIL: $dir/seeds/$name names $path, which is not there" >&2; exit 1; }

@@ -30,7 +30,7 @@ estimator:
   # the leg and plans. Measured on 24 pushes (docs/controller.md, "Leg and direction"): DCM error
   # RMS 0.077 m (trunk_pendulum) vs 0.024 m (legs, fused); detection 47 ms (trunk_pendulum, fused)
   # vs 68 ms (legs). Kept: with the legs' plans the run.sh pair recovers in 11 of 40 seeds, with
-  # the pendulum's in 26 (zero torque 21).
+  # the pendulum's in 26 (zero torque 21; before the feet's static friction, which gives 22 and 18).
   com_model: trunk_pendulum
 
 balance_loss:
@@ -94,7 +94,8 @@ step:
   lift_off_wait_s: 1.0
   # start: lift_off begins the step when the less loaded foot falls below unloading_force_n while
   # the other carries touchdown_force_n; at liftoff_force_n (50 N) that is its lift-off. Above
-  # it, the person's unloading, 60-120 ms earlier. Measured 2026-12-25 (docs/controller.md, "Leading
+  # it, the person's unloading, 60-120 ms earlier. Measured 2026-12-25 before the feet's static
+  # friction (docs/controller.md, "Leading
   # the step"), recovered of 40 seeds at 50 / 100 / 150 N: the run.sh pair 26 / 30 / 35, the
   # default user 450 N forward 23 / 27 / 20, 400 N to the left 17 / 5 / 6, the 0.6 user 373 N at
   # 45 deg 5 / 2 / 5: a sideways push unloads the far foot by itself, so the step begins at the
@@ -103,7 +104,8 @@ step:
   # start: lift_off, a person who has not lifted a foot lead_after_s after the detection: the exo
   # leads the step as the paper's does (the leg its rule picks from the DCM of then, its clock from
   # then, no_lift_off at touchdown_min_fraction of T). At most lift_off_wait_s; equal, it never leads.
-  # Measured 2026-12-25 on the run.sh pair's 40 seeds (docs/controller.md, "Leading the step"):
+  # Measured 2026-12-25, before the feet's static friction, on the run.sh pair's 40 seeds
+  # (docs/controller.md, "Leading the step"):
   # never 26 recover; 0 s 33, 0.05 s 31, 0.10 s 13, 0.15 s 11, 0.25-0.45 s 25-26. A lead before the
   # person's own decision is the paper's step (its forward gain and its 8.75 N s backward loss on
   # the capture maps), one after it contends with the person's own step: never.

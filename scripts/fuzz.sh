@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses of fuzz/ (preset fuzz: clang-14 with address, undefined and
 # fuzzer-no-link on every exohil library) and runs each for SECONDS (default: EXO_FUZZ_SECONDS,
-# else 20) from its seed corpus, then on its regression inputs (ctest names fuzz_*). A crash
+# else 20) from its seed corpus (fuzz/corpus/NAME and the seeds fuzz/seeds/NAME makes from the
+# repository's files), then on its regression inputs (ctest names fuzz_*). A crash
 # fails with its input saved in build/fuzz/fuzz-artifacts/NAME (docs/security.md, "Fuzzing").
 # Usage: scripts/fuzz.sh [SECONDS] [CTEST_ARGS...]
 case "${1:-}" in -h | --help) sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0" | grep -v '^#!' ; exit 0 ;; esac

@@ -90,7 +90,7 @@ s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
 if s["exo_mode"] == "none":
     assert s["fell"] is False, s["fall_time_s"]
 else:
-    assert s["fall_time_s"] > 6.0, s["fall_time_s"]  # not in the first step: 3 s after the push
+    assert s["fell"] and s["fall_time_s"] > 6.0, (s["fell"], s["fall_time_s"])  # 3 s after the push
 first = s["steps"][0]
 length = first["landed_position_m"][0] - first["lifted_from_m"][0]
 swing = first["touchdown_time_s"] - first["lift_off_time_s"]

@@ -81,6 +81,8 @@ TEST(SimConfig, ShippedFileMatchesTheSimulatorsDefaults) {
   EXPECT_EQ(loaded.human.max_steps, d.human.max_steps) << "max_steps";
   EXPECT_EQ(loaded.human.lunge_fraction, d.human.lunge_fraction) << "lunge_fraction";
   EXPECT_EQ(loaded.physics_rate_hz, 2000.0);
+  EXPECT_EQ(loaded.friction_anchors, d.friction_anchors) << "friction_anchors";
+  EXPECT_TRUE(loaded.friction_anchors) << "static friction holds the feet (docs/human_model.md)";
   EXPECT_EQ(loaded.actuators[1].torque_per_amp_nm_per_a, 5.05);
 }
 
@@ -111,6 +113,12 @@ TEST(SimConfig, BadValuesAreNamed) {
   EXPECT_NE(error_with("  strength_scale: 1.0", "  strength_scale: 1.0\n  strenght: 2")
                 .find("key 'human.strenght': unknown key"),
             std::string::npos);
+  EXPECT_NE(error_with("friction_anchors: true", "friction_anchors: maybe")
+                .find("key 'physics.friction_anchors': value 'maybe': expected true or false"),
+            std::string::npos);
+  EXPECT_NE(error_with("  friction_anchors: true\n", "").find("physics.friction_anchors"),
+            std::string::npos)
+      << "a missing key is named";
   EXPECT_NE(error_with("tau_max_nm: 150, k_intrinsic: 700", "tau_max_nm: strong, k_intrinsic: 700")
                 .find("human.joints.ankle_plantar_dorsi.tau_max_nm"),
             std::string::npos);
