@@ -12,6 +12,11 @@ physics:
   # (Bullet's friction anchors). Off, the iterative solver lets planted feet creep 2-5 mm a minute
   # at 2 kHz (docs/human_model.md, "Static friction").
   friction_anchors: true
+  # The muscles' intrinsic damping: explicit, a torque b (v_ref - v) from each substep's start
+  # (stable while b dt stays below twice the effective inertia it moves); implicit, a soft row of
+  # Bullet's solver, solved with the contacts (stable at any step; docs/benchmarks.md, "A 1 kHz
+  # step").
+  muscle_damping: explicit
   settle_s: 3.0                 # the start pose is simulated this long before t = 0
   fall_height_fraction: 0.7     # fell: pelvis below 70 % of its standing height
 
@@ -24,7 +29,8 @@ human:
   # Intrinsic ankle stiffness is ~2x Loram & Lakie's 0.9 m g h and the delayed gains are low:
   # with these delays, higher delayed gains made quiet standing oscillate in this model. Damping is
   # applied explicitly each 0.5 ms substep and must stay below 2 I / dt of the lightest segment it
-  # moves (the foot about the inversion axis: I ~ 2e-3 kg m^2 -> at most ~8; 2 is used).
+  # moves (the foot about the inversion axis: I ~ 2e-3 kg m^2 -> at most ~8; 2 is used); with
+  # physics.muscle_damping: implicit that bound goes.
   joints:
     hip_abd_add:         {tau_max_nm: 100, k_intrinsic: 100, b_intrinsic: 20, k_reflex: 30, b_reflex: 3, min_deg: -30, max_deg: 45}
     hip_flex_ext:        {tau_max_nm: 150, k_intrinsic: 100, b_intrinsic: 20, k_reflex: 40, b_reflex: 4, min_deg: -30, max_deg: 120}

@@ -12,6 +12,7 @@ add_library(exo_sim
   src/cuffs.cpp
   src/sensors.cpp
   src/world.cpp
+  src/joint_damper.cpp
   src/human/balance.cpp
   src/human/human.cpp
   src/human/statics.cpp

@@ -246,6 +246,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
       m.apply_cuffs(params_, substeps);
     }
     m.world.step(dt);
+    person.after_substep(substeps);
     human.update_kinematics();
     if (m.exo) m.exo->update_kinematics();
     m.sum_ground_reactions(dt, substeps);

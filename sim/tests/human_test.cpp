@@ -118,9 +118,11 @@ TEST(HumanStatics, LegTorquesBalanceTheFootForceAboutEveryJoint) {
 // --- the whole body
 // --------------------------------------------------------------------------------
 
+// models/sim.yaml, or the file EXO_SIM_CONFIG names: the same tests judge a variant of the physics
+// (e.g. another step or the implicit damping; docs/benchmarks.md, "A 1 kHz step")
 SimParams shipped() {
   SimParams p;
-  load_sim_params(std::string(EXO_MODELS_DIR) + "/sim.yaml", p);
+  load_sim_params(default_sim_config_path(), p);
   p.with_exo = false;
   return p;
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "exo/sim/joint_damper.hpp"
 #include "exo/sim/multibody.hpp"
 #include "exo/sim/world.hpp"
 
@@ -195,6 +196,86 @@ TEST(Physics, ArmatureAddsReflectedInertiaAtTheJoint) {
   EXPECT_THROW(body.add_armature(j, -1.0), ModelError);
 }
 
+// The muscles' damping as a soft row of Bullet's solver (JointDamper): on a free joint of inertia
+// I it is backward Euler, v' = (v + b dt v_ref / I) / (1 + b dt / I), at any b dt / I, where the
+// explicit torque b (v_ref - v) from the step's start overshoots once b dt / I passes 1 and grows
+// past 2. Small b dt / I gives the exponential decay; the bounds cap its torque.
+TEST(Physics, ImplicitJointDamperIsBackwardEulerWhereExplicitDampingBlowsUp) {
+  const Rod rod{2.0, 0.8};
+  const double inertia = rod.m * rod.l * rod.l / 3.0;  // about the pivot
+  struct Pendulum {
+    World world{WorldParams{0.0, 1.0, 10, false}};  // no gravity: the damper alone
+    MultiBody body;
+    int j;
+    JointDamper* damper;
+    // a collider on the rod: Bullet solves a multibody's constraints in the islands its
+    // colliders make (nothing to collide with: no ground)
+    static std::string urdf(const Rod& r) {
+      const Eigen::Vector3d small(1e-4, 1e-4, 1e-4);
+      std::ostringstream box;
+      box << "<collision><origin xyz='0 0 " << -r.l / 2 << "'/><geometry><box size='0.02 0.02 "
+          << r.l << "'/></geometry></collision>";
+      return "<robot name='pendulum'>" + link_xml("anchor", 1.0, {0, 0, 0}, small) +
+             link_xml("upper", r.m, {0, 0, -r.l / 2}, {r.i_cm(), r.i_cm(), 1e-4}, box.str()) +
+             joint_xml("shoulder", "anchor", "upper", {0, 0, 2.0}) + "</robot>";
+    }
+    explicit Pendulum(const Rod& r)
+        : body(world, urdf(r), "pendulum", BuildOptions{true}),
+          j(body.joint("shoulder")),
+          damper(static_cast<JointDamper*>(
+              world.own(std::make_unique<JointDamper>(&body.bullet(), j)))) {}
+    double velocity() const { return body.bullet().getJointVel(j); }
+    void step() {
+      world.step(kDt);
+      body.update_kinematics();
+    }
+  };
+  const double big = 10.0 * inertia / kDt;  // b dt / I = 10
+  {
+    Pendulum p(rod);
+    p.body.bullet().setJointVel(p.j, 1.0);
+    p.damper->set(big, 0.0, -1e9, 1e9);
+    double v = 1.0;
+    for (int k = 0; k < 5; ++k) {
+      p.step();
+      v /= 11.0;
+      EXPECT_NEAR(p.velocity(), v, 1e-5 * v) << "step " << k;  // to the solver's tolerance
+    }
+    EXPECT_NEAR(p.damper->torque_nm(), -big * p.velocity(), 1e-6 * big * v)
+        << "the torque of the last step, b (v_ref - v) at its end";
+  }
+  {  // the same damping explicit: v' = v (1 - b dt / I) = -9 v
+    Pendulum p(rod);
+    p.body.bullet().setJointVel(p.j, 1.0);
+    for (int k = 0; k < 3; ++k) {
+      p.body.bullet().addJointTorque(p.j, -big * p.velocity());
+      p.step();
+    }
+    EXPECT_NEAR(p.velocity(), -729.0, 1e-3 * 729.0) << "explicit: grows 9 times a step";
+  }
+  {  // light damping (b dt / I = 1e-3): exp(-b t / I) over 1 s, toward v_ref
+    const double b = 1e-3 * inertia / kDt;
+    Pendulum p(rod);
+    p.damper->set(b, 0.5, -1e9, 1e9);
+    for (int k = 0; k < 2000; ++k) p.step();
+    const double expected = 0.5 * (1.0 - std::exp(-b * 1.0 / inertia));
+    EXPECT_NEAR(p.velocity(), expected, 2e-3 * expected);
+  }
+  {  // bounded: the torque stops at its bound, the velocity falls as tau_max dt / I a step
+    Pendulum p(rod);
+    p.body.bullet().setJointVel(p.j, 1.0);
+    const double tau_max = 5.0;
+    p.damper->set(big, 0.0, -tau_max, 2.0 * tau_max);
+    p.step();
+    EXPECT_NEAR(p.damper->torque_nm(), -tau_max, 1e-9);
+    EXPECT_NEAR(p.velocity(), 1.0 - tau_max * kDt / inertia, 1e-7);
+    p.damper->set(0.0, 0.0, -tau_max, tau_max);  // b = 0: no row, no torque
+    p.step();
+    EXPECT_EQ(p.damper->torque_nm(), 0.0);
+    EXPECT_NEAR(p.velocity(), 1.0 - tau_max * kDt / inertia, 1e-7);
+  }
+}
+
 // URDF joint limits, when asked for, are end stops: a pendulum released beyond its upper limit's
 // mirror image stays within the range (to a few milliradians of constraint softness).
 TEST(Physics, JointLimitsFromTheUrdfStopTheJoint) {
@@ -329,7 +410,7 @@ TEST(Physics, FreeFallMatchesTheClosedForm) {
 }
 
 TEST(Physics, SlidingBoxStopsWhereCoulombFrictionSays) {
-  World world(WorldParams{kG, 1.0, 20, true});
+  World world(WorldParams{kG, 1.0, 20, true, true});  // with static friction, as shipped
   const double mu = 0.5;
   BuildOptions o;
   o.friction = mu;  // combined with the ground's 1.0 by product
@@ -363,7 +444,7 @@ TEST(Physics, SoleTurnsWhenTheYawTorqueExceedsItsCornersFriction) {
   const double r = std::hypot(half_l, half_w);
   const double tau_max = mu * mass * kG * r;
   auto yaw_rate_after = [&](double tau) {
-    World world(WorldParams{kG, 1.0, 10, true});
+    World world(WorldParams{kG, 1.0, 10, true, true});  // with static friction, as shipped
     BuildOptions o;
     o.friction = mu;
     const double ix = mass * (4 * half_w * half_w + 4 * half_h * half_h) / 12.0;

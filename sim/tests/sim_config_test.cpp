@@ -83,6 +83,7 @@ TEST(SimConfig, ShippedFileMatchesTheSimulatorsDefaults) {
   EXPECT_EQ(loaded.physics_rate_hz, 2000.0);
   EXPECT_EQ(loaded.friction_anchors, d.friction_anchors) << "friction_anchors";
   EXPECT_TRUE(loaded.friction_anchors) << "static friction holds the feet (docs/human_model.md)";
+  EXPECT_EQ(loaded.human.implicit_damping, d.human.implicit_damping) << "muscle_damping";
   EXPECT_EQ(loaded.actuators[1].torque_per_amp_nm_per_a, 5.05);
 }
 
@@ -115,6 +116,10 @@ TEST(SimConfig, BadValuesAreNamed) {
             std::string::npos);
   EXPECT_NE(error_with("friction_anchors: true", "friction_anchors: maybe")
                 .find("key 'physics.friction_anchors': value 'maybe': expected true or false"),
+            std::string::npos);
+  EXPECT_NE(error_with("muscle_damping: explicit", "muscle_damping: semi")
+                .find("key 'physics.muscle_damping': value 'semi': expected one of explicit, "
+                      "implicit"),
             std::string::npos);
   EXPECT_NE(error_with("  friction_anchors: true\n", "").find("physics.friction_anchors"),
             std::string::npos)

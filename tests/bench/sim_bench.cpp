@@ -64,11 +64,12 @@ void timed(benchmark::State& state, Tick&& tick) {
 }
 
 void closed_loop(benchmark::State& state, bool with_exo, int solver_iterations,
-                 double physics_rate_hz = 2000.0) {
+                 double physics_rate_hz = 2000.0, bool implicit_damping = false) {
   sim::SimParams p;
   p.with_exo = with_exo;
   p.solver_iterations = solver_iterations;
   p.physics_rate_hz = physics_rate_hz;
+  p.human.implicit_damping = implicit_damping;
   p.settle_s = 0.5;
   sim::Simulator simulator(p);
   const auto config =
@@ -100,11 +101,26 @@ void BM_ClosedLoopHumanAndExoSolver5(benchmark::State& state) { closed_loop(stat
 // their physics is not validated (the human model's tests and yardsticks are run at 2 kHz)
 void BM_HumanAlonePhysics1kHz(benchmark::State& state) { closed_loop(state, false, 10, 1000.0); }
 void BM_HumanAloneSolver5(benchmark::State& state) { closed_loop(state, false, 5); }
+// the muscles' damping in the solver (physics.muscle_damping: implicit), at 2 and 1 kHz
+void BM_HumanAloneImplicitDamping(benchmark::State& state) {
+  closed_loop(state, false, 10, 2000.0, true);
+}
+void BM_HumanAlonePhysics1kHzImplicitDamping(benchmark::State& state) {
+  closed_loop(state, false, 10, 1000.0, true);
+}
+void BM_ClosedLoopHumanAndExoPhysics1kHzImplicitDamping(benchmark::State& state) {
+  closed_loop(state, true, 10, 1000.0, true);
+}
 BENCHMARK(BM_ClosedLoopHumanAndExo)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_HumanAlonePhysics1kHz)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_HumanAloneSolver5)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_HumanAlone)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_ClosedLoopHumanAndExoSolver5)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_HumanAloneImplicitDamping)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_HumanAlonePhysics1kHzImplicitDamping)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_ClosedLoopHumanAndExoPhysics1kHzImplicitDamping)
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(2.0);
 
 #ifdef EXO_HAVE_MUJOCO
 void BM_MuJoCoHumanAlone(benchmark::State& state) {

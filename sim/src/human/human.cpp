@@ -96,6 +96,12 @@ Human::Human(const HumanParams& params, const Subject& subject, World& world, Mu
     }
     // a shoe resists turning on the floor through its corners' friction (world.cpp)
   }
+  if (params.implicit_damping) {
+    for (int i = 0; i < kJoints; ++i) {
+      damper_[i] = static_cast<JointDamper*>(
+          world.own(std::make_unique<JointDamper>(&body.bullet(), joint_link_[i])));
+    }
+  }
   pelvis_ = body.link("pelvis");
 }
 
@@ -574,9 +580,18 @@ void Human::apply_muscles(int substeps) noexcept {
     const double ks = stiff ? scale : 1.0;
     const double bs = stiff ? std::sqrt(scale) : 1.0;
     const double strength = k * j.tau_max_nm;
-    double tau = std::clamp(-k * ks * j.k_intrinsic * (qi - q_ref_[i]) -
-                                k * bs * j.b_intrinsic * (vi - qd_ref_[i]) + activation_[i],
-                            -strength, strength);
+    const double b = k * bs * j.b_intrinsic;
+    double tau = 0.0;
+    if (JointDamper* d = damper_[i]) {
+      // the damping in the solver, within what the strength leaves of the rest
+      tau = std::clamp(-k * ks * j.k_intrinsic * (qi - q_ref_[i]) + activation_[i], -strength,
+                       strength);
+      d->set(b, qd_ref_[i], -strength - tau, strength - tau);
+    } else {
+      tau = std::clamp(
+          -k * ks * j.k_intrinsic * (qi - q_ref_[i]) - b * (vi - qd_ref_[i]) + activation_[i],
+          -strength, strength);
+    }
     const bool implicit_limit = i % kLegJoints >= kAnklePlantarDorsi;  // constraints, see above
     if (!implicit_limit && qi > j.q_max_rad)
       tau -=
@@ -587,6 +602,11 @@ void Human::apply_muscles(int substeps) noexcept {
     body_.bullet().addJointTorque(link, tau);
     muscle_mean_[i] += tau / substeps;
   }
+}
+
+void Human::after_substep(int substeps) noexcept {
+  for (int i = 0; i < kJoints; ++i)
+    if (JointDamper* d = damper_[i]) muscle_mean_[i] += d->torque_nm() / substeps;
 }
 
 }  // namespace exo::sim::human

@@ -12,6 +12,7 @@
 #include "exo/sim/human/params.hpp"
 #include "exo/sim/human/statics.hpp"
 #include "exo/sim/human/stepping.hpp"
+#include "exo/sim/joint_damper.hpp"
 #include "exo/sim/models.hpp"
 #include "exo/sim/multibody.hpp"
 
@@ -82,6 +83,9 @@ class Human {
   /// One physics substep: the muscle torques (intrinsic + active, strength-limited, plus the
   /// passive range-of-motion springs) onto the body; adds them to the tick's mean.
   void apply_muscles(int substeps) noexcept;
+  /// After the physics substep: adds what the implicit dampers applied in it to the tick's mean
+  /// (HumanParams::implicit_damping; nothing otherwise).
+  void after_substep(int substeps) noexcept;
 
   /// Test hook (T4): a weight shift until the right foot carries alpha (0..1) of the load: the
   /// CoM reference moves (0.25 m/s) to where that share holds statically, then the distribution
@@ -155,6 +159,7 @@ class Human {
   MultiBody& body_;
   int pelvis_ = -1;
   std::array<int, kJoints> joint_link_{};
+  std::array<JointDamper*, kJoints> damper_{};  ///< the world's (implicit_damping), else null
   std::array<int, 2> foot_link_{};
   std::array<std::array<int, kLegSegments>, 2> segment_link_{};
   std::array<double, kLegSegments> extra_leg_mass_{};

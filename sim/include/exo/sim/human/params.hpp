@@ -70,6 +70,9 @@ struct HumanParams {
   double activation_time_s = 0.04;
   double limit_stiffness_nm_per_rad = 300.0;
   double limit_damping_nm_s_per_rad = 2.0;
+  /// the intrinsic damping solved by Bullet's constraint solver with the contacts (JointDamper:
+  /// implicit, stable at any step) rather than added as an explicit torque each substep
+  bool implicit_damping = false;
   // posture (B1)
   double stand_knee_rad = 5.0 * M_PI / 180.0;  ///< knee flexion of the standing posture
   double stand_cop_ahead_of_ankle_m = 0.05;    ///< reference subject; scales with height

@@ -1,0 +1,48 @@
+// sim/include/exo/sim/joint_damper.hpp
+#pragma once
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
+
+namespace exo::sim {
+
+/// A viscous damper on one revolute joint, solved by Bullet's constraint solver together with the
+/// contacts and the joint limits, so implicitly: over a step dt it applies the impulse
+/// b dt (v_ref - v), v the joint's velocity at the end of the step, within [lower, upper] N m x dt.
+/// It is one soft joint-velocity row (constraint-force mixing 1 / (b dt)). An explicit damper
+/// b (v_ref - v_start) is only stable while b dt stays below twice the joint's effective inertia;
+/// this one is stable at any b and dt, and tends to the explicit one as b dt falls.
+/// Like Bullet's joint motors and limits, it is solved in the island of the body's colliders: a
+/// body without any is not damped.
+class JointDamper final : public btMultiBodyConstraint {
+ public:
+  JointDamper(btMultiBody* body, int link);
+
+  /// The next steps' damping b (N m s / rad, >= 0; 0 removes the row), the velocity it damps
+  /// toward (rad/s) and the bounds of its torque (N m, lower <= 0 <= upper).
+  void set(double b, double v_ref, double lower_nm, double upper_nm) noexcept {
+    b_ = b;
+    v_ref_ = v_ref;
+    lower_nm_ = lower_nm;
+    upper_nm_ = upper_nm;
+  }
+  /// The torque it applied over the last step, N m.
+  [[nodiscard]] double torque_nm() noexcept {
+    return dt_s_ > 0.0 ? getAppliedImpulse(0) / dt_s_ : 0.0;
+  }
+
+  void finalizeMultiDof() override;
+  [[nodiscard]] int getIslandIdA() const override;
+  [[nodiscard]] int getIslandIdB() const override;
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override;
+  void debugDraw(btIDebugDraw*) override {}
+
+ private:
+  double b_ = 0.0;
+  double v_ref_ = 0.0;
+  double lower_nm_ = 0.0;
+  double upper_nm_ = 0.0;
+  double dt_s_ = 0.0;  ///< of the last step it made a row in (0: none)
+};
+
+}  // namespace exo::sim
