@@ -565,7 +565,8 @@ struct Recorder::Impl {
       throw std::runtime_error(
           "the simulation diverged at t = " + std::to_string(last_time_s) +
           " s (non-finite or runaway state); the logs up to there are in " + out_dir.string() +
-          "; check the damping and stiffness in models/sim.yaml against 2 I / dt");
+          "; check the damping and stiffness in models/sim.yaml against 2 I / dt (or set "
+          "physics.muscle_damping: implicit)");
     }
     std::ostringstream report;
     char line[512];

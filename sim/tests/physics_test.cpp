@@ -269,6 +269,14 @@ TEST(Physics, ImplicitJointDamperIsBackwardEulerWhereExplicitDampingBlowsUp) {
     p.step();
     EXPECT_NEAR(p.damper->torque_nm(), -tau_max, 1e-9);
     EXPECT_NEAR(p.velocity(), 1.0 - tau_max * kDt / inertia, 1e-7);
+    // bounds that do not hold 0 (what the strength leaves when the rest of a muscle's torque is
+    // beyond it): the row applies at least the lower bound, at the damped velocity itself
+    p.body.bullet().setJointVel(p.j, 0.0);
+    p.damper->set(big, 0.0, 1.0, 2.0);
+    p.step();
+    EXPECT_NEAR(p.damper->torque_nm(), 1.0, 1e-9);
+    EXPECT_NEAR(p.velocity(), 1.0 * kDt / inertia, 1e-9);
+    p.body.bullet().setJointVel(p.j, 1.0 - tau_max * kDt / inertia);
     p.damper->set(0.0, 0.0, -tau_max, tau_max);  // b = 0: no row, no torque
     p.step();
     EXPECT_EQ(p.damper->torque_nm(), 0.0);

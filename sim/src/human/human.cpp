@@ -582,12 +582,17 @@ void Human::apply_muscles(int substeps) noexcept {
     const double strength = k * j.tau_max_nm;
     const double b = k * bs * j.b_intrinsic;
     double tau = 0.0;
-    if (JointDamper* d = damper_[i]) {
-      // the damping in the solver, within what the strength leaves of the rest
-      tau = std::clamp(-k * ks * j.k_intrinsic * (qi - q_ref_[i]) + activation_[i], -strength,
-                       strength);
-      d->set(b, qd_ref_[i], -strength - tau, strength - tau);
+    if (JointDamper* d = damper_[i]; d && b > 0.0) {
+      // the damping in the solver, and the strength's bound with it. The rest (stiffness and
+      // activation) is applied within the strength, and what it has beyond goes into the row as
+      // a shift of the velocity it damps toward; the row bounded to what the strength leaves. So
+      // the sum is the explicit one's, clamp(raw + b (v_ref - v), +-strength), with v at the
+      // step's end, and no torque beyond the strength is applied to be cancelled in the solver.
+      const double raw = -k * ks * j.k_intrinsic * (qi - q_ref_[i]) + activation_[i];
+      tau = std::clamp(raw, -strength, strength);
+      d->set(b, qd_ref_[i] + (raw - tau) / b, -strength - tau, strength - tau);
     } else {
+      if (d) d->set(0.0, 0.0, 0.0, 0.0);
       tau = std::clamp(
           -k * ks * j.k_intrinsic * (qi - q_ref_[i]) - b * (vi - qd_ref_[i]) + activation_[i],
           -strength, strength);

@@ -18,7 +18,8 @@ class JointDamper final : public btMultiBodyConstraint {
   JointDamper(btMultiBody* body, int link);
 
   /// The next steps' damping b (N m s / rad, >= 0; 0 removes the row), the velocity it damps
-  /// toward (rad/s) and the bounds of its torque (N m, lower <= 0 <= upper).
+  /// toward (rad/s) and the bounds of its torque (N m, lower <= upper; the interval need not hold
+  /// 0: a bound of [1, 2] N m applies at least 1 N m whatever the velocity).
   void set(double b, double v_ref, double lower_nm, double upper_nm) noexcept {
     b_ = b;
     v_ref_ = v_ref;
