@@ -108,7 +108,14 @@ d=$tmp/dies; mkdir -p "$d"
 "$bin/exo_record" --scenario "$assist" --out "$d/dds" > /dev/null 2> "$d/rec.err" & rec=$!; pids+=($rec)
 "$bin/exo_controller" --hardware dds --scenario "$assist" 2> "$d/ctl.err" & ctl=$!; pids+=($ctl)
 "$bin/exo_sim" --scenario "$assist" --wait-recorder --command-timeout-ms 200 --max-missed 3 2> "$d/sim.err" & sim=$!; pids+=($sim)
-sleep 1.2; kill -9 "$ctl"
+# killed once the run is under way: lockstep runs as fast as it can, so a fixed sleep can outlast
+# the whole run (4.9 s simulated in 0.8 s on 2026-12-25); the recorder writes its logs to disk
+# every simulated second
+for _ in $(seq 400); do
+  [ -f "$d/dds/truth.csv" ] && [ "$(wc -l < "$d/dds/truth.csv")" -gt 100 ] && break
+  sleep 0.025
+done
+kill -9 "$ctl"
 rc=0; wait "$sim" || rc=$?
 [ "$rc" -eq 3 ] || fail "dies: exo_sim exit $rc, expected 3"
 grep -q "stopping: 3 commands missed, the limit of --max-missed (3)" "$d/sim.err" || fail "dies: no clear message"
