@@ -38,7 +38,7 @@ if(EXO_BUILD_TESTS)
   target_compile_definitions(exo_sim_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_sim_tests DISCOVERY_TIMEOUT 60)
   # the virtual human: geometry and statics, and HUMAN_MODEL.md's T1-T6 on the whole body
-  add_executable(exo_human_tests tests/human_test.cpp)
+  add_executable(exo_human_tests tests/human_test.cpp tests/human_stepping_test.cpp)
   target_link_libraries(exo_human_tests PRIVATE exo_sim GTest::gtest GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_human_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_human_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

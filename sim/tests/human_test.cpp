@@ -1,6 +1,6 @@
-// The virtual human, version 2: its geometry and statics (unit tests), and the tests T1-T6 of
-// HUMAN_MODEL.md on the whole simulated body. Each T test also runs with the part it pins
-// switched off (HumanParams::ablation) and checks that it then fails.
+// The virtual human, version 2: its geometry and statics (unit tests), and the tests T1-T5 of
+// HUMAN_MODEL.md on the whole simulated body (T6: human_stepping_test.cpp). Each T test also runs
+// with the part it pins switched off (HumanParams::ablation) and checks that it then fails.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include "exo/sim/human/support.hpp"
 #include "exo/sim/sim_config.hpp"
 #include "exo/sim/simulator.hpp"
+#include "human_whole_body.hpp"
 
 namespace exo::sim {
 namespace {
@@ -118,14 +119,10 @@ TEST(HumanStatics, LegTorquesBalanceTheFootForceAboutEveryJoint) {
 // --- the whole body
 // --------------------------------------------------------------------------------
 
-// models/sim.yaml, or the file EXO_SIM_CONFIG names: the same tests judge a variant of the physics
-// (e.g. another step or the implicit damping; docs/benchmarks.md, "A 1 kHz step")
-SimParams shipped() {
-  SimParams p;
-  load_sim_params(default_sim_config_path(), p);
-  p.with_exo = false;
-  return p;
-}
+using test::fell;
+using test::run;
+using test::Sample;
+using test::shipped;
 
 /// A stance of parallel feet: the lead foot length/2 ahead, width apart (sole centres).
 Stance stance(double length_m, double width_m) {
@@ -157,49 +154,6 @@ std::vector<NamedStance> y1_stances() {
 Eigen::Vector2d across(const Stance& s) {
   const Eigen::Vector2d u = (s.right_m - s.left_m).normalized();
   return {-u.y(), u.x()};
-}
-
-struct Sample {
-  double t;
-  Eigen::Vector2d com;
-  double pelvis_pitch;
-  std::array<double, 2> load;
-  std::array<Eigen::Vector2d, 2> cop;   // per foot, world
-  std::array<Eigen::Vector2d, 2> foot;  // sole centres, world
-  int phase;
-};
-
-/// Runs a simulator for duration_s (zero exo torque), recording every tick.
-std::vector<Sample> run(Simulator& sim, double duration_s,
-                        const std::function<void(Simulator&, double)>& each = {}) {
-  std::vector<Sample> out;
-  ExoCommand none;
-  ExoSensors sensors;
-  Truth truth;
-  const long ticks = std::lround(duration_s * sim.params().control_rate_hz);
-  out.reserve(static_cast<std::size_t>(ticks));
-  for (long k = 0; k < ticks; ++k) {
-    if (each) each(sim, sim.time_s());
-    sim.step(none, sensors, truth);
-    Sample s;
-    s.t = truth.time_s;
-    s.com = truth.com_m.head<2>();
-    s.pelvis_pitch = truth.pelvis_rpy_rad.y();
-    s.load = truth.foot_force_n;
-    for (int f = 0; f < 2; ++f) {
-      s.cop[f] = truth.foot_cop_m[f] + truth.origin_m;
-      s.foot[f] = truth.foot_centre_m[f] + truth.origin_m;
-    }
-    s.phase = truth.human_step_phase;
-    out.push_back(s);
-    if (truth.fell) break;
-  }
-  return out;
-}
-
-/// run() stops at a fall: a run that ended early fell.
-bool fell(const std::vector<Sample>& r, double duration_s) {
-  return r.back().t < duration_s - 1e-6;
 }
 
 /// The response to a push along a direction: its peak, the decay rate of its envelope (1 / the
@@ -254,12 +208,7 @@ Response push_across(SimParams p, const Stance& st, double force_n, double sign)
   p.human.stepping = false;
   Simulator sim(p);
   const Eigen::Vector2d n = sign * across(st);
-  Push push;
-  push.start_s = 2.0;
-  push.duration_s = 0.1;
-  push.force_n = force_n;
-  push.direction_deg = std::atan2(n.y(), n.x()) / kDeg;
-  sim.add_push(push);
+  sim.add_push(test::push_at(2.0, force_n, std::atan2(n.y(), n.x()) / kDeg));
   const double duration = 7.0;
   const auto r = run(sim, duration);
   return response(r, n, 2.0, fell(r, duration));
@@ -610,110 +559,6 @@ TEST(HumanT5, TheCoMMovesMoreWhenTheTrunkIsRightedThroughTheHipsAlone) {
   const TrunkPulse without = trunk_pulse(p);
   EXPECT_TRUE(without.fell || without.com_excursion_m > 1.25 * with.com_excursion_m)
       << without.com_excursion_m << " m against " << with.com_excursion_m << " m";
-}
-
-// T6: pushes of 200-700 N forward, sideways and backward: at most max_steps steps in a recovery,
-// as many or more steps for a larger push that the person recovers from, and no step begun with
-// the DCM inside the support shrunk by capture_margin_off_m.
-struct StepCount {
-  int steps = 0;
-  int most_in_a_recovery = 0;
-  double least_start_distance_m = 0.0;
-  bool fell = false;
-};
-
-StepCount push_and_count(const SimParams& p, double force_n, double direction_deg) {
-  Simulator sim(p);
-  Push push;
-  push.start_s = 2.0;
-  push.duration_s = 0.1;
-  push.force_n = force_n;
-  push.direction_deg = direction_deg;
-  sim.add_push(push);
-  const auto r = run(sim, 6.0);
-  StepCount c;
-  c.fell = fell(r, 6.0);
-  c.steps = sim.human().stepping().total_steps();
-  c.most_in_a_recovery = sim.human().stepping().most_steps_in_a_recovery();
-  c.least_start_distance_m = sim.human().stepping().least_start_distance_m();
-  return c;
-}
-
-std::string t6_check(const SimParams& p, int max_steps) {
-  std::string why;
-  for (double dir : {0.0, 90.0, 180.0}) {
-    int last_recovered = 0;
-    for (double f = 200.0; f <= 700.0; f += 100.0) {
-      const StepCount c = push_and_count(p, f, dir);
-      const std::string at = std::to_string(static_cast<int>(f)) + " N at " +
-                             std::to_string(static_cast<int>(dir)) + " deg: ";
-      if (c.most_in_a_recovery > max_steps)
-        why += at + std::to_string(c.most_in_a_recovery) + " steps; ";
-      if (c.steps > 0 && c.least_start_distance_m < 0.0) why += at + "a step inside P_off; ";
-      if (!c.fell) {
-        if (c.steps < last_recovered) why += at + "fewer steps than a smaller push; ";
-        last_recovered = c.steps;
-      }
-    }
-  }
-  return why;
-}
-
-TEST(HumanT6, StepsGrowWithThePushUpToTheLimitAndNeverStartInsideTheSupport) {
-  const std::string why = t6_check(shipped(), 4);
-  EXPECT_TRUE(why.empty()) << why;
-}
-
-TEST(HumanT6, FailsWhenStepsStartInsideTheSupport) {
-  // the hysteresis inverted: a step decided 5 cm inside the support, the recovery ending 3 cm in
-  SimParams p = shipped();
-  p.human.capture_margin_on_m = 0.05;
-  const std::string why = t6_check(p, 4);
-  EXPECT_NE(why.find("inside P_off"), std::string::npos) << why;
-}
-
-// The muscles' damping in the solver (physics.muscle_damping: implicit) is the explicit damping
-// integrated at the step's end instead of its start: at 2 kHz the body does the same, to the
-// spread of the numerics. A 300 N push forward and one to the side: both recover with the same
-// steps, and the feet land and the CoM paths stay within 3 cm of the explicit ones. Measured
-// (forward / sideways): implicit 1.9 / 0.4 cm from explicit at 8 kHz, explicit 2 kHz 0.3 / 0.2 cm;
-// 50 solver iterations instead of 10 move explicit 2 kHz by 1.2 / 0.6 cm.
-TEST(HumanDamping, ImplicitDoesWhatExplicitDoesAt2kHz) {
-  struct Outcome {
-    std::vector<Sample> r;
-    int steps = 0;
-  };
-  auto pushed = [](bool implicit, double direction_deg) {
-    SimParams p = shipped();
-    p.physics_rate_hz = 2000.0;
-    p.human.implicit_damping = implicit;
-    Simulator sim(p);
-    Push push;
-    push.start_s = 1.0;
-    push.duration_s = 0.1;
-    push.force_n = 300.0;
-    push.direction_deg = direction_deg;
-    sim.add_push(push);
-    Outcome o;
-    o.r = run(sim, 4.0);
-    o.steps = sim.human().stepping().total_steps();
-    return o;
-  };
-  for (double dir : {0.0, 90.0}) {
-    const Outcome e = pushed(false, dir);
-    const Outcome i = pushed(true, dir);
-    ASSERT_FALSE(fell(e.r, 4.0)) << dir;
-    ASSERT_FALSE(fell(i.r, 4.0)) << dir;
-    EXPECT_GE(e.steps, 1) << dir;
-    EXPECT_EQ(i.steps, e.steps) << dir;
-    for (int f = 0; f < 2; ++f)
-      EXPECT_LT((i.r.back().foot[f] - e.r.back().foot[f]).norm(), 0.03) << dir << " foot " << f;
-    double apart = 0.0;
-    for (std::size_t k = 0; k < std::min(i.r.size(), e.r.size()); ++k)
-      apart = std::max(apart, (i.r[k].com - e.r[k].com).norm());
-    EXPECT_LT(apart, 0.03) << dir;
-    RecordProperty("com_apart_m_" + std::to_string(static_cast<int>(dir)), std::to_string(apart));
-  }
 }
 
 }  // namespace
