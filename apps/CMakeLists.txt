@@ -140,7 +140,7 @@ if(EXO_BUILD_TESTS)
                                         $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
                                         ${CMAKE_SOURCE_DIR}/scripts)
   set_tests_properties(exo_rules_table PROPERTIES TIMEOUT 120)
-  # two modes paired by seed, McNemar's exact test (scripts/seed_pairs.py): planted and a 4-run sweep
+  # two modes paired by seed, McNemar's exact test (scripts/seed_pairs.py): planted, a 4-run sweep
   add_test(NAME exo_seed_pairs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/seed_pairs_test.sh
                                        $<TARGET_FILE:exo_scenario> ${EXO_MODELS_DIR}
                                        ${CMAKE_SOURCE_DIR}/scripts)

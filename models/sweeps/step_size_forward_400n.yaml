@@ -1,6 +1,7 @@
 # The step-size check of docs/benchmarks.md ("200 seeds"): the default user pushed 400 N forward
-# over 200 seeds of the sway, in zero torque and in assist: 400 runs. Run it once per physics variant, a copy of models/sim.yaml
-# with physics_rate_hz and muscle_damping changed, named by EXO_SIM_CONFIG:
+# over 200 seeds of the sway, in zero torque and in assist: 400 runs. Run it once per physics
+# variant, a copy of models/sim.yaml with physics_rate_hz and muscle_damping changed, named by
+# EXO_SIM_CONFIG:
 #   EXO_SIM_CONFIG=sim_8k.yaml build/release/bin/exo_scenario sweep \
 #     models/sweeps/step_size_forward_400n.yaml --out reports/f400_8k -j 2
 # Measured 2026-12-25 (recovered of 200, zero torque / assist): explicit 2 kHz (shipped) 182 / 179,

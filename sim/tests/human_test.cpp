@@ -5,13 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <vector>
 
 #include "exo/sim/human/human.hpp"
 #include "exo/sim/human/stepping.hpp"
 #include "exo/sim/human/support.hpp"
-#include "exo/sim/sim_config.hpp"
 #include "exo/sim/simulator.hpp"
 #include "human_whole_body.hpp"
 

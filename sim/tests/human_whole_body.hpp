@@ -2,7 +2,10 @@
 // the shipped physics, a recorded run and its fall, a push.
 #pragma once
 
+#include <Eigen/Core>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <functional>
 #include <vector>
 
