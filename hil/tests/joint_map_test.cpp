@@ -1,6 +1,7 @@
 // hil/tests/joint_map_test.cpp: the joint map files: the shipped examples load, the bus budget is
 // enforced with a message that says what fits, bad files name what is wrong.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 
@@ -13,9 +14,13 @@ namespace {
 
 const std::string kDir = std::string(EXO_MODELS_DIR) + "/hil/";
 
+/// Writes text to a file of this test and process: ctest runs each test as its own process, two
+/// at a time, so a name from a per-process counter alone is written by two tests at once.
 std::string write(const std::string& text) {
   static int n = 0;
-  std::string path = ::testing::TempDir() + "/jm" + std::to_string(n++) + ".yaml";
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string path = ::testing::TempDir() + "/jm_" + test->test_suite_name() + "_" + test->name() +
+                     "_" + std::to_string(::getpid()) + "_" + std::to_string(n++) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
