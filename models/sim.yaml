@@ -17,6 +17,11 @@ physics:
   # Bullet's solver, solved with the contacts (stable at any step; docs/benchmarks.md, "A 1 kHz
   # step").
   muscle_damping: explicit
+  # The exo actuators' Coulomb friction: explicit, -coulomb_nm tanh(v / 0.01 rad/s) from each
+  # substep's start; implicit, a hard row of Bullet's solver that holds the joint at rest while
+  # less than coulomb_nm would move it (stick-slip, the same at any step; docs/benchmarks.md,
+  # "Coulomb friction in the solver").
+  actuator_coulomb: explicit
   settle_s: 3.0                 # the start pose is simulated this long before t = 0
   fall_height_fraction: 0.7     # fell: pelvis below 70 % of its standing height
 

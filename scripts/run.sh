@@ -6,8 +6,9 @@
 #   default: the same 470 N push forward and to the right on a user of the paper's mean height and
 #   mass with 0.8 of the reference strength, once with the exoskeleton in zero-torque mode (the
 #   person steps and falls) and once with assistance (the person steps and recovers); over 200
-#   seeds 81 and 105 of 200 runs recover, at a 4x smaller physics step 98 and 105
-#   (docs/benchmarks.md, "200 seeds"). The report shows the torques person and exo exchange.
+#   seeds 76 and 96 of 200 runs recover, at a 4x smaller step 95 and 94 (docs/benchmarks.md,
+#   "The exo's end stops": the difference is the step's). The report shows the torques person
+#   and exo exchange.
 #   --hil: bench HIL in real time: the joints of the joint map on CAN drives (exo_controller
 #   --hardware mixed), emulated by exo_drive_emu unless --real-drive (then the drives on the map's
 #   buses answer); default scenario: the 200 N forward push with assistance. The report adds the

@@ -82,7 +82,7 @@ PY
 # 1c. the stepping state machine (HUMAN_MODEL.md B5): beyond the ankle strategy the virtual human
 # steps forward by itself, alone and wearing the exo in zero-torque, the swing lasting about its
 # set 0.35 s, the foot landing near its own Hof target; alone it stands again after the step (the
-# zero-torque run falls 4 s later, after six steps: seed 1 is one of 3 draws of 40 that do)
+# zero-torque run falls 4 s later, after five steps: seed 1 is one of the draws that do)
 for name in forward_push_300n_human_steps_recovers forward_push_400n_exo_zero_torque_human_steps_falls; do
   python3 - "$tmp/$name" <<'PY' || fail "stepping in $name"
 import json, os, sys

@@ -1,7 +1,7 @@
-# A 400 N forward push wearing the exo in zero-torque: the human steps and falls at seed 1 (its assist twin recovers);
-# over 40 seeds 37 recover.
+# A 400 N forward push wearing the exo in zero-torque: the human steps and falls at seed 1, as its assist twin
+# does; over 200 seeds most recover in both modes.
 name: forward_push_400n_exo_zero_torque_human_steps_falls
-description: "A 400 N, 0.1 s forward push (25 N s) wearing the exo in zero-torque: the virtual human steps and falls (seed 1); the controller detects the balance loss and plans a step it does not drive. Seed 1 is one of the 3 draws of the sway in 40 that fall: 37 of 40 recover in zero torque, 36 of 40 in assist (2026-12-25). It recovered until the feet got static friction (docs/human_model.md, \"Static friction\"). Its assist twin recovers."
+description: "A 400 N, 0.1 s forward push (25 N s) wearing the exo in zero-torque: the virtual human steps and falls (seed 1, 6.92 s); the controller detects the balance loss and plans a step it does not drive. Seed 1 is one of the draws of the sway that fall: over 200 seeds 181 recover in zero torque and 184 in assist (2026-12-25, with the exo's end stops; docs/benchmarks.md, \"The exo's end stops\"). It recovered until the feet got static friction (docs/human_model.md, \"Static friction\"). Its assist twin falls too."
 duration_s: 10.0
 seed: 1
 human: {height_m: 1.68, mass_kg: 67.7, strength_scale: 1.0, reflex_delay_s: 0.04, cns_delay_s: 0.10, stepping: true}

@@ -5,8 +5,9 @@
 #   EXO_SIM_CONFIG=sim_8k.yaml build/release/bin/exo_scenario sweep \
 #     models/sweeps/step_size_forward_400n.yaml --out reports/f400_8k -j 2
 # Measured 2026-12-25 (recovered of 200, zero torque / assist): explicit 2 kHz (shipped) 182 / 179,
-# 8 kHz 179 / 174; implicit damping at 2 kHz 166 / 183, at 1 kHz 149 / 177. Pair the modes by
-# seed with scripts/seed_pairs.py.
+# 8 kHz 179 / 174; implicit damping at 2 kHz 166 / 183, at 1 kHz 149 / 177. With the exo's end
+# stops (docs/benchmarks.md, "The exo's end stops"): 181 / 184 at 2 kHz, actuator_coulomb: implicit
+# 182 / 180. Pair the modes by seed with scripts/seed_pairs.py.
 name: step_size_forward_400n
 base: ../scenarios/forward_push_400n_exo_zero_torque_human_steps_falls.yaml
 parameters:

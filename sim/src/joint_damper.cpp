@@ -3,6 +3,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace exo::sim {
 
@@ -17,12 +18,14 @@ void JointDamper::finalizeMultiDof() {
   m_numDofsFinalized = m_jacSizeBoth;
 }
 
-int JointDamper::getIslandIdA() const {
-  if (const btMultiBodyLinkCollider* c = m_bodyA->getBaseCollider()) return c->getIslandTag();
-  for (int i = 0; i < m_bodyA->getNumLinks(); ++i)
-    if (const btMultiBodyLinkCollider* c = m_bodyA->getLink(i).m_collider) return c->getIslandTag();
+int body_island(const btMultiBody& body) noexcept {
+  if (const btMultiBodyLinkCollider* c = body.getBaseCollider()) return c->getIslandTag();
+  for (int i = 0; i < body.getNumLinks(); ++i)
+    if (const btMultiBodyLinkCollider* c = body.getLink(i).m_collider) return c->getIslandTag();
   return -1;
 }
+
+int JointDamper::getIslandIdA() const { return body_island(*m_bodyA); }
 
 int JointDamper::getIslandIdB() const { return getIslandIdA(); }
 
@@ -79,9 +82,10 @@ void JointDamper::createConstraintRows(btMultiBodyConstraintArray& rows,
   row.m_angularComponentB.setZero();
   // soft: compliance c = 1 / (b dt). The solver's Gauss-Seidel step on this row,
   // dP = (rhs - c P - J dv) / (d + c) with d the mobility, converges (with every other row) to
-  // P = (v_ref - v) / c = b dt (v_ref - v), v the velocity after the step: implicit damping
-  const double c = 1.0 / (b_ * dt);
-  const double inv = 1.0 / (std::max(mobility, 0.0) + c);
+  // P = (v_ref - v) / c = b dt (v_ref - v), v the velocity after the step: implicit damping.
+  // Hard (b infinite): c = 0, v = v_ref unless a bound holds the impulse
+  const double c = std::isinf(b_) ? 0.0 : 1.0 / (b_ * dt);
+  const double inv = 1.0 / std::max(std::max(mobility, 0.0) + c, 1e-12);
   row.m_jacDiagABInv = inv;
   row.m_rhs = (v_ref_ - v_star) * inv;
   row.m_cfm = c * inv;

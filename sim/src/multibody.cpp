@@ -5,12 +5,25 @@
 
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 
+#include "exo/sim/joint_damper.hpp"
+
 #include <cmath>
 #include <functional>
 #include <tuple>
 
 namespace exo::sim {
 namespace {
+
+/// A URDF joint limit solved in the island of the body's colliders: Bullet's own names the
+/// joint's link's and its parent's, and skips the limit when neither has a collider (every exo
+/// link but the base; see body_island).
+class EndStop final : public btMultiBodyJointLimitConstraint {
+ public:
+  EndStop(btMultiBody* body, int link, double lower, double upper)
+      : btMultiBodyJointLimitConstraint(body, link, lower, upper) {}
+  [[nodiscard]] int getIslandIdA() const override { return body_island(*m_bodyA); }
+  [[nodiscard]] int getIslandIdB() const override { return body_island(*m_bodyA); }
+};
 
 Eigen::Isometry3d to_iso(const urdf::Pose& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -183,7 +196,7 @@ MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::stri
   body->setCanSleep(false);
   body_ = world.own(std::move(body));
   for (const auto& [link, lower, upper] : limited) {
-    world.own(std::make_unique<btMultiBodyJointLimitConstraint>(body_, link, lower, upper));
+    world.own(std::make_unique<EndStop>(body_, link, lower, upper));
   }
   world.bullet().addMultiBody(body_);
 
@@ -215,6 +228,18 @@ MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::stri
     } else {
       body_->getLink(i - 1).m_collider = col;
     }
+  }
+  // Bullet solves a multibody's constraints (the end stops, JointDamper rows) in the island of its
+  // colliders and skips a body without any: a body with no collision geometry gets one on its
+  // base, a point that touches nothing
+  bool any = body_->getBaseCollider() != nullptr;
+  for (int i = 0; i < n_links; ++i) any = any || body_->getLink(i).m_collider != nullptr;
+  if (!any) {
+    btCollisionShape* point = world.own(std::make_unique<btSphereShape>(1e-3));
+    btMultiBodyLinkCollider* col = world.own(std::make_unique<btMultiBodyLinkCollider>(body_, -1));
+    col->setCollisionShape(point);
+    world.bullet().addCollisionObject(col, options.collision_group, 0);
+    body_->setBaseCollider(col);
   }
   update_kinematics();
 }

@@ -70,6 +70,7 @@ void load_sim_params(const std::string& path, SimParams& p) {
     p.ground_friction = s.number("ground_friction", 0.0, 5.0);
     p.friction_anchors = s.boolean("friction_anchors");
     p.human.implicit_damping = s.choice("muscle_damping", {"explicit", "implicit"}) == "implicit";
+    p.implicit_coulomb = s.choice("actuator_coulomb", {"explicit", "implicit"}) == "implicit";
     p.settle_s = s.number("settle_s", 0.0, 60.0);
     p.fall_height_fraction = s.number("fall_height_fraction", 0.0, 1.0, true);
     s.done();

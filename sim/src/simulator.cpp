@@ -85,6 +85,11 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
     // dynamics, see MultiBody::add_armature)
     for (int i = 0; i < kExoJoints; ++i)
       m.exo->add_armature(m.exo_joint[i], params.actuators[i % 3].reflected_inertia_kg_m2);
+    if (params.implicit_coulomb) {
+      for (int i = 0; i < kExoJoints; ++i)
+        m.coulomb[i] = static_cast<JointDamper*>(
+            m.world.own(std::make_unique<JointDamper>(&m.exo->bullet(), m.exo_joint[i])));
+    }
     // strapped on in the human's pose: the same hip, knee and ankle angles
     m.exo->set_root_pose(pelvis_pose);
     for (int leg = 0; leg < 2; ++leg) {
@@ -247,6 +252,7 @@ void Simulator::step(const ExoCommand& command, ExoSensors& sensors, Truth& trut
     }
     m.world.step(dt);
     person.after_substep(substeps);
+    if (m.exo) m.after_actuators_step(substeps);
     human.update_kinematics();
     if (m.exo) m.exo->update_kinematics();
     m.sum_ground_reactions(dt, substeps);

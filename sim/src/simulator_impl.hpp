@@ -9,6 +9,7 @@
 
 #include "exo/common/actuator.hpp"
 #include "exo/sim/human/human.hpp"
+#include "exo/sim/joint_damper.hpp"
 #include "exo/sim/models.hpp"
 #include "exo/sim/multibody.hpp"
 #include "exo/sim/simulator.hpp"
@@ -30,6 +31,8 @@ struct Simulator::Impl {
   std::vector<int> exo_passive;
   std::array<CuffDef, kCuffs> cuffs{};
   std::array<common::ActuatorModel, kExoJoints> actuator{};
+  /// the actuators' Coulomb friction in the solver (SimParams::implicit_coulomb), else null
+  std::array<JointDamper*, kExoJoints> coulomb{};
   std::array<double, kExoJoints> command{};
   std::array<bool, kExoJoints> measured{};
   std::vector<Push> pushes;
@@ -86,6 +89,8 @@ struct Simulator::Impl {
   void apply_pushes(double t, int substeps);
   /// the actuators of the exo's joints and the damping of its passive ankles (actuators.cpp)
   void apply_actuators(const SimParams& p, double dt, int substeps);
+  /// after the world's step: the Coulomb friction the solver applied (actuators.cpp)
+  void after_actuators_step(int substeps);
   /// the cuffs: 6-D spring-dampers between the strapped frames (cuffs.cpp)
   void apply_cuffs(const SimParams& p, int substeps);
   /// after the world's step: the ground's reaction under the human's feet (simulator.cpp)

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 
+#include "exo/common/actuator.hpp"
 #include "exo/sim/models.hpp"
 #include "exo/sim/simulator.hpp"
 
@@ -57,27 +60,80 @@ TEST(Interaction, ExoHipTorqueDrivesTheHumanThighThroughTheCuff) {
   }
 }
 
+// physics.actuator_coulomb: implicit makes the actuators' Coulomb friction a hard row of the
+// solver (stick-slip): standing in zero torque, the exo's joints, dragged through the cuffs by
+// the sway, then hold still where the explicit -coulomb tanh(v / 0.01) lets them creep; what the
+// rows apply is reported as the joints' torque, within the friction's bound.
+TEST(Interaction, TheActuatorsCoulombFrictionInTheSolverHoldsTheJointsStill) {
+  std::array<double, 2> creep{};  // explicit, implicit: the joints' travel over one second
+  for (const bool implicit : {false, true}) {
+    SimParams p;
+    p.implicit_coulomb = implicit;
+    Simulator sim(p);
+    ExoCommand zero;
+    ExoSensors s;
+    Truth t;
+    std::array<double, kExoJoints> last{}, peak{};
+    for (int k = 0; k < 2000; ++k) {
+      sim.step(zero, s, t);
+      for (int i = 0; i < kExoJoints; ++i) {
+        if (k > 1000) creep[implicit] += std::abs(t.exo_q_rad[i] - last[i]);
+        last[i] = t.exo_q_rad[i];
+        if (k > 1000) peak[i] = std::max(peak[i], std::abs(t.exo_torque_nm[i]));
+      }
+    }
+    ASSERT_FALSE(t.fell);
+    for (int i = 0; i < kExoJoints; ++i) {
+      const ActuatorParams& a = p.actuators[i % 3];
+      EXPECT_LT(peak[i], a.coulomb_nm + 0.01) << "joint " << i << " implicit " << implicit;
+      if (implicit) {
+        EXPECT_GT(peak[i], 0.1) << "joint " << i << ": the row acts";
+      }
+    }
+  }
+  // measured 2026-12-25: 0.012 rad explicit, 0.00027 implicit (the six joints, 1 s)
+  EXPECT_GT(creep[0], 3e-3) << "the explicit friction creeps";
+  EXPECT_LT(creep[1], 0.1 * creep[0]) << "the row holds the joints";
+}
+
 TEST(Interaction, AMeasuredBenchTorqueIsAppliedAsItIs) {
   // bench HIL: the torque a real actuator measured replaces the simulated actuator at its joint:
   // applied at once and exactly (no current lag, no friction), while the other joints keep their
-  // actuator model
-  SimParams p;
-  p.with_exo = true;
-  Simulator sim(p);
-  ExoCommand c;
-  c.torque_nm[5] = 7.25;  // right knee: a bench drive
-  c.measured[5] = true;
-  c.torque_nm[2] = 7.25;  // left knee: simulated
-  ExoSensors s;
-  Truth t;
-  sim.step(c, s, t);
-  EXPECT_DOUBLE_EQ(t.exo_torque_nm[5], 7.25);
-  EXPECT_LT(t.exo_torque_nm[2], 7.0);  // the first tick of a 1 ms current lag
-  for (int k = 0; k < 50; ++k) sim.step(c, s, t);
-  EXPECT_DOUBLE_EQ(t.exo_torque_nm[5], 7.25);
-  EXPECT_NEAR(s.tau_sensor_nm[5], 7.25, 0.25);  // its simulated torque sensor, with its noise
-  EXPECT_NE(t.exo_torque_nm[2], 7.25);          // motor torque less friction
-  EXPECT_NEAR(s.motor_current_a[5], 7.25 / p.actuators[2].torque_per_amp_nm_per_a, 1e-12);
+  // actuator model; with the Coulomb friction in the solver too (no row on the bench joint)
+  for (const bool implicit : {false, true}) {
+    SCOPED_TRACE(implicit ? "actuator_coulomb: implicit" : "actuator_coulomb: explicit");
+    SimParams p;
+    p.with_exo = true;
+    p.implicit_coulomb = implicit;
+    Simulator sim(p);
+    ExoCommand c;
+    c.torque_nm[5] = 7.25;  // right knee: a bench drive
+    c.measured[5] = true;
+    c.torque_nm[2] = 7.25;  // left knee: simulated
+    ExoSensors s;
+    Truth t;
+    sim.step(c, s, t);
+    EXPECT_DOUBLE_EQ(t.exo_torque_nm[5], 7.25);
+    EXPECT_LT(t.exo_torque_nm[2], 7.0);  // the first tick of a 1 ms current lag
+    for (int k = 0; k < 50; ++k) sim.step(c, s, t);
+    EXPECT_DOUBLE_EQ(t.exo_torque_nm[5], 7.25);
+    EXPECT_NEAR(s.tau_sensor_nm[5], 7.25, 0.25);  // its simulated torque sensor, with its noise
+    EXPECT_NE(t.exo_torque_nm[2], 7.25);          // motor torque less friction
+    EXPECT_NEAR(s.motor_current_a[5], 7.25 / p.actuators[2].torque_per_amp_nm_per_a, 1e-12);
+  }
+}
+
+// The actuator without its Coulomb part (what the simulator applies when the solver has it) is
+// the motor torque and the viscous friction only; with it, the tanh as well.
+TEST(Interaction, TheActuatorLeavesItsCoulombFrictionToTheSolverWhenAsked) {
+  const common::ActuatorLimits a;
+  const double v = 0.05;
+  common::ActuatorModel with, without;
+  const double tau_with = with.step(a, 10.0, v, 1e-3);
+  const double tau_without = without.step(a, 10.0, v, 1e-3, false);
+  EXPECT_DOUBLE_EQ(with.driving_nm(), without.driving_nm());
+  EXPECT_NEAR(tau_without, without.driving_nm() - a.viscous_nm_s_per_rad * v, 1e-12);
+  EXPECT_NEAR(tau_with - tau_without, -a.coulomb_nm * std::tanh(v / 0.01), 1e-12);
 }
 
 TEST(Interaction, ModelsMatchTheirTables) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "exo/sim/joint_damper.hpp"
@@ -196,6 +197,38 @@ TEST(Physics, ArmatureAddsReflectedInertiaAtTheJoint) {
   EXPECT_THROW(body.add_armature(j, -1.0), ModelError);
 }
 
+// A rod on a free pivot (no gravity) with a JointDamper on its joint, stepped at dt.
+struct DampedRod {
+  World world{WorldParams{0.0, 1.0, 10, false}};  // no gravity: the damper alone
+  MultiBody body;
+  int j;
+  JointDamper* damper;
+  double dt;
+  // a collider on the rod: Bullet solves a multibody's constraints in the islands its
+  // colliders make (nothing to collide with: no ground)
+  static std::string urdf(const Rod& r) {
+    const Eigen::Vector3d small(1e-4, 1e-4, 1e-4);
+    std::ostringstream box;
+    box << "<collision><origin xyz='0 0 " << -r.l / 2 << "'/><geometry><box size='0.02 0.02 " << r.l
+        << "'/></geometry></collision>";
+    return "<robot name='pendulum'>" + link_xml("anchor", 1.0, {0, 0, 0}, small) +
+           link_xml("upper", r.m, {0, 0, -r.l / 2}, {r.i_cm(), r.i_cm(), 1e-4}, box.str()) +
+           joint_xml("shoulder", "anchor", "upper", {0, 0, 2.0}) + "</robot>";
+  }
+  explicit DampedRod(const Rod& r, double step_s = kDt)
+      : body(world, urdf(r), "pendulum", BuildOptions{true}),
+        j(body.joint("shoulder")),
+        damper(
+            static_cast<JointDamper*>(world.own(std::make_unique<JointDamper>(&body.bullet(), j)))),
+        dt(step_s) {}
+  double position() const { return body.bullet().getJointPos(j); }
+  double velocity() const { return body.bullet().getJointVel(j); }
+  void step() {
+    world.step(dt);
+    body.update_kinematics();
+  }
+};
+
 // The muscles' damping as a soft row of Bullet's solver (JointDamper): on a free joint of inertia
 // I it is backward Euler, v' = (v + b dt v_ref / I) / (1 + b dt / I), at any b dt / I, where the
 // explicit torque b (v_ref - v) from the step's start overshoots once b dt / I passes 1 and grows
@@ -203,36 +236,9 @@ TEST(Physics, ArmatureAddsReflectedInertiaAtTheJoint) {
 TEST(Physics, ImplicitJointDamperIsBackwardEulerWhereExplicitDampingBlowsUp) {
   const Rod rod{2.0, 0.8};
   const double inertia = rod.m * rod.l * rod.l / 3.0;  // about the pivot
-  struct Pendulum {
-    World world{WorldParams{0.0, 1.0, 10, false}};  // no gravity: the damper alone
-    MultiBody body;
-    int j;
-    JointDamper* damper;
-    // a collider on the rod: Bullet solves a multibody's constraints in the islands its
-    // colliders make (nothing to collide with: no ground)
-    static std::string urdf(const Rod& r) {
-      const Eigen::Vector3d small(1e-4, 1e-4, 1e-4);
-      std::ostringstream box;
-      box << "<collision><origin xyz='0 0 " << -r.l / 2 << "'/><geometry><box size='0.02 0.02 "
-          << r.l << "'/></geometry></collision>";
-      return "<robot name='pendulum'>" + link_xml("anchor", 1.0, {0, 0, 0}, small) +
-             link_xml("upper", r.m, {0, 0, -r.l / 2}, {r.i_cm(), r.i_cm(), 1e-4}, box.str()) +
-             joint_xml("shoulder", "anchor", "upper", {0, 0, 2.0}) + "</robot>";
-    }
-    explicit Pendulum(const Rod& r)
-        : body(world, urdf(r), "pendulum", BuildOptions{true}),
-          j(body.joint("shoulder")),
-          damper(static_cast<JointDamper*>(
-              world.own(std::make_unique<JointDamper>(&body.bullet(), j)))) {}
-    double velocity() const { return body.bullet().getJointVel(j); }
-    void step() {
-      world.step(kDt);
-      body.update_kinematics();
-    }
-  };
-  const double big = 10.0 * inertia / kDt;  // b dt / I = 10
+  const double big = 10.0 * inertia / kDt;             // b dt / I = 10
   {
-    Pendulum p(rod);
+    DampedRod p(rod);
     p.body.bullet().setJointVel(p.j, 1.0);
     p.damper->set(big, 0.0, -1e9, 1e9);
     double v = 1.0;
@@ -245,7 +251,7 @@ TEST(Physics, ImplicitJointDamperIsBackwardEulerWhereExplicitDampingBlowsUp) {
         << "the torque of the last step, b (v_ref - v) at its end";
   }
   {  // the same damping explicit: v' = v (1 - b dt / I) = -9 v
-    Pendulum p(rod);
+    DampedRod p(rod);
     p.body.bullet().setJointVel(p.j, 1.0);
     for (int k = 0; k < 3; ++k) {
       p.body.bullet().addJointTorque(p.j, -big * p.velocity());
@@ -255,14 +261,14 @@ TEST(Physics, ImplicitJointDamperIsBackwardEulerWhereExplicitDampingBlowsUp) {
   }
   {  // light damping (b dt / I = 1e-3): exp(-b t / I) over 1 s, toward v_ref
     const double b = 1e-3 * inertia / kDt;
-    Pendulum p(rod);
+    DampedRod p(rod);
     p.damper->set(b, 0.5, -1e9, 1e9);
     for (int k = 0; k < 2000; ++k) p.step();
     const double expected = 0.5 * (1.0 - std::exp(-b * 1.0 / inertia));
     EXPECT_NEAR(p.velocity(), expected, 2e-3 * expected);
   }
   {  // bounded: the torque stops at its bound, the velocity falls as tau_max dt / I a step
-    Pendulum p(rod);
+    DampedRod p(rod);
     p.body.bullet().setJointVel(p.j, 1.0);
     const double tau_max = 5.0;
     p.damper->set(big, 0.0, -tau_max, 2.0 * tau_max);
@@ -284,40 +290,114 @@ TEST(Physics, ImplicitJointDamperIsBackwardEulerWhereExplicitDampingBlowsUp) {
   }
 }
 
-// URDF joint limits, when asked for, are end stops: a pendulum released beyond its upper limit's
-// mirror image stays within the range (to a few milliradians of constraint softness).
+// With b infinite the row is hard: Coulomb friction as the actuators have it with
+// physics.actuator_coulomb: implicit. Below its bound a torque leaves the joint at rest, exactly
+// and at any step, where the explicit -mu tanh(v / 0.01) creeps at the speed whose friction
+// equals the torque; above it the joint accelerates at (tau - mu) / I; coasting, it stops in
+// I v0 / mu and stays stopped. The same at 2 and 8 kHz.
+TEST(Physics, AHardJointRowIsCoulombFrictionThatSticksAndSlipsAtAnyStep) {
+  const Rod rod{2.0, 0.8};
+  const double inertia = rod.m * rod.l * rod.l / 3.0;  // about the pivot
+  const double mu = 2.0;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double dt : {kDt, kDt / 4.0}) {
+    SCOPED_TRACE(testing::Message() << "dt " << dt);
+    const int one_second = static_cast<int>(std::lround(1.0 / dt));
+    {  // sticks under 0.8 mu
+      DampedRod p(rod, dt);
+      for (int k = 0; k < one_second; ++k) {
+        p.damper->set(inf, 0.0, -mu, mu);
+        p.body.bullet().addJointTorque(p.j, 0.8 * mu);
+        p.step();
+      }
+      EXPECT_NEAR(p.velocity(), 0.0, 1e-9);
+      EXPECT_NEAR(p.position(), 0.0, 1e-9);
+      EXPECT_NEAR(p.damper->torque_nm(), -0.8 * mu, 1e-9) << "the friction balances the torque";
+    }
+    {  // the explicit friction under the same torque creeps at 0.01 atanh(0.8) = 0.011 rad/s
+      DampedRod p(rod, dt);
+      for (int k = 0; k < one_second; ++k) {
+        p.body.bullet().addJointTorque(p.j, 0.8 * mu - mu * std::tanh(p.velocity() / 0.01));
+        p.step();
+      }
+      EXPECT_NEAR(p.velocity(), 0.01 * std::atanh(0.8), 1e-4);
+      EXPECT_GT(p.position(), 0.009) << "creeps about 0.01 rad in a second";
+    }
+    {  // slips under 2 mu: (2 mu - mu) / I
+      DampedRod p(rod, dt);
+      for (int k = 0; k < one_second; ++k) {
+        p.damper->set(inf, 0.0, -mu, mu);
+        p.body.bullet().addJointTorque(p.j, 2.0 * mu);
+        p.step();
+      }
+      EXPECT_NEAR(p.velocity(), mu / inertia, 1e-6 * mu / inertia);
+      EXPECT_NEAR(p.damper->torque_nm(), -mu, 1e-9);
+    }
+    {  // coasts from 1 rad/s to rest in I / mu, over I / (2 mu) rad, and stays there
+      DampedRod p(rod, dt);
+      p.body.bullet().setJointVel(p.j, 1.0);
+      int stopped_at = -1;
+      for (int k = 0; k < one_second; ++k) {
+        p.damper->set(inf, 0.0, -mu, mu);
+        p.step();
+        if (stopped_at < 0 && std::abs(p.velocity()) < 1e-12) stopped_at = k + 1;
+        if (stopped_at >= 0) {
+          ASSERT_NEAR(p.velocity(), 0.0, 1e-12) << "at rest, step " << k;
+        }
+      }
+      const double t_stop = inertia / mu;
+      ASSERT_LT(t_stop, 1.0);
+      EXPECT_NEAR(stopped_at * dt, t_stop, dt + 1e-12);
+      EXPECT_NEAR(p.position(), inertia / (2.0 * mu), 1.0 * dt)
+          << "the distance of uniform braking";
+    }
+  }
+}
+
+// URDF joint limits, when asked for, are end stops: a double pendulum kicked beyond its limits'
+// mirror images stays within the range (to a few milliradians of constraint softness), without
+// collision geometry of its own (the exo's URDF has none) and on the elbow too, whose parent is a
+// link: Bullet's own limit is solved only where its joint's link or parent has a collider.
 TEST(Physics, JointLimitsFromTheUrdfStopTheJoint) {
   const Rod rod{2.0, 0.8};
-  std::string urdf = double_pendulum_urdf(rod, Rod{0, 0});
+  std::string urdf = double_pendulum_urdf(rod, rod);
+  // both joints revolute and limited
   const std::string from = "type='continuous'";
-  urdf.replace(urdf.find(from), from.size(), "type='revolute'");
   const std::string axis = "<axis xyz='0 1 0'/>";
-  urdf.replace(urdf.find(axis), axis.size(),
-               axis + "<limit lower='-0.3' upper='0.3' effort='10' velocity='10'/>");
-  // a collider (touching nothing): Bullet solves a multibody's constraints only through them
-  const std::string end = "</inertial></link><joint";
-  urdf.replace(urdf.find(end, urdf.find("name='upper'")), end.size(),
-               "</inertial><collision><origin xyz='0 0 -0.4'/><geometry><sphere radius='0.05'/>"
-               "</geometry></collision></link><joint");
+  const std::string limited = axis + "<limit lower='-0.3' upper='0.3' effort='10' velocity='10'/>";
+  for (size_t at = urdf.find(from); at != std::string::npos; at = urdf.find(from, at))
+    urdf.replace(at, from.size(), "type='revolute'");
+  for (size_t at = urdf.find(axis); at != std::string::npos;
+       at = urdf.find(axis, at + limited.size()))
+    urdf.replace(at, axis.size(), limited);
+  ASSERT_EQ(urdf.find("<collision"), std::string::npos);
+  ASSERT_EQ(urdf.find(from), std::string::npos);
+  ASSERT_NE(urdf.find("<limit", urdf.find("name='elbow'")), std::string::npos);
   for (const bool limits : {false, true}) {
     World world(WorldParams{kG, 1.0, 10, false});
     BuildOptions o{true};
     o.joint_limits = limits;
     o.collides = false;
     MultiBody body(world, urdf, "limited pendulum", o);
-    const int j = body.joint("shoulder");
-    body.set_joint_position(j, -0.28);  // swings through 0 to +0.28 and beyond with a kick
-    body.bullet().setJointVel(j, 1.0);
-    double q_max = -1.0;
+    const int shoulder = body.joint("shoulder");
+    const int elbow = body.joint("elbow");
+    body.set_joint_position(shoulder, -0.28);  // swings through 0 to +0.28 and beyond with a kick
+    body.bullet().setJointVel(shoulder, 1.0);
+    body.set_joint_position(elbow, -0.28);
+    body.bullet().setJointVel(elbow, 2.0);
+    double shoulder_max = -1.0, elbow_max = -1.0;
     for (int k = 0; k < 4000; ++k) {
       world.step(kDt);
       body.update_kinematics();
-      q_max = std::max(q_max, body.bullet().getJointPos(j));
+      shoulder_max = std::max(shoulder_max, body.bullet().getJointPos(shoulder));
+      elbow_max = std::max(elbow_max, body.bullet().getJointPos(elbow));
     }
     if (limits) {
-      EXPECT_LT(q_max, 0.3 + 0.01);
-    } else {
-      EXPECT_GT(q_max, 0.35);  // the same swing without the stop goes well past it
+      EXPECT_LT(shoulder_max, 0.3 + 0.01);
+      EXPECT_LT(elbow_max, 0.3 + 0.01);
+    } else {  // the same swing without the stops goes well past them
+      EXPECT_GT(shoulder_max, 0.35);
+      EXPECT_GT(elbow_max, 0.35);
     }
   }
 }

@@ -1,10 +1,12 @@
 #include "exo/sim/sim_config.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <string>
 
 #include "exo/common/yaml_reader.hpp"
 
@@ -84,6 +86,7 @@ TEST(SimConfig, ShippedFileMatchesTheSimulatorsDefaults) {
   EXPECT_EQ(loaded.friction_anchors, d.friction_anchors) << "friction_anchors";
   EXPECT_TRUE(loaded.friction_anchors) << "static friction holds the feet (docs/human_model.md)";
   EXPECT_EQ(loaded.human.implicit_damping, d.human.implicit_damping) << "muscle_damping";
+  EXPECT_EQ(loaded.implicit_coulomb, d.implicit_coulomb) << "actuator_coulomb";
   EXPECT_EQ(loaded.actuators[1].torque_per_amp_nm_per_a, 5.05);
 }
 
@@ -104,6 +107,26 @@ std::string error_with(const std::string& pattern, const std::string& replacemen
   return "";
 }
 
+// The physics' choices load as written (the shipped file has the defaults)
+TEST(SimConfig, TheImplicitChoicesLoad) {
+  std::ifstream in(kPath);
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string text = s.str();
+  for (const std::string key : {"muscle_damping: explicit", "actuator_coulomb: explicit"}) {
+    const size_t at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << key;
+    text.replace(at, key.size(), key.substr(0, key.find(':')) + ": implicit");
+  }
+  const std::string path =
+      ::testing::TempDir() + "/sim_implicit_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << text;
+  SimParams p;
+  load_sim_params(path, p);
+  EXPECT_TRUE(p.human.implicit_damping);
+  EXPECT_TRUE(p.implicit_coulomb);
+}
+
 TEST(SimConfig, BadValuesAreNamed) {
   EXPECT_NE(error_with("k_translation_n_per_m: 20000", "k_translation_n_per_m: -5")
                 .find("key 'cuffs.trunk.k_translation_n_per_m': value '-5'"),
@@ -119,6 +142,10 @@ TEST(SimConfig, BadValuesAreNamed) {
             std::string::npos);
   EXPECT_NE(error_with("muscle_damping: explicit", "muscle_damping: semi")
                 .find("key 'physics.muscle_damping': value 'semi': expected one of explicit, "
+                      "implicit"),
+            std::string::npos);
+  EXPECT_NE(error_with("actuator_coulomb: explicit", "actuator_coulomb: tanh")
+                .find("key 'physics.actuator_coulomb': value 'tanh': expected one of explicit, "
                       "implicit"),
             std::string::npos);
   EXPECT_NE(error_with("  friction_anchors: true\n", "").find("physics.friction_anchors"),

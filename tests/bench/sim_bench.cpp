@@ -64,12 +64,14 @@ void timed(benchmark::State& state, Tick&& tick) {
 }
 
 void closed_loop(benchmark::State& state, bool with_exo, int solver_iterations,
-                 double physics_rate_hz = 2000.0, bool implicit_damping = false) {
+                 double physics_rate_hz = 2000.0, bool implicit_damping = false,
+                 bool implicit_coulomb = false) {
   sim::SimParams p;
   p.with_exo = with_exo;
   p.solver_iterations = solver_iterations;
   p.physics_rate_hz = physics_rate_hz;
   p.human.implicit_damping = implicit_damping;
+  p.implicit_coulomb = implicit_coulomb;
   p.settle_s = 0.5;
   sim::Simulator simulator(p);
   const auto config =
@@ -111,11 +113,16 @@ void BM_HumanAlonePhysics1kHzImplicitDamping(benchmark::State& state) {
 void BM_ClosedLoopHumanAndExoPhysics1kHzImplicitDamping(benchmark::State& state) {
   closed_loop(state, true, 10, 1000.0, true);
 }
+// the actuators' Coulomb friction in the solver (physics.actuator_coulomb: implicit): six rows
+void BM_ClosedLoopHumanAndExoImplicitCoulomb(benchmark::State& state) {
+  closed_loop(state, true, 10, 2000.0, false, true);
+}
 BENCHMARK(BM_ClosedLoopHumanAndExo)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_HumanAlonePhysics1kHz)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_HumanAloneSolver5)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_HumanAlone)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_ClosedLoopHumanAndExoSolver5)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_ClosedLoopHumanAndExoImplicitCoulomb)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_HumanAloneImplicitDamping)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_HumanAlonePhysics1kHzImplicitDamping)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_ClosedLoopHumanAndExoPhysics1kHzImplicitDamping)

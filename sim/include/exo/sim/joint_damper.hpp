@@ -5,19 +5,28 @@
 
 namespace exo::sim {
 
+/// The island of a multibody's colliders (the base's, else the first link's; -1 without any).
+/// Bullet solves a constraint in the island its getIslandIdA / B name and skips one of island -1;
+/// its own joint limit names the island of the joint's link and of its parent, so a limit on a
+/// link without a collider of its own is skipped. The rows of this project name the body's.
+int body_island(const btMultiBody& body) noexcept;
+
 /// A viscous damper on one revolute joint, solved by Bullet's constraint solver together with the
 /// contacts and the joint limits, so implicitly: over a step dt it applies the impulse
 /// b dt (v_ref - v), v the joint's velocity at the end of the step, within [lower, upper] N m x dt.
 /// It is one soft joint-velocity row (constraint-force mixing 1 / (b dt)). An explicit damper
 /// b (v_ref - v_start) is only stable while b dt stays below twice the joint's effective inertia;
 /// this one is stable at any b and dt, and tends to the explicit one as b dt falls.
-/// Like Bullet's joint motors and limits, it is solved in the island of the body's colliders: a
-/// body without any is not damped.
+/// With b infinite the row is hard: the impulse that brings v to v_ref within the bounds. So,
+/// toward 0 within +-mu, it is Coulomb friction that sticks (stick-slip) at any step.
+/// It is solved in the island of the body's colliders (body_island): a body without any is not
+/// damped (MultiBody gives every body one).
 class JointDamper final : public btMultiBodyConstraint {
  public:
   JointDamper(btMultiBody* body, int link);
 
-  /// The next steps' damping b (N m s / rad, >= 0; 0 removes the row), the velocity it damps
+  /// The next steps' damping b (N m s / rad, >= 0; 0 removes the row, infinity makes it hard),
+  /// the velocity it damps
   /// toward (rad/s) and the bounds of its torque (N m, lower <= upper; the interval need not hold
   /// 0: a bound of [1, 2] N m applies at least 1 N m whatever the velocity).
   void set(double b, double v_ref, double lower_nm, double upper_nm) noexcept {

@@ -16,8 +16,10 @@ struct BuildOptions {
   bool fixed_base = false;
   int collision_group = kGroupHuman;
   double friction = 1.0;
-  /// enforce the URDF's revolute joint limits with Bullet joint-limit constraints (implicit; Bullet
-  /// solves a multibody's constraints only when its links have colliders in the world)
+  /// enforce the URDF's revolute joint limits with Bullet joint-limit constraints (implicit).
+  /// Bullet solves a constraint only in an island of colliders: a body without collision geometry
+  /// gets a point collider on its base that touches nothing, and the limits name the island of
+  /// the body's colliders (Bullet's own name their joint's link's and its parent's only)
   bool joint_limits = false;
   /// touch the ground; false keeps the colliders in the world with an empty collision mask
   bool collides = true;

@@ -97,6 +97,9 @@ struct SimParams {
   double ground_friction = 0.9;
   int solver_iterations = 10;
   bool friction_anchors = true;  ///< static friction holds planted feet (WorldParams)
+  /// the actuators' Coulomb friction as a hard row of Bullet's solver, +-coulomb_nm toward rest
+  /// (stick-slip, at any step); false: explicit, -coulomb_nm tanh(v / 0.01 rad/s) per substep
+  bool implicit_coulomb = false;
   HumanParams human;
   Stance stance;  ///< where the feet stand at t = 0
   std::array<CuffParams, kCuffs> cuffs = default_cuffs();
