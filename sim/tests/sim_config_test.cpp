@@ -90,11 +90,16 @@ TEST(SimConfig, ShippedFileMatchesTheSimulatorsDefaults) {
   EXPECT_EQ(loaded.actuators[1].torque_per_amp_nm_per_a, 5.05);
 }
 
-std::string error_with(const std::string& pattern, const std::string& replacement) {
+/// The shipped sim.yaml's text.
+std::string shipped_text() {
   std::ifstream in(kPath);
   std::stringstream s;
   s << in.rdbuf();
-  const std::string text = std::regex_replace(s.str(), std::regex(pattern), replacement,
+  return s.str();
+}
+
+std::string error_with(const std::string& pattern, const std::string& replacement) {
+  const std::string text = std::regex_replace(shipped_text(), std::regex(pattern), replacement,
                                               std::regex_constants::format_first_only);
   const std::string path = ::testing::TempDir() + "/sim_bad.yaml";
   std::ofstream(path) << text;
@@ -109,10 +114,7 @@ std::string error_with(const std::string& pattern, const std::string& replacemen
 
 // The physics' choices load as written (the shipped file has the defaults)
 TEST(SimConfig, TheImplicitChoicesLoad) {
-  std::ifstream in(kPath);
-  std::stringstream s;
-  s << in.rdbuf();
-  std::string text = s.str();
+  std::string text = shipped_text();
   for (const std::string key : {"muscle_damping: explicit", "actuator_coulomb: explicit"}) {
     const size_t at = text.find(key);
     ASSERT_NE(at, std::string::npos) << key;

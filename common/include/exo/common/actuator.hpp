@@ -33,10 +33,13 @@ class ActuatorModel {
     const double fade = std::clamp(1.0 - std::abs(v_rad_s) / p.max_speed_rad_s, 0.0, 1.0);
     if (tm * v_rad_s > 0.0) tm *= fade;
     driving_nm_ = tm;
-    return tm + (coulomb ? friction(p, v_rad_s) : -p.viscous_nm_s_per_rad * v_rad_s);
+    return tm + (coulomb ? friction(p, v_rad_s) : viscous(p, v_rad_s));
   }
   static double friction(const ActuatorLimits& p, double v_rad_s) noexcept {
-    return -p.coulomb_nm * std::tanh(v_rad_s / 0.01) - p.viscous_nm_s_per_rad * v_rad_s;
+    return -p.coulomb_nm * std::tanh(v_rad_s / 0.01) + viscous(p, v_rad_s);
+  }
+  static double viscous(const ActuatorLimits& p, double v_rad_s) noexcept {
+    return -p.viscous_nm_s_per_rad * v_rad_s;
   }
   /// the motor torque after the current loop (what the current measures)
   [[nodiscard]] double motor_nm() const noexcept { return motor_nm_; }
