@@ -22,6 +22,13 @@ physics:
   # less than coulomb_nm would move it (stick-slip, the same at any step; docs/benchmarks.md,
   # "Coulomb friction in the solver").
   actuator_coulomb: explicit
+  # The exo's end stops (its URDF joint limits). hard: Bullet's joint limit, an inelastic stop
+  # whose overshoot is taken back by 0.2 of it a step (a stiffness that grows as 1 / dt^2).
+  # soft: a spring past the bound and a damper of the given ratio on the joint's effective
+  # inertia of each step, solved implicitly: the same stop at any step. 10000 N m / rad is stiff
+  # against what the wearer presses through: a cuff of 15000 N/m, 7 cm from the ankle, is about
+  # 75 N m / rad (docs/benchmarks.md, "Soft end stops").
+  exo_end_stops: {model: hard, stiffness_nm_per_rad: 10000, damping_ratio: 1.0}
   settle_s: 3.0                 # the start pose is simulated this long before t = 0
   fall_height_fraction: 0.7     # fell: pelvis below 70 % of its standing height
 

@@ -13,6 +13,7 @@ add_library(exo_sim
   src/sensors.cpp
   src/world.cpp
   src/joint_damper.cpp
+  src/end_stop.cpp
   src/human/balance.cpp
   src/human/human.cpp
   src/human/statics.cpp
@@ -33,7 +34,8 @@ if(EXO_BUILD_TESTS)
     tests/human_leg_test.cpp
     tests/interaction_test.cpp
     tests/sim_config_test.cpp
-    tests/physics_test.cpp)
+    tests/physics_test.cpp
+    tests/end_stop_test.cpp)
   target_link_libraries(exo_sim_tests PRIVATE exo_sim GTest::gtest GTest::gtest_main exo_warnings)
   target_compile_definitions(exo_sim_tests PRIVATE EXO_MODELS_DIR="${EXO_MODELS_DIR}")
   gtest_discover_tests(exo_sim_tests DISCOVERY_TIMEOUT 60)

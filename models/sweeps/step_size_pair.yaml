@@ -7,8 +7,9 @@
 # Measured 2026-12-25 (recovered of 200, zero torque / assist): explicit 2 kHz (shipped) 81 / 105,
 # 4 kHz 86 / 108, 8 kHz 98 / 105, 2 kHz with 11 solver iterations 92 / 100; implicit damping at
 # 1 kHz 62 / 87. With the exo's end stops enforced (docs/benchmarks.md, "The exo's end stops"):
-# explicit 2 kHz 76 / 96; actuator_coulomb: implicit 81 / 101 at 2 kHz and 95 / 94 at 8 kHz. Pair
-# the modes by seed with scripts/seed_pairs.py.
+# explicit 2 kHz 76 / 96; actuator_coulomb: implicit 81 / 101 at 2 kHz and 95 / 94 at 8 kHz; with
+# it and exo_end_stops soft 79 / 98 at 2 kHz and 94 / 91 at 8 kHz; with it and hard stops at
+# 4 kHz 94 / 99, converged ("Soft end stops"). Pair the modes by seed with scripts/seed_pairs.py.
 name: step_size_pair
 base: ../scenarios/forward_right_push_470n_weak_exo_zero_torque_falls.yaml
 parameters:

@@ -8,8 +8,7 @@
 namespace exo::sim {
 
 JointDamper::JointDamper(btMultiBody* body, int link)
-    : btMultiBodyConstraint(body, body, link, link, 1, false,
-                            MULTIBODY_CONSTRAINT_1DOF_JOINT_MOTOR) {}
+    : OneJointConstraint(body, link, 1, MULTIBODY_CONSTRAINT_1DOF_JOINT_MOTOR) {}
 
 void JointDamper::finalizeMultiDof() {
   allocateJacobiansMultiDof();
@@ -25,9 +24,65 @@ int body_island(const btMultiBody& body) noexcept {
   return -1;
 }
 
-int JointDamper::getIslandIdA() const { return body_island(*m_bodyA); }
+JointRow open_joint_row(btMultiBodyConstraint& owner, int jac_row, btMultiBody& body, int link,
+                        double sign, btMultiBodyConstraintArray& rows,
+                        btMultiBodyJacobianData& data) {
+  btMultiBodySolverConstraint& row = rows.expandNonInitializing();
+  const int ndof = body.getNumDofs() + 6;
+  const int dof = 6 + body.getLink(link).m_dofOffset;
+  row.m_multiBodyA = &body;
+  row.m_linkA = link;
+  row.m_solverBodyIdA = -1;
+  row.m_multiBodyB = nullptr;
+  row.m_linkB = -1;
+  row.m_solverBodyIdB = data.m_fixedBodyId;
+  row.m_deltaVelAindex = body.getCompanionId();
+  if (row.m_deltaVelAindex < 0) {
+    row.m_deltaVelAindex = data.m_deltaVelocities.size();
+    body.setCompanionId(row.m_deltaVelAindex);
+    data.m_deltaVelocities.resize(data.m_deltaVelocities.size() + ndof);
+  }
+  row.m_jacAindex = data.m_jacobians.size();
+  row.m_jacBindex = -1;
+  row.m_deltaVelBindex = -1;
+  data.m_jacobians.resize(data.m_jacobians.size() + ndof);
+  data.m_deltaVelocitiesUnitImpulse.resize(data.m_deltaVelocitiesUnitImpulse.size() + ndof);
+  btScalar* jac = &data.m_jacobians[row.m_jacAindex];
+  const btScalar* source = owner.jacobianA(jac_row);
+  for (int i = 0; i < ndof; ++i) jac[i] = source[i];
+  // the joint-space response to a unit impulse on the joint: a column of M^-1, whose entry on
+  // the joint is the inverse of its effective inertia through the whole articulated body
+  btScalar* delta = &data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex];
+  body.calcAccelerationDeltasMultiDof(jac, delta, data.scratch_r, data.scratch_v);
+  row.m_orgConstraint = &owner;
+  row.m_orgDofIndex = jac_row;
+  row.m_appliedImpulse = 0.0;
+  row.m_appliedPushImpulse = 0.0;
+  row.m_friction = 0.0;
+  row.m_rhsPenetration = 0.0;
+  row.m_angularComponentA.setZero();
+  row.m_angularComponentB.setZero();
+  // a revolute joint's axis, as Bullet's joint motor gives its rows
+  const btMultibodyLink& l = body.getLink(link);
+  const btVector3 axis =
+      sign * quatRotate(l.m_cachedWorldTransform.getRotation(), l.m_axes[0].m_topVec);
+  row.m_contactNormal1.setZero();
+  row.m_contactNormal2.setZero();
+  row.m_relpos1CrossNormal = axis;
+  row.m_relpos2CrossNormal = -axis;
+  return {&row, delta[dof] * sign, sign * body.getVelocityVector()[dof]};
+}
 
-int JointDamper::getIslandIdB() const { return getIslandIdA(); }
+void close_joint_row(const JointRow& r, double w_ref, double compliance, double lower,
+                     double upper) noexcept {
+  btMultiBodySolverConstraint& row = *r.row;
+  const double inv = 1.0 / std::max(std::max(r.mobility, 0.0) + compliance, 1e-12);
+  row.m_lowerLimit = lower;
+  row.m_upperLimit = upper;
+  row.m_jacDiagABInv = inv;
+  row.m_rhs = (w_ref - r.velocity) * inv;
+  row.m_cfm = compliance * inv;
+}
 
 void JointDamper::createConstraintRows(btMultiBodyConstraintArray& rows,
                                        btMultiBodyJacobianData& data,
@@ -37,65 +92,11 @@ void JointDamper::createConstraintRows(btMultiBodyConstraintArray& rows,
   if (b_ <= 0.0) return;
   const double dt = info.m_timeStep;
   dt_s_ = dt;
-  btMultiBodySolverConstraint& row = rows.expandNonInitializing();
-  // one body: the row is written here rather than by fillMultiBodyConstraint, which would also
-  // solve for a second body (the same one, with a zero Jacobian: one more articulated-body solve
-  // per row and step); the other side is Bullet's fixed solver body
-  btMultiBody* body = m_bodyA;
-  const int ndof = body->getNumDofs() + 6;
-  const int dof = 6 + body->getLink(m_linkA).m_dofOffset;
-  row.m_multiBodyA = body;
-  row.m_linkA = m_linkA;
-  row.m_solverBodyIdA = -1;
-  row.m_multiBodyB = nullptr;
-  row.m_linkB = -1;
-  row.m_solverBodyIdB = data.m_fixedBodyId;
-  row.m_deltaVelAindex = body->getCompanionId();
-  if (row.m_deltaVelAindex < 0) {
-    row.m_deltaVelAindex = data.m_deltaVelocities.size();
-    body->setCompanionId(row.m_deltaVelAindex);
-    data.m_deltaVelocities.resize(data.m_deltaVelocities.size() + ndof);
-  }
-  row.m_jacAindex = data.m_jacobians.size();
-  row.m_jacBindex = -1;
-  row.m_deltaVelBindex = -1;
-  data.m_jacobians.resize(data.m_jacobians.size() + ndof);
-  data.m_deltaVelocitiesUnitImpulse.resize(data.m_deltaVelocitiesUnitImpulse.size() + ndof);
-  btScalar* jac = &data.m_jacobians[row.m_jacAindex];
-  for (int i = 0; i < ndof; ++i) jac[i] = jacobianA(0)[i];
-  // the joint-space response to a unit impulse on the joint: a column of M^-1, whose entry on
-  // the joint is the inverse of its effective inertia through the whole articulated body
-  btScalar* delta = &data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex];
-  body->calcAccelerationDeltasMultiDof(jac, delta, data.scratch_r, data.scratch_v);
-  const double mobility = delta[dof];
-  // the velocity v* after this step's forces, before the constraints
-  const double v_star = body->getVelocityVector()[dof];
-  row.m_orgConstraint = this;
-  row.m_orgDofIndex = 0;
-  row.m_appliedImpulse = 0.0;
-  row.m_appliedPushImpulse = 0.0;
-  row.m_friction = 0.0;
-  row.m_rhsPenetration = 0.0;
-  row.m_lowerLimit = lower_nm_ * dt;
-  row.m_upperLimit = upper_nm_ * dt;
-  row.m_angularComponentA.setZero();
-  row.m_angularComponentB.setZero();
-  // soft: compliance c = 1 / (b dt). The solver's Gauss-Seidel step on this row,
-  // dP = (rhs - c P - J dv) / (d + c) with d the mobility, converges (with every other row) to
-  // P = (v_ref - v) / c = b dt (v_ref - v), v the velocity after the step: implicit damping.
-  // Hard (b infinite): c = 0, v = v_ref unless a bound holds the impulse
+  const JointRow r = open_joint_row(*this, 0, *m_bodyA, m_linkA, 1.0, rows, data);
+  // soft: compliance 1 / (b dt), so P = b dt (v_ref - v), v the velocity after the step:
+  // implicit damping. Hard (b infinite): compliance 0, v = v_ref unless a bound holds the impulse
   const double c = std::isinf(b_) ? 0.0 : 1.0 / (b_ * dt);
-  const double inv = 1.0 / std::max(std::max(mobility, 0.0) + c, 1e-12);
-  row.m_jacDiagABInv = inv;
-  row.m_rhs = (v_ref_ - v_star) * inv;
-  row.m_cfm = c * inv;
-  // a revolute joint's axis, as Bullet's joint motor gives its rows
-  const btMultibodyLink& l = m_bodyA->getLink(m_linkA);
-  const btVector3 axis = quatRotate(l.m_cachedWorldTransform.getRotation(), l.m_axes[0].m_topVec);
-  row.m_contactNormal1.setZero();
-  row.m_contactNormal2.setZero();
-  row.m_relpos1CrossNormal = axis;
-  row.m_relpos2CrossNormal = -axis;
+  close_joint_row(r, v_ref_, c, lower_nm_ * dt, upper_nm_ * dt);
 }
 
 }  // namespace exo::sim

@@ -3,9 +3,7 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
-
-#include "exo/sim/joint_damper.hpp"
+#include "exo/sim/end_stop.hpp"
 
 #include <cmath>
 #include <functional>
@@ -13,17 +11,6 @@
 
 namespace exo::sim {
 namespace {
-
-/// A URDF joint limit solved in the island of the body's colliders: Bullet's own names the
-/// joint's link's and its parent's, and skips the limit when neither has a collider (every exo
-/// link but the base; see body_island).
-class EndStop final : public btMultiBodyJointLimitConstraint {
- public:
-  EndStop(btMultiBody* body, int link, double lower, double upper)
-      : btMultiBodyJointLimitConstraint(body, link, lower, upper) {}
-  [[nodiscard]] int getIslandIdA() const override { return body_island(*m_bodyA); }
-  [[nodiscard]] int getIslandIdB() const override { return body_island(*m_bodyA); }
-};
 
 Eigen::Isometry3d to_iso(const urdf::Pose& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -196,7 +183,15 @@ MultiBody::MultiBody(World& world, const std::string& urdf_text, const std::stri
   body->setCanSleep(false);
   body_ = world.own(std::move(body));
   for (const auto& [link, lower, upper] : limited) {
-    world.own(std::make_unique<EndStop>(body_, link, lower, upper));
+    if (options.end_stops.soft) {
+      auto stop = std::make_unique<SoftEndStop>(body_, link, lower, upper, options.end_stops);
+      end_stops_.emplace_back(link, stop.get());
+      world.own(std::move(stop));
+    } else {
+      auto stop = std::make_unique<HardEndStop>(body_, link, lower, upper);
+      end_stops_.emplace_back(link, stop.get());
+      world.own(std::move(stop));
+    }
   }
   world.bullet().addMultiBody(body_);
 

@@ -71,6 +71,13 @@ void load_sim_params(const std::string& path, SimParams& p) {
     p.friction_anchors = s.boolean("friction_anchors");
     p.human.implicit_damping = s.choice("muscle_damping", {"explicit", "implicit"}) == "implicit";
     p.implicit_coulomb = s.choice("actuator_coulomb", {"explicit", "implicit"}) == "implicit";
+    {
+      Section e = s.section("exo_end_stops");
+      p.exo_end_stops.soft = e.choice("model", {"hard", "soft"}) == "soft";
+      p.exo_end_stops.stiffness_nm_per_rad = e.number("stiffness_nm_per_rad", 0.0, 1e9, true);
+      p.exo_end_stops.damping_ratio = e.number("damping_ratio", 0.05, 10.0);
+      e.done();
+    }
     p.settle_s = s.number("settle_s", 0.0, 60.0);
     p.fall_height_fraction = s.number("fall_height_fraction", 0.0, 1.0, true);
     s.done();

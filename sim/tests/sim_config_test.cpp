@@ -7,6 +7,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "exo/common/yaml_reader.hpp"
 
@@ -87,6 +88,9 @@ TEST(SimConfig, ShippedFileMatchesTheSimulatorsDefaults) {
   EXPECT_TRUE(loaded.friction_anchors) << "static friction holds the feet (docs/human_model.md)";
   EXPECT_EQ(loaded.human.implicit_damping, d.human.implicit_damping) << "muscle_damping";
   EXPECT_EQ(loaded.implicit_coulomb, d.implicit_coulomb) << "actuator_coulomb";
+  EXPECT_EQ(loaded.exo_end_stops.soft, d.exo_end_stops.soft) << "exo_end_stops.model";
+  EXPECT_EQ(loaded.exo_end_stops.stiffness_nm_per_rad, d.exo_end_stops.stiffness_nm_per_rad);
+  EXPECT_EQ(loaded.exo_end_stops.damping_ratio, d.exo_end_stops.damping_ratio);
   EXPECT_EQ(loaded.actuators[1].torque_per_amp_nm_per_a, 5.05);
 }
 
@@ -115,10 +119,14 @@ std::string error_with(const std::string& pattern, const std::string& replacemen
 // The physics' choices load as written (the shipped file has the defaults)
 TEST(SimConfig, TheImplicitChoicesLoad) {
   std::string text = shipped_text();
-  for (const std::string key : {"muscle_damping: explicit", "actuator_coulomb: explicit"}) {
-    const size_t at = text.find(key);
-    ASSERT_NE(at, std::string::npos) << key;
-    text.replace(at, key.size(), key.substr(0, key.find(':')) + ": implicit");
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"muscle_damping: explicit", "muscle_damping: implicit"},
+        {"actuator_coulomb: explicit", "actuator_coulomb: implicit"},
+        {"{model: hard, stiffness_nm_per_rad: 10000, damping_ratio: 1.0}",
+         "{model: soft, stiffness_nm_per_rad: 3000, damping_ratio: 0.7}"}}) {
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
   }
   const std::string path =
       ::testing::TempDir() + "/sim_implicit_" + std::to_string(::getpid()) + ".yaml";
@@ -127,6 +135,9 @@ TEST(SimConfig, TheImplicitChoicesLoad) {
   load_sim_params(path, p);
   EXPECT_TRUE(p.human.implicit_damping);
   EXPECT_TRUE(p.implicit_coulomb);
+  EXPECT_TRUE(p.exo_end_stops.soft);
+  EXPECT_EQ(p.exo_end_stops.stiffness_nm_per_rad, 3000.0);
+  EXPECT_EQ(p.exo_end_stops.damping_ratio, 0.7);
 }
 
 TEST(SimConfig, BadValuesAreNamed) {
@@ -149,6 +160,13 @@ TEST(SimConfig, BadValuesAreNamed) {
   EXPECT_NE(error_with("actuator_coulomb: explicit", "actuator_coulomb: tanh")
                 .find("key 'physics.actuator_coulomb': value 'tanh': expected one of explicit, "
                       "implicit"),
+            std::string::npos);
+  EXPECT_NE(error_with("model: hard", "model: rubber")
+                .find("key 'physics.exo_end_stops.model': value 'rubber': expected one of hard, "
+                      "soft"),
+            std::string::npos);
+  EXPECT_NE(error_with("stiffness_nm_per_rad: 10000", "stiffness_nm_per_rad: 0")
+                .find("key 'physics.exo_end_stops.stiffness_nm_per_rad': value '0'"),
             std::string::npos);
   EXPECT_NE(error_with("  friction_anchors: true\n", "").find("physics.friction_anchors"),
             std::string::npos)

@@ -11,6 +11,39 @@ namespace exo::sim {
 /// link without a collider of its own is skipped. The rows of this project name the body's.
 int body_island(const btMultiBody& body) noexcept;
 
+/// One solver row on one revolute joint of one body (the other side is Bullet's fixed solver
+/// body), written here rather than by fillMultiBodyConstraint, which would also solve for a
+/// second body (the same one, with a zero Jacobian: one more articulated-body solve per row and
+/// step). open_joint_row appends it with the owner's Jacobian row `jac_row` (sign s on the joint)
+/// and returns the joint's mobility (its inverse effective inertia through the whole articulated
+/// body, 1 / (kg m^2)) and its velocity w* = s qdot after this step's forces, before the
+/// constraints; close_joint_row then sets what it solves.
+struct JointRow {
+  btMultiBodySolverConstraint* row = nullptr;
+  double mobility = 0.0;
+  double velocity = 0.0;
+};
+JointRow open_joint_row(btMultiBodyConstraint& owner, int jac_row, btMultiBody& body, int link,
+                        double sign, btMultiBodyConstraintArray& rows,
+                        btMultiBodyJacobianData& data);
+/// The row solves w = w_ref - compliance P for the impulse P (N m s) within [lower, upper], w the
+/// joint's velocity s qdot at the end of the step (compliance in rad/s per N m s; 0: hard).
+/// The solver's Gauss-Seidel step on it, dP = (rhs - cfm P - J dv) / (d + c) with d the
+/// mobility, converges (with every other row) to P = (w_ref - w) / compliance.
+void close_joint_row(const JointRow& r, double w_ref, double compliance, double lower,
+                     double upper) noexcept;
+
+/// A constraint on one joint of one body, solved in the island of the body's colliders
+/// (body_island): the base of this project's joint rows.
+class OneJointConstraint : public btMultiBodyConstraint {
+ public:
+  OneJointConstraint(btMultiBody* body, int link, int rows, btTypedMultiBodyConstraintType type)
+      : btMultiBodyConstraint(body, body, link, link, rows, false, type) {}
+  [[nodiscard]] int getIslandIdA() const final { return body_island(*m_bodyA); }
+  [[nodiscard]] int getIslandIdB() const final { return body_island(*m_bodyA); }
+  void debugDraw(btIDebugDraw*) final {}
+};
+
 /// A viscous damper on one revolute joint, solved by Bullet's constraint solver together with the
 /// contacts and the joint limits, so implicitly: over a step dt it applies the impulse
 /// b dt (v_ref - v), v the joint's velocity at the end of the step, within [lower, upper] N m x dt.
@@ -21,7 +54,7 @@ int body_island(const btMultiBody& body) noexcept;
 /// toward 0 within +-mu, it is Coulomb friction that sticks (stick-slip) at any step.
 /// It is solved in the island of the body's colliders (body_island): a body without any is not
 /// damped (MultiBody gives every body one).
-class JointDamper final : public btMultiBodyConstraint {
+class JointDamper final : public OneJointConstraint {
  public:
   JointDamper(btMultiBody* body, int link);
 
@@ -41,11 +74,8 @@ class JointDamper final : public btMultiBodyConstraint {
   }
 
   void finalizeMultiDof() override;
-  [[nodiscard]] int getIslandIdA() const override;
-  [[nodiscard]] int getIslandIdB() const override;
   void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
                             const btContactSolverInfo& info) override;
-  void debugDraw(btIDebugDraw*) override {}
 
  private:
   double b_ = 0.0;

@@ -5,8 +5,10 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "exo/sim/end_stop.hpp"
 #include "exo/sim/urdf_links.hpp"
 #include "exo/sim/world.hpp"
 
@@ -21,6 +23,7 @@ struct BuildOptions {
   /// gets a point collider on its base that touches nothing, and the limits name the island of
   /// the body's colliders (Bullet's own name their joint's link's and its parent's only)
   bool joint_limits = false;
+  EndStopModel end_stops{};  ///< how the joint limits are solved (hard: Bullet's)
   /// touch the ground; false keeps the colliders in the world with an empty collision mask
   bool collides = true;
 };
@@ -45,6 +48,11 @@ class MultiBody {
   /// Every link's URDF name, the root first: link_names()[i + 1] is link i.
   [[nodiscard]] const std::vector<std::string>& link_names() const { return link_names_; }
   [[nodiscard]] const std::vector<int>& joint_links() const { return joint_links_; }
+  /// The enforced joint limits (BuildOptions::joint_limits): each one's link and its count of
+  /// steps at or beyond a bound.
+  [[nodiscard]] const std::vector<std::pair<int, const EndStopCount*>>& end_stops() const {
+    return end_stops_;
+  }
   [[nodiscard]] double total_mass() const { return total_mass_; }
 
   /// Places the root link frame in the world and zeroes every velocity.
@@ -89,6 +97,7 @@ class MultiBody {
   std::vector<std::string> joint_names_;
   std::vector<std::string> link_names_;
   std::vector<int> joint_links_;
+  std::vector<std::pair<int, const EndStopCount*>> end_stops_;
   std::vector<Eigen::Vector3d> com_offset_;  // per link + 1
   double total_mass_ = 0.0;
   mutable btAlignedObjectArray<btVector3> omega_, vel_;

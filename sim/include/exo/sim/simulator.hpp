@@ -100,6 +100,9 @@ struct SimParams {
   /// the actuators' Coulomb friction as a hard row of Bullet's solver, +-coulomb_nm toward rest
   /// (stick-slip, at any step); false: explicit, -coulomb_nm tanh(v / 0.01 rad/s) per substep
   bool implicit_coulomb = false;
+  /// how the exo's URDF end stops are solved: hard (Bullet's joint limit) or a soft implicit
+  /// spring and damper (EndStopModel)
+  EndStopModel exo_end_stops;
   HumanParams human;
   Stance stance;  ///< where the feet stand at t = 0
   std::array<CuffParams, kCuffs> cuffs = default_cuffs();
