@@ -19,7 +19,7 @@ void HardEndStop::createConstraintRows(btMultiBodyConstraintArray& rows,
 
 SoftEndStop::SoftEndStop(btMultiBody* body, int link, double lower, double upper,
                          const EndStopModel& model)
-    : OneJointConstraint(body, link, 2, MULTIBODY_CONSTRAINT_LIMIT),
+    : OneJointConstraint(body, link, 2, true, MULTIBODY_CONSTRAINT_LIMIT),
       lower_(lower),
       upper_(upper),
       k_(model.stiffness_nm_per_rad),
@@ -43,6 +43,9 @@ void SoftEndStop::createConstraintRows(btMultiBodyConstraintArray& rows,
   bool engaged = false;
   for (int r = 0; r < 2; ++r) {
     internalSetAppliedImpulse(r, 0.0);
+    // a row once the joint is past the bound. A row from the step in which it would cross
+    // (the end-of-step depth > 0) damps the whole of that step's approach: on the rod of
+    // end_stop_test its swing lands 4.0 mrad from 8 kHz's at 2 kHz, against 1.0 so
     if (depth[r] <= 0.0) continue;
     engaged = true;
     const JointRow row =

@@ -8,7 +8,7 @@
 namespace exo::sim {
 
 JointDamper::JointDamper(btMultiBody* body, int link)
-    : OneJointConstraint(body, link, 1, MULTIBODY_CONSTRAINT_1DOF_JOINT_MOTOR) {}
+    : OneJointConstraint(body, link, 1, false, MULTIBODY_CONSTRAINT_1DOF_JOINT_MOTOR) {}
 
 void JointDamper::finalizeMultiDof() {
   allocateJacobiansMultiDof();
@@ -73,14 +73,14 @@ JointRow open_joint_row(btMultiBodyConstraint& owner, int jac_row, btMultiBody& 
   return {&row, delta[dof] * sign, sign * body.getVelocityVector()[dof]};
 }
 
-void close_joint_row(const JointRow& r, double w_ref, double compliance, double lower,
-                     double upper) noexcept {
+void close_joint_row(const JointRow& r, double w_ref_rad_s, double compliance, double lower_nm_s,
+                     double upper_nm_s) noexcept {
   btMultiBodySolverConstraint& row = *r.row;
   const double inv = 1.0 / std::max(std::max(r.mobility, 0.0) + compliance, 1e-12);
-  row.m_lowerLimit = lower;
-  row.m_upperLimit = upper;
+  row.m_lowerLimit = lower_nm_s;
+  row.m_upperLimit = upper_nm_s;
   row.m_jacDiagABInv = inv;
-  row.m_rhs = (w_ref - r.velocity) * inv;
+  row.m_rhs = (w_ref_rad_s - r.velocity_rad_s) * inv;
   row.m_cfm = compliance * inv;
 }
 

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "exo/sim/multibody.hpp"
@@ -91,11 +93,11 @@ TEST(EndStops, ASoftStopHoldsItsLoadAtTheDepthOfItsSpring) {
 
 // Swung into its upper bound at w0, a critically damped stop of natural frequency w (k = I w^2)
 // stops it w0 / (e w) past the bound (x = w0 t e^-wt), the same at 1, 2 and 8 kHz, and the swing
-// after it is the same; a hard stop's overshoot is what one step travels, so it shrinks with the
-// step.
+// after it is the same; a hard stop's overshoot is at most what one step travels, so it shrinks
+// with the step.
 TEST(EndStops, ASoftStopIsTheSameStopAtAnyStep) {
   const double upper = 0.3;
-  const double w0 = 3.0;  // rad/s at q = 0: about 2.9 at the bound
+  const double w0 = 3.0;  // rad/s at q = 0: 2.71 at the bound
   std::vector<Swing> soft_runs, hard_runs;
   for (const double rate : {1000.0, 2000.0, 8000.0}) {
     soft_runs.push_back(swing(soft(), -1.0, upper, 0.0, w0, rate, 0.5));
@@ -104,26 +106,26 @@ TEST(EndStops, ASoftStopIsTheSameStopAtAnyStep) {
   // the speed at the bound, from energy: w^2 = w0^2 - 2 (m g l/2) (1 - cos q) / I
   const double w_hit =
       std::sqrt(w0 * w0 - 2.0 * kMass * kG * kLength / 2.0 * (1.0 - std::cos(upper)) / kInertia);
-  const double expected = w_hit / (std::exp(1.0) * kOmega);  // about 21 mrad
+  const double expected = w_hit / (std::exp(1.0) * kOmega);  // 20 mrad
   for (const Swing& s : soft_runs) EXPECT_NEAR(s.deepest, expected, 0.1 * expected);
   const auto worst = [](const Swing& a, const Swing& fine) {
     double w = 0.0;
     for (size_t i = 0; i < fine.q.size(); ++i) w = std::max(w, std::abs(a.q[i] - fine.q[i]));
     return w;
   };
-  // measured: 1.0 mrad at 1 and at 2 kHz
+  // measured: 0.97 mrad at 1 kHz and 1.01 at 2 kHz (5 % of the depth)
   for (int i = 0; i < 2; ++i)
-    EXPECT_LT(worst(soft_runs[i], soft_runs[2]), 0.1 * expected) << "against 8 kHz";
+    EXPECT_LT(worst(soft_runs[i], soft_runs[2]), 0.06 * expected) << "against 8 kHz";
   // the hard stop: an overshoot of a step's travel or less (measured 1.8 mrad at 1 kHz, 0.45 at
   // 2 kHz), and at 1 kHz a swing after it 42 mrad away from 8 kHz's (0.36 at 2 kHz)
   EXPECT_GT(hard_runs[0].deepest, 2.0 * hard_runs[2].deepest);
   EXPECT_LT(hard_runs[0].deepest, w_hit * 1e-3);
-  EXPECT_LT(hard_runs[2].deepest, 0.1 * expected);
+  EXPECT_LT(hard_runs[2].deepest, 2.0 * w_hit / 8000.0);  // measured 0.11 mrad
   EXPECT_GT(worst(hard_runs[0], hard_runs[2]), 10.0 * worst(soft_runs[0], soft_runs[2]));
 }
 
-// Damping ratio below 1: the rod bounces off the stop; at 1 and above it does not come back out
-// faster than gravity alone would take it.
+// Without gravity, the rod swung into the stop leaves it at a speed its damping ratio sets: a
+// bounce that falls with the ratio, and at 1 the e^-2 at which a critically damped stop lets go.
 TEST(EndStops, ASoftStopsDampingRatioSetsItsBounce) {
   const double upper = 0.3;
   const auto speed_after = [&](double zeta) {
@@ -145,7 +147,8 @@ TEST(EndStops, ASoftStopsDampingRatioSetsItsBounce) {
   // a unilateral spring-damper lets go when its force is 0: a rebound of exp(-zeta pi /
   // sqrt(1 - zeta^2)) or more, so a bounce that falls with zeta; at zeta 1 it lets go slowly
   const double r01 = speed_after(0.1), r03 = speed_after(0.3), r1 = speed_after(1.0);
-  // measured 0.72, 0.44 and 0.13 (a critically damped stop lets go at t = 2 / w, at e^-2 of w0)
+  // measured 0.71, 0.43 and 0.13 (a critically damped stop lets go at t = 2 / w, at e^-2 of w0);
+  // 0.71 against the continuous 0.73: the implicit step's own damping, about 2 % at 2 kHz
   EXPECT_GT(r01, std::exp(-0.1 * M_PI / std::sqrt(1 - 0.01)) - 0.05);
   EXPECT_GT(r01, r03);
   EXPECT_GT(r03, r1);

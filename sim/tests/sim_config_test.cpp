@@ -168,6 +168,9 @@ TEST(SimConfig, BadValuesAreNamed) {
   EXPECT_NE(error_with("stiffness_nm_per_rad: 10000", "stiffness_nm_per_rad: 0")
                 .find("key 'physics.exo_end_stops.stiffness_nm_per_rad': value '0'"),
             std::string::npos);
+  EXPECT_NE(error_with("damping_ratio: 1.0", "damping_ratio: 0")
+                .find("key 'physics.exo_end_stops.damping_ratio': value '0'"),
+            std::string::npos);
   EXPECT_NE(error_with("  friction_anchors: true\n", "").find("physics.friction_anchors"),
             std::string::npos)
       << "a missing key is named";

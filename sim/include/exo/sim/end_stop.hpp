@@ -41,11 +41,12 @@ class HardEndStop final : public btMultiBodyJointLimitConstraint, public EndStop
                             const btContactSolverInfo& info) override;
 };
 
-/// A soft URDF joint limit: past a bound by e (rad), a torque k e - c w within [0, inf) pushes
-/// the joint back, w its velocity away from the stop, solved implicitly over the step
-/// (e at the end of the step): P = dt (k (e - dt w) - c w) with w the velocity at the step's end.
-/// c = 2 zeta sqrt(k m), m the joint's effective inertia through the whole articulated body in
-/// this step. It acts only past a bound.
+/// A soft URDF joint limit: past a bound by e (rad), a torque k e - c w pushes the joint back
+/// (never pulls; at most Bullet's cap of 100 N m s a step), w its velocity away from the stop,
+/// solved implicitly over the step (e at the end of the step): P = dt (k (e - dt w) - c w) with
+/// w the velocity at the step's end. c = 2 zeta sqrt(k m), m the joint's effective inertia
+/// through the whole articulated body in this step. It acts from the step after the joint
+/// crosses a bound (at most one step's travel past it without a force, as Bullet's own limit).
 class SoftEndStop final : public OneJointConstraint, public EndStopCount {
  public:
   SoftEndStop(btMultiBody* body, int link, double lower, double upper, const EndStopModel& model);

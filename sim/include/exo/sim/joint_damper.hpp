@@ -17,28 +17,30 @@ int body_island(const btMultiBody& body) noexcept;
 /// step). open_joint_row appends it with the owner's Jacobian row `jac_row` (sign s on the joint)
 /// and returns the joint's mobility (its inverse effective inertia through the whole articulated
 /// body, 1 / (kg m^2)) and its velocity w* = s qdot after this step's forces, before the
-/// constraints; close_joint_row then sets what it solves.
+/// constraints; close_joint_row then sets what it solves. The row lives in `rows`: close it
+/// before the next row is opened (a new row may move the array).
 struct JointRow {
   btMultiBodySolverConstraint* row = nullptr;
-  double mobility = 0.0;
-  double velocity = 0.0;
+  double mobility = 0.0;        ///< 1 / (kg m^2)
+  double velocity_rad_s = 0.0;  ///< s qdot after this step's forces
 };
 JointRow open_joint_row(btMultiBodyConstraint& owner, int jac_row, btMultiBody& body, int link,
                         double sign, btMultiBodyConstraintArray& rows,
                         btMultiBodyJacobianData& data);
 /// The row solves w = w_ref - compliance P for the impulse P (N m s) within [lower, upper], w the
-/// joint's velocity s qdot at the end of the step (compliance in rad/s per N m s; 0: hard).
+/// joint's velocity s qdot at the end of the step (rad/s; compliance in rad/s per N m s; 0: hard).
 /// The solver's Gauss-Seidel step on it, dP = (rhs - cfm P - J dv) / (d + c) with d the
 /// mobility, converges (with every other row) to P = (w_ref - w) / compliance.
-void close_joint_row(const JointRow& r, double w_ref, double compliance, double lower,
-                     double upper) noexcept;
+void close_joint_row(const JointRow& r, double w_ref_rad_s, double compliance, double lower_nm_s,
+                     double upper_nm_s) noexcept;
 
 /// A constraint on one joint of one body, solved in the island of the body's colliders
 /// (body_island): the base of this project's joint rows.
 class OneJointConstraint : public btMultiBodyConstraint {
  public:
-  OneJointConstraint(btMultiBody* body, int link, int rows, btTypedMultiBodyConstraintType type)
-      : btMultiBodyConstraint(body, body, link, link, rows, false, type) {}
+  OneJointConstraint(btMultiBody* body, int link, int rows, bool unilateral,
+                     btTypedMultiBodyConstraintType type)
+      : btMultiBodyConstraint(body, body, link, link, rows, unilateral, type) {}
   [[nodiscard]] int getIslandIdA() const final { return body_island(*m_bodyA); }
   [[nodiscard]] int getIslandIdB() const final { return body_island(*m_bodyA); }
   void debugDraw(btIDebugDraw*) final {}
