@@ -72,7 +72,7 @@ Simulator::Simulator(const SimParams& params) : params_(params) {
     exo_options.collision_group = kGroupExo;
     exo_options.joint_limits = true;  // the exo's mechanical end stops (URDF limits)
     exo_options.end_stops = params.exo_end_stops;
-    exo_options.collides = false;     // its feet ride on the human's shoes: only those touch ground
+    exo_options.collides = false;  // its feet ride on the human's shoes: only those touch ground
     m.exo =
         std::make_unique<MultiBody>(m.world, exo_urdf(params.subject), "exo model", exo_options);
     for (int i = 0; i < kExoJoints; ++i)
